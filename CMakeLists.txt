@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.25)
+project(nlocsm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(NLOCSM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
+option(NLOCSM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(NLOCSM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+set(NLOCSM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
+    "The shared/ folder with the benchmark cases (optional; tests that need it skip without it)")
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# -O3 turns on the loop vectoriser for the correlative search kernels.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+
+add_library(nlocsm_warnings INTERFACE)
+target_compile_options(nlocsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+                                                 -Wno-sign-conversion)
+if(NLOCSM_NATIVE)
+  target_compile_options(nlocsm_warnings INTERFACE -march=native)
+endif()
+
+# Core: the algorithm, no I/O.
+add_library(nlocsm_core
+  src/core/pose2d.cpp
+  src/core/point_scan.cpp
+  src/core/probability_grid.cpp
+  src/core/grid_pyramid.cpp
+  src/core/correlative_search.cpp
+  src/core/gauss_newton_refiner.cpp
+  src/core/match_config.cpp
+  src/core/match_status.cpp
+  src/core/scan_matcher.cpp)
+target_include_directories(nlocsm_core PUBLIC include)
+target_link_libraries(nlocsm_core PUBLIC Eigen3::Eigen PRIVATE nlocsm_warnings)
+
+# Synthetic scenes (polygon worlds, ray casting): used by the demo, tests and benchmarks.
+add_library(nlocsm_sim
+  src/sim/polygon_world.cpp
+  src/sim/scenes.cpp)
+target_link_libraries(nlocsm_sim PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+
+# I/O: map_server maps, match-batch JSONL, PNG pictures.
+add_library(nlocsm_io
+  src/io/map_io.cpp
+  src/io/match_batch_io.cpp
+  src/io/png_writer.cpp)
+target_link_libraries(nlocsm_io PUBLIC nlocsm_core PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json)
+target_include_directories(nlocsm_io PRIVATE ${STB_INCLUDE_DIR})
+
+add_executable(nlocsm
+  apps/nlocsm_main.cpp
+  apps/match_command.cpp
+  apps/demo_command.cpp)
+target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_io nlocsm_sim nlocsm_warnings CLI11::CLI11)
+
+if(NLOCSM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(NLOCSM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,129 @@
+// nlocsm match CASE_DIR: matches every scan of a match-batch case and writes results.jsonl.
+
+#include <algorithm>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "nlocsm/io/map_io.hpp"
+#include "nlocsm/io/match_batch_io.hpp"
+#include "nlocsm/scan_matcher.hpp"
+
+namespace nlocsm::app {
+namespace {
+
+struct MatchOptions {
+  std::string case_dir;
+  std::string algo = "nlo-csm";
+  std::string profile = "default";
+  std::string out = "-";
+  std::string gradient;
+  std::optional<double> linear_window;
+  std::optional<double> angular_window;
+  std::optional<double> angular_step;
+  std::optional<int> pool_factor;
+  std::optional<int> iterations;
+  std::optional<std::size_t> max_points;
+  bool quiet = false;
+};
+
+int run_match(const MatchOptions& o) {
+  const std::filesystem::path dir = o.case_dir;
+  std::optional<MatchConfig> config = profile_by_name(o.profile);
+  if (!config) throw std::runtime_error("unknown profile '" + o.profile + "'");
+  io::apply(io::read_case_settings(dir / "case.json"), *config);
+  config->algorithm = o.algo == "csm" ? Algorithm::kCsm : Algorithm::kNloCsm;
+  if (o.linear_window) config->window.linear_window_m = *o.linear_window;
+  if (o.angular_window) config->window.angular_window_rad = *o.angular_window;
+  if (o.angular_step) config->window.angular_step_rad = *o.angular_step;
+  if (o.pool_factor) config->pool_factor = *o.pool_factor;
+  if (o.iterations) config->refiner.max_iterations = *o.iterations;
+  if (o.max_points) config->max_points = *o.max_points;
+  if (o.gradient == "paper-literal") config->refiner.gradient = GradientFormula::kPaperLiteral;
+  if (auto err = validate(*config)) throw std::runtime_error("bad parameter: " + *err);
+
+  ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config);
+
+  std::ifstream scans(dir / "scans.jsonl");
+  if (!scans) throw std::runtime_error((dir / "scans.jsonl").string() + ": cannot open");
+  std::ofstream file;
+  if (o.out != "-") {
+    file.open(o.out);
+    if (!file) throw std::runtime_error(o.out + ": cannot write");
+  }
+  std::ostream& out = o.out == "-" ? std::cout : file;
+
+  std::map<std::string, int> statuses;
+  std::vector<double> times;
+  int bad_lines = 0;
+  std::string line;
+  for (int line_no = 1; std::getline(scans, line); ++line_no) {
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::string id = "line-" + std::to_string(line_no);
+    io::ScanRecord rec;
+    try {
+      rec = io::parse_scan_line(line, &id);
+    } catch (const std::exception& e) {
+      std::cerr << "nlocsm match: " << (dir / "scans.jsonl").string() << ":" << line_no
+                << ": " << e.what() << "\n";
+      out << io::format_error_line(id, e.what()) << "\n";
+      ++statuses["bad_input"];
+      ++bad_lines;
+      continue;
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const MatchResult res = matcher.match(rec.points, rec.initial);
+    const auto t1 = std::chrono::steady_clock::now();
+    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    out << io::format_result_line(rec.id, res, us) << "\n";
+    ++statuses[std::string(to_string(res.status))];
+    times.push_back(us);
+  }
+  out.flush();
+  if (!out) throw std::runtime_error("writing results failed");
+  if (!o.quiet) {
+    std::sort(times.begin(), times.end());
+    std::cerr << "nlocsm match: " << times.size() + bad_lines << " scans (" << o.algo << ", "
+              << o.profile << " profile):";
+    for (const auto& [name, count] : statuses) std::cerr << " " << name << "=" << count;
+    if (!times.empty()) std::cerr << "; median time " << times[times.size() / 2] << " us";
+    std::cerr << "\n";
+  }
+  return bad_lines > 0 ? 2 : 0;
+}
+
+}  // namespace
+
+void add_match_command(CLI::App& app, int& exit_code) {
+  auto opts = std::make_shared<MatchOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "match",
+      "Match every scan of a case directory (map.yaml, map.pgm, scans.jsonl, case.json) and "
+      "write one results.jsonl line per scan. Exit status 2 when some lines of scans.jsonl "
+      "could not be read (they get status bad_input), 1 on a fatal error.");
+  cmd->add_option("case_dir", opts->case_dir, "Case directory")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("--algo", opts->algo, "nlo-csm (default) or csm (brute force at full resolution)")
+      ->check(CLI::IsMember({"nlo-csm", "csm"}));
+  cmd->add_option("--profile", opts->profile,
+                  "default (best settings) or paper (Algorithm 2 as written: 50 fixed iterations)")
+      ->check(CLI::IsMember({"default", "paper"}));
+  cmd->add_option("--out,-o", opts->out, "Results file ('-' = standard output, the default)");
+  cmd->add_option("--linear-window", opts->linear_window, "Search +- this in x and y (m); default from case.json");
+  cmd->add_option("--angular-window", opts->angular_window, "Search +- this in theta (rad)");
+  cmd->add_option("--angular-step", opts->angular_step, "Angular step of the search (rad)");
+  cmd->add_option("--pool-factor", opts->pool_factor, "SR, the max-pooling factor of the coarse grid");
+  cmd->add_option("--iterations", opts->iterations, "Gauss-Newton iterations per level (paper: lambda)");
+  cmd->add_option("--max-points", opts->max_points, "Decimate each scan to at most this many points (0: all)");
+  cmd->add_option("--gradient", opts->gradient, "corrected (default) or paper-literal (eq. 4 as printed)")
+      ->check(CLI::IsMember({"corrected", "paper-literal"}));
+  cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
+  cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });
+}
+
+}  // namespace nlocsm::app

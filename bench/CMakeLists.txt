@@ -1,0 +1,2 @@
+add_executable(nlocsm_bench bench_matchers.cpp)
+target_link_libraries(nlocsm_bench PRIVATE nlocsm_core nlocsm_sim nlocsm_warnings benchmark::benchmark)

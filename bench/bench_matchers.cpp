@@ -1,0 +1,101 @@
+// Speed of the matchers on the 8 m x 15 m indoor scene at 5 cm with 90-point scans (the setting
+// of the paper's Figure 6): NLO-CSM against conventional CSM over the same window, and the
+// kernels they are made of.
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "nlocsm/scan_matcher.hpp"
+#include "nlocsm/sim/scenes.hpp"
+
+namespace {
+
+using nlocsm::Pose2D;
+
+struct Workload {
+  nlocsm::sim::Scene scene = nlocsm::sim::indoor_scene();
+  std::vector<nlocsm::PointScan> scans;
+  std::vector<Pose2D> initials;
+
+  Workload() {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> ux(0.5, 7.5), uy(0.5, 14.5), ut(-3.14159, 3.14159);
+    std::uniform_real_distribution<double> dxy(-0.2, 0.2), dth(-0.1, 0.1);
+    while (scans.size() < 64) {
+      const Pose2D truth{ux(rng), uy(rng), ut(rng)};
+      const auto cell = scene.grid.world_to_cell({truth.x, truth.y});
+      // Stay in free space, 0.3 m away from walls.
+      bool clear = cell.has_value();
+      for (int dj = -6; clear && dj <= 6; ++dj) {
+        for (int di = -6; clear && di <= 6; ++di) {
+          clear = scene.grid.probability({cell->i + di, cell->j + dj}) < 0.5f;
+        }
+      }
+      if (!clear) continue;
+      scans.push_back(scene.world.simulate_scan(truth, nlocsm::sim::LaserModel{}, &rng));
+      initials.push_back({truth.x + dxy(rng), truth.y + dxy(rng), truth.theta + dth(rng)});
+    }
+  }
+};
+
+const Workload& workload() {
+  static const Workload w;
+  return w;
+}
+
+void run_matcher(benchmark::State& state, nlocsm::MatchConfig config) {
+  const Workload& w = workload();
+  nlocsm::ScanMatcher matcher(w.scene.grid, config);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto res = matcher.match(w.scans[k], w.initials[k]);
+    benchmark::DoNotOptimize(res.pose);
+    k = (k + 1) % w.scans.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+// NLO-CSM, default profile, the cases' window (+-0.25 m, +-0.12 rad, 0.0175 rad steps).
+void BM_NloCsm_Default(benchmark::State& state) { run_matcher(state, nlocsm::default_profile()); }
+// NLO-CSM, paper profile (lambda = 50 fixed iterations).
+void BM_NloCsm_Paper(benchmark::State& state) { run_matcher(state, nlocsm::paper_profile()); }
+// Conventional CSM over the same window at full resolution: 5 cm steps and an angular step that
+// moves a point at 10 m by at most one cell (0.005 rad).
+void BM_ConventionalCsm_FineSteps(benchmark::State& state) {
+  nlocsm::MatchConfig c;
+  c.algorithm = nlocsm::Algorithm::kCsm;
+  c.window.angular_step_rad = 0.005;
+  run_matcher(state, c);
+}
+
+void BM_CoarseSearch_PooledGrid(benchmark::State& state) {
+  const Workload& w = workload();
+  const nlocsm::GridPyramid pyramid(w.scene.grid, 4);
+  nlocsm::PointBuffer buf;
+  buf.assign(nlocsm::prepare_scan(w.scans[0], 100.0, 90).points);
+  nlocsm::CorrelativeSearch search;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(search.search(pyramid.coarsest(), buf, w.initials[0], {}));
+  }
+}
+
+void BM_HessianDerivs_90Points(benchmark::State& state) {
+  const Workload& w = workload();
+  const nlocsm::GridPyramid pyramid(w.scene.grid, 4);
+  nlocsm::PointBuffer buf;
+  buf.assign(nlocsm::prepare_scan(w.scans[0], 100.0, 90).points);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(nlocsm::compute_hessian_derivs(pyramid.finest(), buf, w.initials[0]));
+  }
+}
+
+}  // namespace
+
+BENCHMARK(BM_NloCsm_Default)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NloCsm_Paper)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConventionalCsm_FineSteps)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CoarseSearch_PooledGrid)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HessianDerivs_90Points)->Unit(benchmark::kNanosecond);
+BENCHMARK_MAIN();

@@ -1,0 +1,45 @@
+#pragma once
+// Brute-force correlative scan matching (the paper's Algorithm 1 and the coarse step of
+// Algorithm 2) on one grid level.
+//
+// Steps: (1) for each angle of the window rotate the scan once; (2) turn every rotated point into
+// an integer cell of the level; (3) every translation candidate is that cell plus an integer
+// offset, so the score of all candidates (eq. 2, sum of cell probabilities) is accumulated row by
+// row with 8-wide 8-bit -> 16-bit additions; (4) keep the best candidate (ties: nearest to the
+// initial pose).
+
+#include <cstdint>
+#include <vector>
+
+#include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/point_buffer.hpp"
+#include "nlocsm/pose2d.hpp"
+
+namespace nlocsm {
+
+struct CorrelativeSearchResult {
+  Pose2D pose;
+  std::uint64_t raw_score = 0;  ///< sum of 8-bit cells (p * 255) at `pose`
+  double score = 0.0;           ///< mean cell probability over the points at `pose`
+  std::size_t candidates = 0;   ///< poses scored
+};
+
+/// Number of steps on each side of the centre: round(window / step).
+int search_half_steps(double window, double step);
+
+class CorrelativeSearch {
+ public:
+  /// Translation steps are the level's cell size. Keeps its buffers between calls; not
+  /// thread-safe.
+  CorrelativeSearchResult search(const GridLevel& level, const PointBuffer& points,
+                                 const Pose2D& center, const SearchWindow& window);
+
+ private:
+  std::vector<std::uint32_t> acc32_;
+  std::vector<std::ptrdiff_t> offsets_;
+  std::vector<float> us_;
+  std::vector<float> vs_;
+};
+
+}  // namespace nlocsm

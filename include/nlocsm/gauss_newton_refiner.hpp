@@ -1,0 +1,57 @@
+#pragma once
+// Gauss-Newton fine matching on a grid level (the fine step of the paper's Algorithm 2).
+//
+// Per point i at pose L: S_i = R(theta) s_i + t (eq. 1); M, grad M by bilinear interpolation
+// (eqs. 3-4); residual f_i = 1 - M(S_i); J_i = grad M * dS_i/dL (line 26, eq. 9);
+// H = sum J_i^T J_i, K = sum J_i^T f_i (eq. 10); step dL = H^-1 K.
+
+#include <Eigen/Core>
+
+#include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/point_buffer.hpp"
+#include "nlocsm/pose2d.hpp"
+
+namespace nlocsm {
+
+struct HessianDerivs {
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();  ///< sum J^T J, in (m, m, rad)
+  Eigen::Vector3d K = Eigen::Vector3d::Zero();  ///< sum J^T f
+  double cost = 0.0;                            ///< sum f^2
+  double value_sum = 0.0;                       ///< sum M(S_i)
+};
+
+/// get_HessianDerivs of Algorithm 2 for one pose, over all points.
+HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& points,
+                                     const Pose2D& pose,
+                                     GradientFormula formula = GradientFormula::kCorrected);
+
+struct StepSolution {
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+  int rank = 0;         ///< directions stepped in (3 when H is well conditioned)
+  bool solved = false;  ///< false: H singular (plain inverse) or zero
+};
+
+/// Solves H dL = K. `length_scale` (m) makes theta comparable with x, y when judging how well a
+/// direction is observed. With `pseudo_inverse`, directions whose normalised eigenvalue is below
+/// degeneracy_ratio * largest get no step; without it a singular H gives solved = false.
+StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, double length_scale,
+                        bool pseudo_inverse, double degeneracy_ratio);
+
+struct RefinementResult {
+  Pose2D pose;
+  HessianDerivs at_pose;  ///< H, K, cost at `pose`
+  int iterations = 0;     ///< steps taken
+  int evaluations = 0;    ///< get_HessianDerivs calls, rejected trial steps included
+  int rank = 0;           ///< observed directions at `pose`
+  bool converged = false;
+};
+
+class GaussNewtonRefiner {
+ public:
+  /// `length_scale`: RMS distance of the points from the sensor (m).
+  RefinementResult refine(const GridLevel& level, const PointBuffer& points, const Pose2D& start,
+                          const RefinerConfig& config, double length_scale) const;
+};
+
+}  // namespace nlocsm

@@ -1,0 +1,65 @@
+#pragma once
+// Max-pooled copies of a probability grid (the paper's down-sampling with factor SR), stored with
+// a zero border so the search and interpolation kernels read neighbours without bounds checks.
+
+#include <cstdint>
+#include <vector>
+
+#include "nlocsm/probability_grid.hpp"
+
+namespace nlocsm {
+
+/// One resolution level: cell (I, J) holds the max of the factor x factor block of full-resolution
+/// cells starting at (I*factor, J*factor), clipped to the map. Same origin as the full grid.
+class GridLevel {
+ public:
+  /// Border width in cells on every side: covers +-16 cell offsets of the correlative search
+  /// plus its 16-byte row reads and the +1 neighbour of bilinear interpolation.
+  static constexpr int kPad = 64;
+
+  GridLevel() = default;
+  GridLevel(const ProbabilityGrid& full, int factor);
+
+  int factor() const { return factor_; }
+  double cell_size() const { return cell_size_; }
+  double inv_cell_size() const { return 1.0 / cell_size_; }
+  const Eigen::Vector2d& origin() const { return origin_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int stride() const { return stride_; }
+
+  /// Pointer to cell (i, j); valid for -kPad <= i < width + kPad, same for j.
+  const std::uint8_t* cell_ptr(int i, int j) const {
+    return cells_.data() + static_cast<std::ptrdiff_t>(j + kPad) * stride_ + (i + kPad);
+  }
+  /// Bounds-checked read; 0 outside the map.
+  std::uint8_t at(int i, int j) const {
+    return (i >= 0 && j >= 0 && i < width_ && j < height_) ? *cell_ptr(i, j) : 0;
+  }
+
+ private:
+  int factor_ = 1;
+  double cell_size_ = 1.0;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  int width_ = 0;
+  int height_ = 0;
+  int stride_ = 0;
+  std::vector<std::uint8_t> cells_;
+};
+
+/// Levels for the factors 1, 2, 4, ... below `pool_factor`, and `pool_factor` itself.
+class GridPyramid {
+ public:
+  GridPyramid() = default;
+  GridPyramid(const ProbabilityGrid& full, int pool_factor);
+
+  const GridLevel& finest() const { return levels_.front(); }
+  const GridLevel& coarsest() const { return levels_.back(); }
+  /// Finest first.
+  const std::vector<GridLevel>& levels() const { return levels_; }
+
+ private:
+  std::vector<GridLevel> levels_;
+};
+
+}  // namespace nlocsm

@@ -1,0 +1,29 @@
+#pragma once
+// ROS map_server maps (YAML metadata + PGM image) read as probability grids.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "nlocsm/probability_grid.hpp"
+
+namespace nlocsm::io {
+
+/// A decoded PGM image (P5 binary or P2 ASCII); row 0 is the top row.
+struct PgmImage {
+  int width = 0;
+  int height = 0;
+  int maxval = 255;
+  std::vector<std::uint16_t> pixels;  ///< row-major, width * height
+};
+
+/// Throws std::runtime_error naming the file and the problem (bad magic, truncated data, ...).
+PgmImage read_pgm(const std::filesystem::path& path);
+PgmImage parse_pgm(const std::string& bytes, const std::string& name = "PGM data");
+
+/// Reads map.yaml and the image it names (relative to the YAML's folder). p = (max - v) / max,
+/// or v / max with negate: 1. Throws std::runtime_error with the file and key at fault.
+ProbabilityGrid load_map(const std::filesystem::path& yaml_path);
+
+}  // namespace nlocsm::io

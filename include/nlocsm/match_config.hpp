@@ -1,0 +1,73 @@
+#pragma once
+// Every parameter of a match, with the default profile's values, and the paper's profile.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "nlocsm/bilinear_interpolator.hpp"
+
+namespace nlocsm {
+
+enum class Algorithm {
+  kNloCsm,  ///< coarse correlative search on the pooled grid, then Gauss-Newton (Algorithm 2)
+  kCsm,     ///< conventional brute-force correlative search at full resolution (Algorithm 1)
+};
+
+/// The correlative search covers initial +- linear_window_m in x and y (in steps of the searched
+/// level's cell size) and initial +- angular_window_rad in theta (in angular_step_rad steps).
+struct SearchWindow {
+  double linear_window_m = 0.25;
+  double angular_window_rad = 0.12;
+  double angular_step_rad = 0.0175;
+};
+
+struct RefinerConfig {
+  /// Run Gauss-Newton on the pooled levels SR, SR/2, ..., 1 in turn (coarse to fine); false runs it
+  /// on the full-resolution grid only, as Algorithm 2 does.
+  bool coarse_to_fine = true;
+  /// Accept only steps that lower the cost, within a trust radius that a rejected step halves,
+  /// and stop on convergence; false takes every step for exactly max_iterations (Algorithm 2's
+  /// lambda).
+  bool step_control = true;
+  /// H/K evaluations per level, rejected trial steps included (the paper's lambda = 50 with
+  /// step_control off).
+  int max_iterations = 30;
+  /// Converged when a step moves less than this fraction of the level's cell size: on the full
+  /// grid, and on the pooled levels before it (whose result the next level refines anyway).
+  double convergence_cell_fraction = 5e-3;
+  double pooled_convergence_cell_fraction = 0.05;
+  /// Largest translation per step in cells (rotation scaled by the scan radius), the initial
+  /// trust radius; 0: no limit.
+  double max_step_cells = 1.0;
+  /// Step only in the directions H observes: eigenvalues of the scale-normalised H below
+  /// degeneracy_ratio * largest are dropped (pseudo-inverse). False: plain inverse, a singular H
+  /// stops the refinement.
+  bool pseudo_inverse = true;
+  double degeneracy_ratio = 1e-3;
+  GradientFormula gradient = GradientFormula::kCorrected;
+};
+
+struct MatchConfig {
+  Algorithm algorithm = Algorithm::kNloCsm;
+  SearchWindow window;
+  int pool_factor = 4;                ///< SR: max-pooling factor of the coarse grid
+  std::size_t max_points = 90;        ///< decimate to at most this many points (0: keep all)
+  double max_point_range_m = 100.0;   ///< points farther from the sensor are dropped
+  RefinerConfig refiner;
+};
+
+/// The project's best settings (the values above).
+MatchConfig default_profile();
+/// Algorithm 2 as the paper writes it: SR = 4, n = 90, lambda = 50 fixed undamped iterations on the
+/// full grid with a plain 3x3 inverse. The gradient keeps the corrected sign and units (the
+/// literal eq. 4 cannot converge; see GradientFormula::kPaperLiteral).
+MatchConfig paper_profile();
+/// "paper" or "default"; nullopt otherwise.
+std::optional<MatchConfig> profile_by_name(std::string_view name);
+
+/// Empty when usable, else a message naming the bad parameter.
+std::optional<std::string> validate(const MatchConfig& config);
+
+}  // namespace nlocsm

@@ -1,0 +1,61 @@
+#pragma once
+// Matches a scan against a probability grid: NLO-CSM (Algorithm 2) or conventional CSM
+// (Algorithm 1), composed of the pieces in this folder:
+//   prepare_scan -> CorrelativeSearch on the pooled level -> GaussNewtonRefiner per level.
+
+#include <string>
+
+#include <Eigen/Core>
+
+#include "nlocsm/correlative_search.hpp"
+#include "nlocsm/gauss_newton_refiner.hpp"
+#include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/match_status.hpp"
+#include "nlocsm/point_buffer.hpp"
+#include "nlocsm/point_scan.hpp"
+#include "nlocsm/pose2d.hpp"
+#include "nlocsm/probability_grid.hpp"
+
+namespace nlocsm {
+
+struct MatchResult {
+  Pose2D pose;                ///< matched sensor pose in the map frame, theta in (-pi, pi]
+  Pose2D coarse_pose;         ///< best pose of the correlative search
+  double score = 0.0;         ///< mean interpolated probability of the points at `pose`
+  double coarse_score = 0.0;  ///< mean pooled-cell probability at `coarse_pose`
+  int iterations = 0;         ///< Gauss-Newton steps over all levels
+  int evaluations = 0;        ///< H/K evaluations over all levels (rejected trials included)
+  MatchStatus status = MatchStatus::kOk;
+  /// H = sum J^T J at `pose` on the full grid, in (m, m, rad); sigma^2 * H^-1 approximates the
+  /// covariance for a residual noise sigma.
+  Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();
+  int rank = 0;                   ///< directions of `pose` that H observes (3 = all)
+  std::size_t points_used = 0;    ///< after filtering and decimation
+  std::size_t points_dropped = 0; ///< non-finite or farther than max_point_range_m
+  std::string message;            ///< why, when status is not ok
+};
+
+class ScanMatcher {
+ public:
+  /// Throws std::invalid_argument when `config` is unusable (see validate()) or the grid is empty.
+  ScanMatcher(ProbabilityGrid grid, const MatchConfig& config);
+
+  /// Never throws on bad scans or poses; the status says what went wrong. Reuses internal buffers:
+  /// one matcher per thread.
+  MatchResult match(const PointScan& scan, const Pose2D& initial);
+
+  const ProbabilityGrid& grid() const { return grid_; }
+  const GridPyramid& pyramid() const { return pyramid_; }
+  const MatchConfig& config() const { return config_; }
+
+ private:
+  ProbabilityGrid grid_;
+  MatchConfig config_;
+  GridPyramid pyramid_;
+  CorrelativeSearch search_;
+  GaussNewtonRefiner refiner_;
+  PointBuffer buffer_;
+};
+
+}  // namespace nlocsm

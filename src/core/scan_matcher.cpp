@@ -1,0 +1,79 @@
+#include "nlocsm/scan_matcher.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace nlocsm {
+
+ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config)
+    : grid_(std::move(grid)), config_(config) {
+  if (auto err = validate(config_)) throw std::invalid_argument(*err);
+  if (grid_.empty()) throw std::invalid_argument("the map is empty");
+  pyramid_ = GridPyramid(grid_, config_.pool_factor);
+}
+
+MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
+  MatchResult res;
+  if (!initial.is_finite()) {
+    res.status = MatchStatus::kInvalidInput;
+    res.message = "initial pose is not finite";
+    auto finite_or_zero = [](double v) { return std::isfinite(v) ? v : 0.0; };
+    res.pose = res.coarse_pose = Pose2D{finite_or_zero(initial.x), finite_or_zero(initial.y),
+                                        normalize_angle(finite_or_zero(initial.theta))};
+    return res;
+  }
+  const Pose2D start = initial.normalized();
+  res.pose = res.coarse_pose = start;
+
+  ScanPreparation prep = prepare_scan(scan, config_.max_point_range_m, config_.max_points);
+  res.points_used = prep.points.size();
+  res.points_dropped = prep.dropped_far + prep.dropped_non_finite;
+  if (prep.points.empty()) {
+    res.status = MatchStatus::kNoPoints;
+    res.message = "no valid point in the scan";
+    return res;
+  }
+  buffer_.assign(prep.points);
+  double sq = 0.0;
+  for (const auto& p : prep.points) sq += p.squaredNorm();
+  const double length_scale = std::sqrt(sq / static_cast<double>(prep.points.size()));
+
+  const bool nlo = config_.algorithm == Algorithm::kNloCsm;
+  const GridLevel& search_level = nlo ? pyramid_.coarsest() : pyramid_.finest();
+  const CorrelativeSearchResult coarse = search_.search(search_level, buffer_, start,
+                                                        config_.window);
+  if (coarse.raw_score == 0) {
+    res.status = MatchStatus::kOutOfMap;
+    res.message = "no point falls on an occupied cell anywhere in the search window";
+    return res;
+  }
+  res.coarse_pose = coarse.pose;
+  res.coarse_score = coarse.score;
+  res.pose = coarse.pose;
+
+  if (nlo) {
+    const auto& levels = pyramid_.levels();
+    const std::size_t first = config_.refiner.coarse_to_fine ? levels.size() - 1 : 0;
+    RefinerConfig pooled = config_.refiner;
+    pooled.convergence_cell_fraction = config_.refiner.pooled_convergence_cell_fraction;
+    for (std::size_t l = first + 1; l-- > 0;) {
+      const RefinementResult r = refiner_.refine(levels[l], buffer_, res.pose,
+                                                 l == 0 ? config_.refiner : pooled, length_scale);
+      res.pose = r.pose;
+      res.iterations += r.iterations;
+      res.evaluations += r.evaluations;
+    }
+  }
+  const HessianDerivs hd = compute_hessian_derivs(pyramid_.finest(), buffer_, res.pose);
+  res.hessian = hd.H;
+  res.score = hd.value_sum / static_cast<double>(buffer_.size());
+  res.rank = solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio).rank;
+  if (res.rank < 3) {
+    res.status = MatchStatus::kDegenerate;
+    res.message = "the scan observes only " + std::to_string(res.rank) +
+                  " of 3 pose directions; unobserved ones kept from the coarse pose";
+  }
+  return res;
+}
+
+}  // namespace nlocsm
