@@ -21,6 +21,9 @@ class GridLevel {
   GridLevel(const ProbabilityGrid& full, int factor);
 
   int factor() const { return factor_; }
+  /// Replaces every cell value v by p = (v / 255)^exponent (as 8 bits); max pooling commutes with
+  /// this monotone map.
+  void sharpen(double exponent);
   double cell_size() const { return cell_size_; }
   double inv_cell_size() const { return 1.0 / cell_size_; }
   const Eigen::Vector2d& origin() const { return origin_; }
@@ -47,11 +50,12 @@ class GridLevel {
   std::vector<std::uint8_t> cells_;
 };
 
-/// Levels for the factors 1, 2, 4, ... below `pool_factor`, and `pool_factor` itself.
+/// Levels for the factors 1, 2, 4, ... below `pool_factor`, and `pool_factor` itself, with cells
+/// raised to `cell_exponent` (1 keeps the probabilities).
 class GridPyramid {
  public:
   GridPyramid() = default;
-  GridPyramid(const ProbabilityGrid& full, int pool_factor);
+  GridPyramid(const ProbabilityGrid& full, int pool_factor, double cell_exponent = 1.0);
 
   const GridLevel& finest() const { return levels_.front(); }
   const GridLevel& coarsest() const { return levels_.back(); }

@@ -22,13 +22,13 @@ namespace nlocsm {
 struct MatchResult {
   Pose2D pose;                ///< matched sensor pose in the map frame, theta in (-pi, pi]
   Pose2D coarse_pose;         ///< best pose of the correlative search
-  double score = 0.0;         ///< mean interpolated probability of the points at `pose`
-  double coarse_score = 0.0;  ///< mean pooled-cell probability at `coarse_pose`
+  double score = 0.0;         ///< mean interpolated probability (map as given) at `pose`
+  double coarse_score = 0.0;  ///< mean pooled cell of the search map (p^cell_exponent)
   int iterations = 0;         ///< Gauss-Newton steps over all levels
   int evaluations = 0;        ///< H/K evaluations over all levels (rejected trials included)
   MatchStatus status = MatchStatus::kOk;
-  /// H = sum J^T J at `pose` on the full grid, in (m, m, rad); sigma^2 * H^-1 approximates the
-  /// covariance for a residual noise sigma.
+  /// H = sum J^T J at `pose` on the full grid of the objective (p^cell_exponent), in
+  /// (m, m, rad); sigma^2 * H^-1 approximates the covariance for a residual noise sigma.
   Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();
   int rank = 0;                   ///< directions of `pose` that H observes (3 = all)
   std::size_t points_used = 0;    ///< after filtering and decimation
@@ -53,6 +53,7 @@ class ScanMatcher {
   ProbabilityGrid grid_;
   MatchConfig config_;
   GridPyramid pyramid_;
+  GridLevel probabilities_;  ///< the full grid as given, for the reported score
   CorrelativeSearch search_;
   GaussNewtonRefiner refiner_;
   PointBuffer buffer_;

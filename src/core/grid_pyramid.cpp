@@ -1,6 +1,7 @@
 #include "nlocsm/grid_pyramid.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -25,11 +26,23 @@ GridLevel::GridLevel(const ProbabilityGrid& full, int factor)
   }
 }
 
-GridPyramid::GridPyramid(const ProbabilityGrid& full, int pool_factor) {
+void GridLevel::sharpen(double exponent) {
+  if (!(exponent > 0.0)) throw std::invalid_argument("cell exponent must be positive");
+  std::uint8_t lut[256];
+  for (int v = 0; v < 256; ++v) {
+    lut[v] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, exponent)));
+  }
+  for (auto& c : cells_) c = lut[c];
+}
+
+GridPyramid::GridPyramid(const ProbabilityGrid& full, int pool_factor, double cell_exponent) {
   if (pool_factor < 1) throw std::invalid_argument("pool factor must be >= 1, got " +
                                                    std::to_string(pool_factor));
   for (int f = 1; f < pool_factor; f *= 2) levels_.emplace_back(full, f);
   levels_.emplace_back(full, pool_factor);
+  if (cell_exponent != 1.0) {
+    for (auto& level : levels_) level.sharpen(cell_exponent);
+  }
 }
 
 }  // namespace nlocsm

@@ -10,6 +10,7 @@ MatchConfig paper_profile() {
   MatchConfig c;
   c.pool_factor = 4;
   c.max_points = 90;
+  c.cell_exponent = 1.0;
   c.refiner.coarse_to_fine = false;
   c.refiner.step_control = false;
   c.refiner.max_iterations = 50;
@@ -42,6 +43,9 @@ std::optional<std::string> validate(const MatchConfig& c) {
   }
   if (c.pool_factor < 1 || c.pool_factor > 64) {
     return "pool factor must be in [1, 64], got " + std::to_string(c.pool_factor);
+  }
+  if (!std::isfinite(c.cell_exponent) || c.cell_exponent < 0.1 || c.cell_exponent > 16.0) {
+    return "cell exponent must be in [0.1, 16], got " + std::to_string(c.cell_exponent);
   }
   if (c.max_points > 1000000) return "max points must be at most 1000000 (0 keeps all)";
   if (!std::isfinite(c.max_point_range_m) || c.max_point_range_m <= 0.0) {

@@ -9,7 +9,8 @@ ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config)
     : grid_(std::move(grid)), config_(config) {
   if (auto err = validate(config_)) throw std::invalid_argument(*err);
   if (grid_.empty()) throw std::invalid_argument("the map is empty");
-  pyramid_ = GridPyramid(grid_, config_.pool_factor);
+  pyramid_ = GridPyramid(grid_, config_.pool_factor, config_.cell_exponent);
+  probabilities_ = GridLevel(grid_, 1);
 }
 
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
@@ -66,7 +67,8 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   }
   const HessianDerivs hd = compute_hessian_derivs(pyramid_.finest(), buffer_, res.pose);
   res.hessian = hd.H;
-  res.score = hd.value_sum / static_cast<double>(buffer_.size());
+  res.score = compute_hessian_derivs(probabilities_, buffer_, res.pose).value_sum /
+              static_cast<double>(buffer_.size());
   res.rank = solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio).rank;
   if (res.rank < 3) {
     res.status = MatchStatus::kDegenerate;

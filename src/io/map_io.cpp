@@ -155,4 +155,25 @@ ProbabilityGrid load_map(const std::filesystem::path& yaml_path) {
   }
 }
 
+void save_map(const ProbabilityGrid& grid, const std::filesystem::path& yaml_path) {
+  std::filesystem::path pgm_path = yaml_path;
+  pgm_path.replace_extension(".pgm");
+  {
+    std::ofstream out(pgm_path, std::ios::binary);
+    out << "P5\n" << grid.width() << " " << grid.height() << "\n255\n";
+    std::vector<char> row(static_cast<std::size_t>(grid.width()));
+    for (int j = grid.height() - 1; j >= 0; --j) {  // top row first
+      for (int i = 0; i < grid.width(); ++i) row[i] = static_cast<char>(255 - grid.raw({i, j}));
+      out.write(row.data(), static_cast<std::streamsize>(row.size()));
+    }
+    if (!out) fail(pgm_path.string(), "cannot write");
+  }
+  std::ofstream out(yaml_path);
+  out.precision(17);
+  out << "image: " << pgm_path.filename().string() << "\nmode: scale\nresolution: "
+      << grid.resolution() << "\norigin: [" << grid.origin().x() << ", " << grid.origin().y()
+      << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  if (!out) fail(yaml_path.string(), "cannot write");
+}
+
 }  // namespace nlocsm::io

@@ -26,4 +26,8 @@ PgmImage parse_pgm(const std::string& bytes, const std::string& name = "PGM data
 /// or v / max with negate: 1. Throws std::runtime_error with the file and key at fault.
 ProbabilityGrid load_map(const std::filesystem::path& yaml_path);
 
+/// Writes `grid` as map.yaml + PGM (image named after the YAML, negate 0): load_map reads the
+/// same cells back. Throws std::runtime_error when a file cannot be written.
+void save_map(const ProbabilityGrid& grid, const std::filesystem::path& yaml_path);
+
 }  // namespace nlocsm::io
