@@ -28,7 +28,9 @@ add_library(nlocsm_warnings INTERFACE)
 target_compile_options(nlocsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                  -Wno-sign-conversion)
 if(NLOCSM_NATIVE)
-  target_compile_options(nlocsm_warnings INTERFACE -march=native)
+  # GCC 12 reports maybe-uninitialized inside its own AVX-512 intrinsic headers when Eigen's
+  # 3x3 code is vectorised for them (not in this project's code).
+  target_compile_options(nlocsm_warnings INTERFACE -march=native -Wno-maybe-uninitialized)
 endif()
 
 # Core: the algorithm, no I/O.

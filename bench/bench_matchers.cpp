@@ -4,6 +4,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -70,6 +71,44 @@ void BM_ConventionalCsm_FineSteps(benchmark::State& state) {
   run_matcher(state, c);
 }
 
+// Algorithm 1 exactly as the paper writes it: for every pose of the window, sin/cos, every point
+// transformed and looked up (no rotation shared between translations, no integer offsets).
+// Same window and steps as BM_ConventionalCsm_FineSteps.
+void BM_ConventionalCsm_AsWritten(benchmark::State& state) {
+  const Workload& w = workload();
+  const nlocsm::ProbabilityGrid& g = w.scene.grid;
+  std::vector<nlocsm::PointScan> scans;
+  for (const auto& s : w.scans) scans.push_back(nlocsm::prepare_scan(s, 100.0, 90).points);
+  const double res = g.resolution(), step = 0.005;
+  const int n = 5, na = 24;  // +-0.25 m, +-0.12 rad
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Pose2D c = w.initials[k];
+    double best_score = -1.0;
+    Pose2D best;
+    for (int ix = -n; ix <= n; ++ix) {
+      for (int iy = -n; iy <= n; ++iy) {
+        for (int ia = -na; ia <= na; ++ia) {
+          const Pose2D l{c.x + ix * res, c.y + iy * res, c.theta + ia * step};
+          const double cs = std::cos(l.theta), sn = std::sin(l.theta);
+          double score = 0.0;
+          for (const auto& p : scans[k]) {
+            const Eigen::Vector2d s(cs * p.x() - sn * p.y() + l.x, sn * p.x() + cs * p.y() + l.y);
+            if (const auto cell = g.world_to_cell(s)) score += g.probability(*cell);
+          }
+          if (score > best_score) {
+            best_score = score;
+            best = l;
+          }
+        }
+      }
+    }
+    benchmark::DoNotOptimize(best);
+    k = (k + 1) % w.scans.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void BM_CoarseSearch_PooledGrid(benchmark::State& state) {
   const Workload& w = workload();
   const nlocsm::GridPyramid pyramid(w.scene.grid, 4);
@@ -96,6 +135,7 @@ void BM_HessianDerivs_90Points(benchmark::State& state) {
 BENCHMARK(BM_NloCsm_Default)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NloCsm_Paper)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConventionalCsm_FineSteps)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_ConventionalCsm_AsWritten)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CoarseSearch_PooledGrid)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HessianDerivs_90Points)->Unit(benchmark::kNanosecond);
 BENCHMARK_MAIN();

@@ -2,7 +2,7 @@
 // Gauss-Newton fine matching on a grid level (the fine step of the paper's Algorithm 2).
 //
 // Per point i at pose L: S_i = R(theta) s_i + t (eq. 1); M, grad M by bilinear interpolation
-// (eqs. 3-4); residual f_i = 1 - M(S_i); J_i = grad M * dS_i/dL (line 26, eq. 9);
+// (eqs. 3-4); residual f_i = 1 - M(S_i) (or target - M); J_i = grad M * dS_i/dL (line 26, eq. 9);
 // H = sum J_i^T J_i, K = sum J_i^T f_i (eq. 10); step dL = H^-1 K.
 
 #include <Eigen/Core>
@@ -21,10 +21,12 @@ struct HessianDerivs {
   double value_sum = 0.0;                       ///< sum M(S_i)
 };
 
-/// get_HessianDerivs of Algorithm 2 for one pose, over all points.
+/// get_HessianDerivs of Algorithm 2 for one pose, over all points, with f_i = target - M(S_i)
+/// (the paper's target is 1).
 HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& points,
                                      const Pose2D& pose,
-                                     GradientFormula formula = GradientFormula::kCorrected);
+                                     GradientFormula formula = GradientFormula::kCorrected,
+                                     float target = 1.0f);
 
 struct StepSolution {
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();

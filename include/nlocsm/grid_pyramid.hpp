@@ -30,6 +30,8 @@ class GridLevel {
   int width() const { return width_; }
   int height() const { return height_; }
   int stride() const { return stride_; }
+  /// Largest cell value as a probability.
+  float peak() const { return static_cast<float>(peak_) / ProbabilityGrid::kCellScale; }
 
   /// Pointer to cell (i, j); valid for -kPad <= i < width + kPad, same for j.
   const std::uint8_t* cell_ptr(int i, int j) const {
@@ -47,6 +49,7 @@ class GridLevel {
   int width_ = 0;
   int height_ = 0;
   int stride_ = 0;
+  std::uint8_t peak_ = 0;
   std::vector<std::uint8_t> cells_;
 };
 

@@ -47,6 +47,11 @@ struct RefinerConfig {
   bool pseudo_inverse = true;
   double degeneracy_ratio = 1e-3;
   GradientFormula gradient = GradientFormula::kCorrected;
+  /// On the pooled levels, residual f = peak - M with the level's largest cell as peak instead
+  /// of the paper's 1 - M: a point on the strongest walls then has zero residual at the wall and
+  /// Gauss-Newton does not overshoot it (fewer H/K evaluations). The full grid keeps 1 - M, which
+  /// measured more precise there (README).
+  bool pooled_residual_to_map_peak = true;
 };
 
 struct MatchConfig {

@@ -35,7 +35,7 @@ struct Block {
 }  // namespace
 
 HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& points,
-                                     const Pose2D& pose, GradientFormula formula) {
+                                     const Pose2D& pose, GradientFormula formula, float target) {
   const double ic = level.inv_cell_size();
   const float c = static_cast<float>(std::cos(pose.theta));
   const float s = static_cast<float>(std::sin(pose.theta));
@@ -102,7 +102,7 @@ HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& 
         const float dy = (ax * (m11 + p10_sign * m10) + (1.0f - ax) * (m01 - m00)) * gscale;
         // dS/dtheta = (-sin*sx - cos*sy, cos*sx - sin*sy) = (-ry, rx)
         const float j0 = dx, j1 = dy, j2 = dy * b.rx[q] - dx * b.ry[q];
-        const float f = (1.0f - value) * b.w[q];
+        const float f = (target - value) * b.w[q];
         sum[0][l] += j0 * j0;
         sum[1][l] += j0 * j1;
         sum[2][l] += j0 * j2;
@@ -173,7 +173,8 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
                                             double length_scale) const {
   RefinementResult res;
   res.pose = start;
-  res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient);
+  const float target = cfg.pooled_residual_to_map_peak && level.factor() > 1 ? level.peak() : 1.0f;
+  res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient, target);
   res.evaluations = 1;
   const double tol = cfg.convergence_cell_fraction * level.cell_size();
   const double max_step = cfg.max_step_cells * level.cell_size();
@@ -197,7 +198,7 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
       const Pose2D next{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
       if (!next.is_finite()) break;
       res.pose = next;
-      res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient);
+      res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient, target);
       ++res.evaluations;
       ++res.iterations;
       continue;
@@ -212,7 +213,7 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
       len = radius;
     }
     const Pose2D trial{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
-    HessianDerivs hd = compute_hessian_derivs(level, points, trial, cfg.gradient);
+    HessianDerivs hd = compute_hessian_derivs(level, points, trial, cfg.gradient, target);
     ++res.evaluations;
     if (hd.cost < res.at_pose.cost) {
       res.pose = trial;

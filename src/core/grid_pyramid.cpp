@@ -24,6 +24,7 @@ GridLevel::GridLevel(const ProbabilityGrid& full, int factor)
       d = std::max(d, src[i]);
     }
   }
+  peak_ = *std::max_element(cells_.begin(), cells_.end());
 }
 
 void GridLevel::sharpen(double exponent) {
@@ -33,6 +34,7 @@ void GridLevel::sharpen(double exponent) {
     lut[v] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, exponent)));
   }
   for (auto& c : cells_) c = lut[c];
+  peak_ = lut[peak_];
 }
 
 GridPyramid::GridPyramid(const ProbabilityGrid& full, int pool_factor, double cell_exponent) {

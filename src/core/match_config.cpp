@@ -16,6 +16,7 @@ MatchConfig paper_profile() {
   c.refiner.max_iterations = 50;
   c.refiner.max_step_cells = 0.0;
   c.refiner.pseudo_inverse = false;
+  c.refiner.pooled_residual_to_map_peak = false;
   return c;
 }
 
