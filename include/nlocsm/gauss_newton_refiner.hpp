@@ -45,7 +45,6 @@ struct RefinementResult {
   HessianDerivs at_pose;  ///< H, K, cost at `pose`
   int iterations = 0;     ///< steps taken
   int evaluations = 0;    ///< get_HessianDerivs calls, rejected trial steps included
-  int rank = 0;           ///< observed directions at `pose`
   bool converged = false;
 };
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 
 #include "nlocsm/bilinear_interpolator.hpp"
@@ -17,7 +18,12 @@ namespace {
 // cell reads, scalar; (3) interpolation, J, f and the sums in kLanes independent lanes, which the
 // compiler vectorises without reassociating float additions. Sums go to double per block.
 constexpr std::size_t kBlock = 64;
+// One SIMD register of floats: 11 running sums then fit the register file without spills.
+#if defined(__AVX__)
 constexpr std::size_t kLanes = 8;
+#else
+constexpr std::size_t kLanes = 4;
+#endif
 
 struct Block {
   alignas(32) float rx[kBlock];
@@ -49,7 +55,7 @@ HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& 
   const std::int32_t stride = level.stride();
   const std::uint8_t* cells = level.cell_ptr(-GridLevel::kPad, -GridLevel::kPad);
   const bool literal = formula == GradientFormula::kPaperLiteral;
-  const float p10_sign = literal ? 1.0f : -1.0f;  // eq. 4 prints "M(P11) ± M(P10)"
+  const float literal_extra = literal ? 2.0f : 0.0f;
   // Gradient per metre (kCorrected) or per cell (eq. 4 as printed), from cell values / 255.
   const float gscale = (literal ? 1.0f : icf) / ProbabilityGrid::kCellScale;
   const float vscale = 1.0f / ProbabilityGrid::kCellScale;
@@ -95,11 +101,12 @@ HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& 
         const std::size_t q = k + l;
         const float ax = b.ax[q], ay = b.ay[q];
         const float m00 = b.m00[q], m10 = b.m10[q], m01 = b.m01[q], m11 = b.m11[q];
-        const float value =
-            (ay * (ax * m11 + (1.0f - ax) * m01) + (1.0f - ay) * (ax * m10 + (1.0f - ax) * m00)) *
-            vscale;
-        const float dx = (ay * (m11 - m01) + (1.0f - ay) * (m10 - m00)) * gscale;
-        const float dy = (ax * (m11 + p10_sign * m10) + (1.0f - ax) * (m01 - m00)) * gscale;
+        // Eqs. 3-4 regrouped: M = m00 + ax*a + ay*b + ax*ay*c, dM/du = a + ay*c, dM/dv = b + ax*c.
+        const float ea = m10 - m00, eb = m01 - m00, ec = m11 - m10 - m01 + m00;
+        const float value = (m00 + ax * ea + ay * (eb + ax * ec)) * vscale;
+        const float dx = (ea + ay * ec) * gscale;
+        // The literal eq. 4 has M(P11) + M(P10) where the gradient has M(P11) - M(P10).
+        const float dy = (eb + ax * ec + literal_extra * ax * m10) * gscale;
         // dS/dtheta = (-sin*sx - cos*sy, cos*sx - sin*sy) = (-ry, rx)
         const float j0 = dx, j1 = dy, j2 = dy * b.rx[q] - dx * b.ry[q];
         const float f = (target - value) * b.w[q];
@@ -146,14 +153,27 @@ StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, doub
   const Eigen::Vector3d d(1.0, 1.0, 1.0 / r);
   const Eigen::Matrix3d Hn = d.asDiagonal() * H * d.asDiagonal();
   const Eigen::Vector3d Kn = d.asDiagonal() * K;
-  // Closed-form 3x3 eigen-decomposition: several times faster than the iterative one and
-  // accurate for the eigenpairs kept (those within degeneracy_ratio of the largest).
+  // Closed-form 3x3 eigenvalues first: a well-conditioned H (the common case) is solved by
+  // Cholesky; only a degenerate one needs the eigenvectors.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(Hn);
+  eig.computeDirect(Hn, Eigen::EigenvaluesOnly);
   if (eig.info() != Eigen::Success || !eig.eigenvalues().allFinite()) return sol;
-  const Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
+  Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
   const double top = lambda(2);
   if (!(top > 0.0)) return sol;
+  if (lambda(0) > degeneracy_ratio * top) {
+    const Eigen::LLT<Eigen::Matrix3d> llt(Hn);
+    if (llt.info() == Eigen::Success) {
+      sol.delta = d.asDiagonal() * llt.solve(Kn);
+      sol.rank = 3;
+      sol.solved = sol.delta.allFinite();
+      if (!sol.solved) sol.delta.setZero();
+      return sol;
+    }
+  }
+  eig.computeDirect(Hn);
+  if (eig.info() != Eigen::Success || !eig.eigenvalues().allFinite()) return sol;
+  lambda = eig.eigenvalues();
   Eigen::Vector3d step_n = Eigen::Vector3d::Zero();
   for (int q = 0; q < 3; ++q) {
     if (lambda(q) > degeneracy_ratio * top) {
@@ -179,9 +199,6 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
   const double tol = cfg.convergence_cell_fraction * level.cell_size();
   const double max_step = cfg.max_step_cells * level.cell_size();
   const double scale = std::max(length_scale, 1e-3);
-  auto rank_at = [&](const HessianDerivs& hd) {
-    return solve_step(hd.H, hd.K, scale, true, cfg.degeneracy_ratio).rank;
-  };
   // Trust radius of the step control: a rejected step halves it, a full accepted one doubles it.
   // Needed because the bilinear map peaks in a kink below 1 at a wall: Gauss-Newton extrapolates
   // the residual to zero and overshoots the peak, then oscillates around it.
@@ -235,7 +252,6 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
     }
   }
   res.pose.theta = normalize_angle(res.pose.theta);
-  res.rank = rank_at(res.at_pose);
   return res;
 }
 

@@ -1,6 +1,7 @@
 #include "nlocsm/scan_matcher.hpp"
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 namespace nlocsm {
@@ -52,6 +53,7 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   res.coarse_score = coarse.score;
   res.pose = coarse.pose;
 
+  std::optional<HessianDerivs> final_hd;  // H, K on the full grid at res.pose, when known
   if (nlo) {
     const auto& levels = pyramid_.levels();
     const std::size_t first = config_.refiner.coarse_to_fine ? levels.size() - 1 : 0;
@@ -63,9 +65,11 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
       res.pose = r.pose;
       res.iterations += r.iterations;
       res.evaluations += r.evaluations;
+      if (l == 0) final_hd = r.at_pose;
     }
   }
-  const HessianDerivs hd = compute_hessian_derivs(pyramid_.finest(), buffer_, res.pose);
+  const HessianDerivs hd =
+      final_hd ? *final_hd : compute_hessian_derivs(pyramid_.finest(), buffer_, res.pose);
   res.hessian = hd.H;
   res.score = compute_hessian_derivs(probabilities_, buffer_, res.pose).value_sum /
               static_cast<double>(buffer_.size());
