@@ -67,15 +67,18 @@ int run_demo(const DemoOptions& o) {
   }
 
   if (!o.out.empty()) {
-    constexpr int kScale = 2;
-    io::RgbImage img = io::render_grid(scene.grid, kScale);
-    io::draw_scan(img, scene.grid, kScale, scan, initial, {230, 40, 40}, 2);
-    io::draw_pose(img, scene.grid, kScale, initial, {230, 40, 40});
-    io::draw_scan(img, scene.grid, kScale, scan, res.pose, {20, 90, 230}, 2);
-    io::draw_pose(img, scene.grid, kScale, res.pose, {20, 90, 230});
+    // The 6 m x 6 m around the sensor, 6 pixels per 5 cm cell: the 9 cm offset shows.
+    constexpr int kScale = 6;
+    const auto c = scene.grid.world_to_cell({truth.x, truth.y});
+    const ProbabilityGrid view = scene.grid.submap({c->i - 80, c->j - 60}, 120, 120);
+    io::RgbImage img = io::render_grid(view, kScale);
+    io::draw_scan(img, view, kScale, scan, initial, {230, 40, 40}, 3);
+    io::draw_pose(img, view, kScale, initial, {230, 40, 40});
+    io::draw_scan(img, view, kScale, scan, res.pose, {20, 90, 230}, 3);
+    io::draw_pose(img, view, kScale, res.pose, {20, 90, 230});
     io::write_png(o.out, img);
-    std::printf("  picture  %s (map; red: scan at the initial pose, blue: at the matched pose)\n",
-                o.out.c_str());
+    std::printf("  picture  %s (6 m x 6 m at the corner; red: scan at the initial pose, blue: at "
+                "the matched pose)\n", o.out.c_str());
   }
   return res.status == MatchStatus::kOk ? 0 : 1;
 }

@@ -30,6 +30,8 @@ struct MatchOptions {
   std::optional<int> pool_factor;
   std::optional<int> iterations;
   std::optional<std::size_t> max_points;
+  std::optional<double> cell_exponent;
+  std::string pooled_residual;
   bool quiet = false;
 };
 
@@ -46,6 +48,10 @@ int run_match(const MatchOptions& o) {
   if (o.iterations) config->refiner.max_iterations = *o.iterations;
   if (o.max_points) config->max_points = *o.max_points;
   if (o.gradient == "paper-literal") config->refiner.gradient = GradientFormula::kPaperLiteral;
+  if (o.cell_exponent) config->cell_exponent = *o.cell_exponent;
+  if (!o.pooled_residual.empty()) {
+    config->refiner.pooled_residual_to_map_peak = o.pooled_residual == "peak";
+  }
   if (auto err = validate(*config)) throw std::runtime_error("bad parameter: " + *err);
 
   ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config);
@@ -122,6 +128,11 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-points", opts->max_points, "Decimate each scan to at most this many points (0: all)");
   cmd->add_option("--gradient", opts->gradient, "corrected (default) or paper-literal (eq. 4 as printed)")
       ->check(CLI::IsMember({"corrected", "paper-literal"}));
+  cmd->add_option("--cell-exponent", opts->cell_exponent,
+                  "Search and refine on p^X (default profile 4, paper 1)");
+  cmd->add_option("--pooled-residual", opts->pooled_residual,
+                  "Residual on the pooled levels: peak - M (default profile) or one: 1 - M")
+      ->check(CLI::IsMember({"peak", "one"}));
   cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
   cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });
 }

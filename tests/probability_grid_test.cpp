@@ -59,3 +59,20 @@ TEST(ProbabilityGrid, RejectsBadGeometry) {
 
 }  // namespace
 }  // namespace nlocsm
+
+namespace nlocsm {
+namespace {
+
+TEST(ProbabilityGrid, SubmapKeepsCellsAndWorldPositions) {
+  ProbabilityGrid g(0.1, {1.0, 2.0}, 10, 8);
+  g.set_probability({4, 3}, 1.0);
+  const ProbabilityGrid s = g.submap({2, 1}, 5, 20);  // clipped at the top
+  EXPECT_EQ(s.width(), 5);
+  EXPECT_EQ(s.height(), 7);
+  EXPECT_EQ(s.raw({2, 2}), 255);
+  EXPECT_NEAR((s.cell_center({2, 2}) - g.cell_center({4, 3})).norm(), 0.0, 1e-12);
+  EXPECT_THROW(g.submap({20, 20}, 3, 3), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace nlocsm

@@ -56,6 +56,9 @@ class ProbabilityGrid {
   /// Sets a cell (p clamped to [0, 1], NaN read as 0); ignored outside the map.
   void set_probability(const CellIndex& c, double p);
   std::span<const std::uint8_t> raw_cells() const { return cells_; }
+  /// The cells [lo, lo + size) clipped to the map, with the matching origin; throws
+  /// std::invalid_argument when nothing is left.
+  ProbabilityGrid submap(const CellIndex& lo, int width, int height) const;
 
  private:
   double resolution_ = 0.05;

@@ -1,5 +1,6 @@
 #include "nlocsm/probability_grid.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -68,6 +69,19 @@ Eigen::Vector2d ProbabilityGrid::cell_center(const CellIndex& c) const {
 void ProbabilityGrid::set_probability(const CellIndex& c, double p) {
   if (!contains(c)) return;
   cells_[static_cast<std::size_t>(c.j) * width_ + c.i] = probability_to_cell(p);
+}
+
+ProbabilityGrid ProbabilityGrid::submap(const CellIndex& lo, int width, int height) const {
+  const int i0 = std::max(0, lo.i), j0 = std::max(0, lo.j);
+  const int i1 = std::min(width_, lo.i + width), j1 = std::min(height_, lo.j + height);
+  if (i1 <= i0 || j1 <= j0) throw std::invalid_argument("submap outside the map");
+  std::vector<std::uint8_t> cells;
+  cells.reserve(static_cast<std::size_t>(i1 - i0) * (j1 - j0));
+  for (int j = j0; j < j1; ++j) {
+    for (int i = i0; i < i1; ++i) cells.push_back(raw({i, j}));
+  }
+  return ProbabilityGrid(resolution_, origin_ + resolution_ * Eigen::Vector2d(i0, j0), i1 - i0,
+                         j1 - j0, std::move(cells));
 }
 
 }  // namespace nlocsm
