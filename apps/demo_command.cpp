@@ -50,8 +50,10 @@ int run_demo(const DemoOptions& o) {
   }
   std::sort(times.begin(), times.end());
 
-  std::printf("nlocsm demo: corner of a 10 m x 16 m room, 5 cm grid, %zu-point scan "
-              "(noise 0.5 mm), %s profile\n", res.points_used, o.profile.c_str());
+  std::printf(
+      "nlocsm demo: corner of a 10 m x 16 m room, 5 cm grid, %zu-point scan "
+      "(noise 0.5 mm), %s profile\n",
+      res.points_used, o.profile.c_str());
   print_pose("initial", initial);
   print_pose("coarse", res.coarse_pose);
   print_pose("final", res.pose);
@@ -77,8 +79,10 @@ int run_demo(const DemoOptions& o) {
     io::draw_scan(img, view, kScale, scan, res.pose, {20, 90, 230}, 3);
     io::draw_pose(img, view, kScale, res.pose, {20, 90, 230});
     io::write_png(o.out, img);
-    std::printf("  picture  %s (6 m x 6 m at the corner; red: scan at the initial pose, blue: at "
-                "the matched pose)\n", o.out.c_str());
+    std::printf(
+        "  picture  %s (6 m x 6 m at the corner; red: scan at the initial pose, blue: at "
+        "the matched pose)\n",
+        o.out.c_str());
   }
   return res.status == MatchStatus::kOk ? 0 : 1;
 }
@@ -88,13 +92,15 @@ int run_demo(const DemoOptions& o) {
 void add_demo_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<DemoOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "demo", "Match a simulated scan in the corner of a 10 m x 16 m room (the paper's Figure 14) "
-              "and write a picture of the scan at the initial and the matched pose");
+      "demo",
+      "Match a simulated scan in the corner of a 10 m x 16 m room (the paper's Figure 14) "
+      "and write a picture of the scan at the initial and the matched pose");
   cmd->add_option("--out,-o", opts->out, "PNG to write ('' for none)");
   cmd->add_option("--profile", opts->profile, "default or paper")
       ->check(CLI::IsMember({"default", "paper"}));
   cmd->add_option("--seed", opts->seed, "Seed of the range noise");
-  cmd->add_option("--repeats", opts->repeats, "Matches timed for the median")->check(CLI::Range(0, 1000000));
+  cmd->add_option("--repeats", opts->repeats, "Matches timed for the median")
+      ->check(CLI::Range(0, 1000000));
   cmd->callback([opts, &exit_code] { exit_code = run_demo(*opts); });
 }
 

@@ -76,8 +76,8 @@ int run_match(const MatchOptions& o) {
     try {
       rec = io::parse_scan_line(line, &id);
     } catch (const std::exception& e) {
-      std::cerr << "nlocsm match: " << (dir / "scans.jsonl").string() << ":" << line_no
-                << ": " << e.what() << "\n";
+      std::cerr << "nlocsm match: " << (dir / "scans.jsonl").string() << ":" << line_no << ": "
+                << e.what() << "\n";
       out << io::format_error_line(id, e.what()) << "\n";
       ++statuses["bad_input"];
       ++bad_lines;
@@ -113,20 +113,27 @@ void add_match_command(CLI::App& app, int& exit_code) {
       "Match every scan of a case directory (map.yaml, map.pgm, scans.jsonl, case.json) and "
       "write one results.jsonl line per scan. Exit status 2 when some lines of scans.jsonl "
       "could not be read (they get status bad_input), 1 on a fatal error.");
-  cmd->add_option("case_dir", opts->case_dir, "Case directory")->required()->check(CLI::ExistingDirectory);
+  cmd->add_option("case_dir", opts->case_dir, "Case directory")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   cmd->add_option("--algo", opts->algo, "nlo-csm (default) or csm (brute force at full resolution)")
       ->check(CLI::IsMember({"nlo-csm", "csm"}));
   cmd->add_option("--profile", opts->profile,
                   "default (best settings) or paper (Algorithm 2 as written: 50 fixed iterations)")
       ->check(CLI::IsMember({"default", "paper"}));
   cmd->add_option("--out,-o", opts->out, "Results file ('-' = standard output, the default)");
-  cmd->add_option("--linear-window", opts->linear_window, "Search +- this in x and y (m); default from case.json");
+  cmd->add_option("--linear-window", opts->linear_window,
+                  "Search +- this in x and y (m); default from case.json");
   cmd->add_option("--angular-window", opts->angular_window, "Search +- this in theta (rad)");
   cmd->add_option("--angular-step", opts->angular_step, "Angular step of the search (rad)");
-  cmd->add_option("--pool-factor", opts->pool_factor, "SR, the max-pooling factor of the coarse grid");
-  cmd->add_option("--iterations", opts->iterations, "Gauss-Newton iterations per level (paper: lambda)");
-  cmd->add_option("--max-points", opts->max_points, "Decimate each scan to at most this many points (0: all)");
-  cmd->add_option("--gradient", opts->gradient, "corrected (default) or paper-literal (eq. 4 as printed)")
+  cmd->add_option("--pool-factor", opts->pool_factor,
+                  "SR, the max-pooling factor of the coarse grid");
+  cmd->add_option("--iterations", opts->iterations,
+                  "Gauss-Newton iterations per level (paper: lambda)");
+  cmd->add_option("--max-points", opts->max_points,
+                  "Decimate each scan to at most this many points (0: all)");
+  cmd->add_option("--gradient", opts->gradient,
+                  "corrected (default) or paper-literal (eq. 4 as printed)")
       ->check(CLI::IsMember({"corrected", "paper-literal"}));
   cmd->add_option("--cell-exponent", opts->cell_exponent,
                   "Search and refine on p^X (default profile 4, paper 1)");

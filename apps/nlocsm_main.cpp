@@ -6,8 +6,9 @@
 #include "commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"nlocsm: 2D LiDAR scan matching with NLO-CSM (correlative coarse search on a "
-               "max-pooled grid, then Gauss-Newton on the full grid)"};
+  CLI::App app{
+      "nlocsm: 2D LiDAR scan matching with NLO-CSM (correlative coarse search on a "
+      "max-pooled grid, then Gauss-Newton on the full grid)"};
   app.require_subcommand(1);
   int exit_code = 0;
   nlocsm::app::add_match_command(app, exit_code);

@@ -59,9 +59,13 @@ void run_matcher(benchmark::State& state, nlocsm::MatchConfig config) {
 }
 
 // NLO-CSM, default profile, the cases' window (+-0.25 m, +-0.12 rad, 0.0175 rad steps).
-void BM_NloCsm_Default(benchmark::State& state) { run_matcher(state, nlocsm::default_profile()); }
+void BM_NloCsm_Default(benchmark::State& state) {
+  run_matcher(state, nlocsm::default_profile());
+}
 // NLO-CSM, paper profile (lambda = 50 fixed iterations).
-void BM_NloCsm_Paper(benchmark::State& state) { run_matcher(state, nlocsm::paper_profile()); }
+void BM_NloCsm_Paper(benchmark::State& state) {
+  run_matcher(state, nlocsm::paper_profile());
+}
 // Conventional CSM over the same window at full resolution: 5 cm steps and an angular step that
 // moves a point at 10 m by at most one cell (0.005 rad).
 void BM_ConventionalCsm_FineSteps(benchmark::State& state) {

@@ -54,7 +54,9 @@ TEST_F(BadInput, AllNullRanges) {
   EXPECT_EQ(match(scan, {2.1, 2.1, 0.7}).status, MatchStatus::kNoPoints);
 }
 
-TEST_F(BadInput, EmptyPoints) { EXPECT_EQ(match({}, {2.1, 2.0, 0.7}).status, MatchStatus::kNoPoints); }
+TEST_F(BadInput, EmptyPoints) {
+  EXPECT_EQ(match({}, {2.1, 2.0, 0.7}).status, MatchStatus::kNoPoints);
+}
 
 TEST_F(BadInput, OnePointIsDegenerate) {
   const MatchResult r = match({{-1.69, 0.0}}, {7.1, 11.97, -1.15});

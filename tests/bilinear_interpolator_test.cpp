@@ -87,8 +87,8 @@ TEST(BilinearInterpolator, LiteralEquationFourDisagreesWithFiniteDifferences) {
   // The map varies only along x: dM/dy is 0, dM/dx is 0.8 per cell = 16 per metre.
   EXPECT_NEAR(good.dy, 0.0, 1e-4);
   EXPECT_NEAR(good.dx, 0.8 / 0.05, 1e-3);
-  EXPECT_GT(std::abs(lit.dy), 0.5);        // "+" adds the two cells
-  EXPECT_NEAR(lit.dx, 0.8, 1e-5);          // per cell, 20x too small in metres
+  EXPECT_GT(std::abs(lit.dy), 0.5);  // "+" adds the two cells
+  EXPECT_NEAR(lit.dx, 0.8, 1e-5);    // per cell, 20x too small in metres
   EXPECT_NEAR(good.value, lit.value, 1e-7);
 }
 

@@ -114,7 +114,9 @@ TEST_F(CommandLine, MatchWritesOneResultPerScanAndFlagsBadLines) {
 
 TEST_F(CommandLine, ConventionalCsmAndPaperProfileRun) {
   const fs::path out = dir / "csm.jsonl";
-  EXPECT_EQ(run("match " + (dir / "case").string() + " --algo csm --out " + out.string() + " -q 2>/dev/null"), 2);
+  EXPECT_EQ(run("match " + (dir / "case").string() + " --algo csm --out " + out.string() +
+                " -q 2>/dev/null"),
+            2);
   EXPECT_EQ(read_jsonl(out).size(), 8u);
   EXPECT_EQ(run("match " + (dir / "case").string() + " --profile paper --iterations 5 --out " +
                 out.string() + " -q 2>/dev/null"),

@@ -62,7 +62,8 @@ TEST(HessianDerivs, MatchNumericallyDifferentiatedJacobian) {
       for (std::size_t k = 0; k < pts.size(); ++k) J(k, a) = -(fp[k] - fm[k]) / (2 * h);
     }
     const Eigen::Matrix3d H = J.transpose() * J;
-    const Eigen::Vector3d K = J.transpose() * Eigen::Map<const Eigen::VectorXd>(f0.data(), f0.size());
+    const Eigen::Vector3d K =
+        J.transpose() * Eigen::Map<const Eigen::VectorXd>(f0.data(), f0.size());
     if (H.norm() < 1.0) continue;  // no point on a wall
     ++compared;
     EXPECT_LT((hd.H - H).norm(), 1e-3 * H.norm()) << "H\n" << hd.H << "\nnumeric\n" << H;
@@ -106,7 +107,8 @@ TEST(SolveStep, SingularHStepsOnlyInObservedDirections) {
 }
 
 TEST(SolveStep, ZeroOrNonFiniteHGivesNoStep) {
-  const StepSolution zero = solve_step(Eigen::Matrix3d::Zero(), Eigen::Vector3d::Ones(), 1, true, 1e-3);
+  const StepSolution zero =
+      solve_step(Eigen::Matrix3d::Zero(), Eigen::Vector3d::Ones(), 1, true, 1e-3);
   EXPECT_FALSE(zero.solved);
   Eigen::Matrix3d bad = Eigen::Matrix3d::Identity();
   bad(0, 0) = std::numeric_limits<double>::quiet_NaN();
@@ -135,9 +137,11 @@ TEST(GaussNewtonRefiner, StepControlEndsTheOscillationAtAWallPeak) {
   // millimetres apart, both biased by millimetres to a centimetre.
   EXPECT_GT(testing::translation_error(a.pose, b.pose), 1e-3);
   EXPECT_GT(std::max(testing::translation_error(a.pose, truth),
-                     testing::translation_error(b.pose, truth)), 2e-3);
+                     testing::translation_error(b.pose, truth)),
+            2e-3);
 
-  const RefinementResult c = GaussNewtonRefiner().refine(level, buf, start, RefinerConfig{}, radius);
+  const RefinementResult c =
+      GaussNewtonRefiner().refine(level, buf, start, RefinerConfig{}, radius);
   EXPECT_TRUE(c.converged);
   EXPECT_LT(testing::translation_error(c.pose, truth), 5e-4);
   EXPECT_LT(testing::rotation_error(c.pose, truth), 1e-4);

@@ -18,7 +18,8 @@ class MapIo : public ::testing::Test {
   fs::path dir;
   void SetUp() override {
     dir = fs::temp_directory_path() /
-          ("nlocsm_map_io_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+          ("nlocsm_map_io_" +
+           std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     fs::create_directories(dir);
   }
   void TearDown() override { fs::remove_all(dir); }
@@ -116,8 +117,10 @@ TEST_F(MapIo, MalformedYamlGivesClearErrors) {
   expect_error(with("resolution: 0.05\norigin: [0, 0, 0]\n"), "missing key 'image'");
   expect_error(with("image: map.pgm\norigin: [0, 0, 0]\n"), "missing key 'resolution'");
   expect_error(with("image: map.pgm\nresolution: fast\norigin: [0, 0, 0]\n"), "bad value");
-  expect_error(with("image: map.pgm\nresolution: -1\norigin: [0, 0, 0]\n"), "resolution must be positive");
-  expect_error(with("image: map.pgm\nresolution: .nan\norigin: [0, 0, 0]\n"), "resolution must be positive");
+  expect_error(with("image: map.pgm\nresolution: -1\norigin: [0, 0, 0]\n"),
+               "resolution must be positive");
+  expect_error(with("image: map.pgm\nresolution: .nan\norigin: [0, 0, 0]\n"),
+               "resolution must be positive");
   expect_error(with("image: map.pgm\nresolution: 0.05\norigin: [0]\n"), "origin must be");
   expect_error(with("image: map.pgm\nresolution: 0.05\norigin: [0, 0, 0.5]\n"), "yaw");
   expect_error(with("image: map.pgm\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 3\n"), "negate");

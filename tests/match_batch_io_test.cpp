@@ -49,14 +49,16 @@ TEST(ScanLine, MalformedLinesSayWhatIsWrong) {
   expect_error(R"({"id":{},"points":[],"initial":[0,0,0]})", "'id' must be a string");
   expect_error(R"({"id":"x","points":[]})", "missing 'initial'", "x");
   expect_error(R"({"id":"x","points":[],"initial":[0,0]})", "initial must be", "x");
-  expect_error(R"({"id":"x","points":[],"initial":[0,null,0]})", "initial[1] must be a number", "x");
+  expect_error(R"({"id":"x","points":[],"initial":[0,null,0]})", "initial[1] must be a number",
+               "x");
   expect_error(R"({"id":"x","initial":[0,0,0]})", "exactly one of", "x");
   expect_error(R"({"id":"x","points":[[1]],"initial":[0,0,0]})", "points[0] must be [x, y]", "x");
   expect_error(R"({"id":"x","points":[[1,"a"]],"initial":[0,0,0]})", "points[0]", "x");
   expect_error(R"({"id":"x","points":{},"initial":[0,0,0]})", "'points' must be an array", "x");
   expect_error(R"({"id":"x","ranges":[1],"initial":[0,0,0]})", "needs 'angle_min'", "x");
-  expect_error(R"({"id":"x","ranges":[1,"z"],"angle_min":0,"angle_increment":0.1,"range_min":0,"range_max":9,"initial":[0,0,0]})",
-               "ranges[1] must be a number or null", "x");
+  expect_error(
+      R"({"id":"x","ranges":[1,"z"],"angle_min":0,"angle_increment":0.1,"range_min":0,"range_max":9,"initial":[0,0,0]})",
+      "ranges[1] must be a number or null", "x");
   expect_error(R"({"id":"x","points":[[1,1e999]],"initial":[0,0,0]})", "", "");  // overflow
 }
 

@@ -14,8 +14,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 TEST(PointsFromRanges, SkipsEveryKindOfNoReturn) {
   const LaserScanGeometry g{-std::numbers::pi / 2.0, std::numbers::pi / 4.0, 0.1, 10.0};
-  const std::vector<std::optional<double>> ranges = {2.0, std::nullopt, kNaN, kInf, 0.05,
-                                                     10.5, -1.0, 1.0};
+  const std::vector<std::optional<double>> ranges = {2.0,  std::nullopt, kNaN, kInf,
+                                                     0.05, 10.5,         -1.0, 1.0};
   const PointScan pts = points_from_ranges(g, ranges);
   ASSERT_EQ(pts.size(), 2u);
   // ranges[0] at -pi/2, ranges[7] at -pi/2 + 7 pi/4 = 5 pi/4.

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <random>
 
-#include <Eigen/LU>
 #include <gtest/gtest.h>
+#include <Eigen/LU>
 
 #include "nlocsm/sim/scenes.hpp"
 #include "test_support.hpp"
@@ -62,6 +62,10 @@ struct SceneCase {
   const char* name;
   sim::Scene (*make)();
 };
+
+void PrintTo(const SceneCase& c, std::ostream* os) {
+  *os << c.name;
+}
 
 class KnownAnswer : public ::testing::TestWithParam<SceneCase> {};
 

@@ -12,7 +12,8 @@
 namespace nlocsm::testing {
 
 /// A pose uniformly drawn over cells with `clearance` metres of free space around them.
-inline Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance, std::mt19937_64& rng) {
+inline Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance,
+                               std::mt19937_64& rng) {
   std::uniform_real_distribution<double> ux(grid.origin().x(),
                                             grid.origin().x() + grid.width() * grid.resolution());
   std::uniform_real_distribution<double> uy(grid.origin().y(),
@@ -22,10 +23,12 @@ inline Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance, st
   for (;;) {
     const Pose2D p{ux(rng), uy(rng), ut(rng)};
     const auto c = grid.world_to_cell({p.x, p.y});
-    if (!c || c->i < r || c->j < r || c->i >= grid.width() - r || c->j >= grid.height() - r) continue;
+    if (!c || c->i < r || c->j < r || c->i >= grid.width() - r || c->j >= grid.height() - r)
+      continue;
     bool clear = true;
     for (int dj = -r; clear && dj <= r; ++dj) {
-      for (int di = -r; clear && di <= r; ++di) clear = grid.probability({c->i + di, c->j + dj}) < 0.5f;
+      for (int di = -r; clear && di <= r; ++di)
+        clear = grid.probability({c->i + di, c->j + dj}) < 0.5f;
     }
     if (clear) return p;
   }

@@ -13,8 +13,8 @@
 namespace nlocsm {
 
 enum class GradientFormula {
-  kCorrected,      ///< d/dy uses M(P11) - M(P10), gradient scaled by 1/cell to world units
-  kPaperLiteral,   ///< eq. (4) read with "+" for the "±" and no 1/cell factor (kept to test it)
+  kCorrected,     ///< d/dy uses M(P11) - M(P10), gradient scaled by 1/cell to world units
+  kPaperLiteral,  ///< eq. (4) read with "+" for the "±" and no 1/cell factor (kept to test it)
 };
 
 struct BilinearSample {

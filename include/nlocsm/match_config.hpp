@@ -57,12 +57,12 @@ struct RefinerConfig {
 struct MatchConfig {
   Algorithm algorithm = Algorithm::kNloCsm;
   SearchWindow window;
-  int pool_factor = 4;                ///< SR: max-pooling factor of the coarse grid
+  int pool_factor = 4;  ///< SR: max-pooling factor of the coarse grid
   /// Search and Gauss-Newton run on p^cell_exponent instead of p: it weights confident walls over
   /// half-known cells of real maps (measured: 4 beats 1 on the intel and aces cases, see README).
   double cell_exponent = 4.0;
-  std::size_t max_points = 90;        ///< decimate to at most this many points (0: keep all)
-  double max_point_range_m = 100.0;   ///< points farther from the sensor are dropped
+  std::size_t max_points = 90;       ///< decimate to at most this many points (0: keep all)
+  double max_point_range_m = 100.0;  ///< points farther from the sensor are dropped
   RefinerConfig refiner;
 };
 

@@ -30,10 +30,10 @@ struct MatchResult {
   /// H = sum J^T J at `pose` on the full grid of the objective (p^cell_exponent), in
   /// (m, m, rad); sigma^2 * H^-1 approximates the covariance for a residual noise sigma.
   Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();
-  int rank = 0;                   ///< directions of `pose` that H observes (3 = all)
-  std::size_t points_used = 0;    ///< after filtering and decimation
-  std::size_t points_dropped = 0; ///< non-finite or farther than max_point_range_m
-  std::string message;            ///< why, when status is not ok
+  int rank = 0;                    ///< directions of `pose` that H observes (3 = all)
+  std::size_t points_used = 0;     ///< after filtering and decimation
+  std::size_t points_dropped = 0;  ///< non-finite or farther than max_point_range_m
+  std::string message;             ///< why, when status is not ok
 };
 
 class ScanMatcher {

@@ -33,7 +33,8 @@ inline void sum_rows(const std::uint8_t* row, const std::ptrdiff_t* offsets, std
 #else
     std::fill(part, part + kLanes, std::uint16_t{0});
     for (std::size_t k = k0; k < k1; ++k) {
-      for (int q = 0; q < kLanes; ++q) part[q] = static_cast<std::uint16_t>(part[q] + row[offsets[k] + q]);
+      for (int q = 0; q < kLanes; ++q)
+        part[q] = static_cast<std::uint16_t>(part[q] + row[offsets[k] + q]);
     }
 #endif
     for (int q = 0; q < kLanes; ++q) sums[q] += part[q];
@@ -47,8 +48,7 @@ int search_half_steps(double window, double step) {
   return static_cast<int>(std::floor(window / step + 0.5));
 }
 
-CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level,
-                                                  const PointBuffer& points,
+CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level, const PointBuffer& points,
                                                   const Pose2D& center,
                                                   const SearchWindow& window) {
   const int n = search_half_steps(window.linear_window_m, level.cell_size());
@@ -149,9 +149,10 @@ CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level,
   }
   best.raw_score = best_raw;
   best.candidates = static_cast<std::size_t>(side) * side * (2 * na + 1);
-  best.score = points.empty() ? 0.0
-                              : static_cast<double>(best_raw) /
-                                    (ProbabilityGrid::kCellScale * static_cast<double>(points.size()));
+  best.score = points.empty()
+                   ? 0.0
+                   : static_cast<double>(best_raw) /
+                         (ProbabilityGrid::kCellScale * static_cast<double>(points.size()));
   return best;
 }
 

@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 
 #include "nlocsm/bilinear_interpolator.hpp"
@@ -204,8 +204,8 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
   // the residual to zero and overshoots the peak, then oscillates around it.
   double radius = max_step > 0.0 ? max_step : std::numeric_limits<double>::infinity();
   for (int it = 0; it < cfg.max_iterations; ++it) {
-    StepSolution sol = solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse,
-                                  cfg.degeneracy_ratio);
+    StepSolution sol =
+        solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse, cfg.degeneracy_ratio);
     if (!sol.solved) break;  // singular or zero H: nothing observed to step in
     Eigen::Vector3d delta = sol.delta;
     double len = std::max(delta.head<2>().norm(), std::abs(delta(2)) * scale);

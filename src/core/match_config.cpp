@@ -4,7 +4,9 @@
 
 namespace nlocsm {
 
-MatchConfig default_profile() { return MatchConfig{}; }
+MatchConfig default_profile() {
+  return MatchConfig{};
+}
 
 MatchConfig paper_profile() {
   MatchConfig c;
@@ -35,8 +37,7 @@ std::optional<std::string> validate(const MatchConfig& c) {
       w.angular_window_rad > 3.2) {
     return "angular window must be in [0, 3.2] rad, got " + std::to_string(w.angular_window_rad);
   }
-  if (!std::isfinite(w.angular_step_rad) || w.angular_step_rad < 1e-5 ||
-      w.angular_step_rad > 3.2) {
+  if (!std::isfinite(w.angular_step_rad) || w.angular_step_rad < 1e-5 || w.angular_step_rad > 3.2) {
     return "angular step must be in [1e-5, 3.2] rad, got " + std::to_string(w.angular_step_rad);
   }
   if (w.angular_window_rad / w.angular_step_rad > 10000.0) {

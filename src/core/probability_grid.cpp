@@ -44,7 +44,10 @@ ProbabilityGrid::ProbabilityGrid(double resolution, Eigen::Vector2d origin, int 
 
 ProbabilityGrid::ProbabilityGrid(double resolution, Eigen::Vector2d origin, int width, int height,
                                  std::vector<std::uint8_t> cells)
-    : resolution_(resolution), origin_(origin), width_(width), height_(height),
+    : resolution_(resolution),
+      origin_(origin),
+      width_(width),
+      height_(height),
       cells_(std::move(cells)) {
   check_geometry(resolution, origin, width, height);
   if (cells_.size() != static_cast<std::size_t>(width) * height) {

@@ -42,8 +42,8 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
 
   const bool nlo = config_.algorithm == Algorithm::kNloCsm;
   const GridLevel& search_level = nlo ? pyramid_.coarsest() : pyramid_.finest();
-  const CorrelativeSearchResult coarse = search_.search(search_level, buffer_, start,
-                                                        config_.window);
+  const CorrelativeSearchResult coarse =
+      search_.search(search_level, buffer_, start, config_.window);
   if (coarse.raw_score == 0) {
     res.status = MatchStatus::kOutOfMap;
     res.message = "no point falls on an occupied cell anywhere in the search window";

@@ -41,13 +41,14 @@ bool next_token(const std::string& s, std::size_t& pos, std::string& tok) {
   return !tok.empty();
 }
 
-int header_int(const std::string& s, std::size_t& pos, const std::string& name,
-               const char* field, long max_value) {
+int header_int(const std::string& s, std::size_t& pos, const std::string& name, const char* field,
+               long max_value) {
   std::string tok;
   if (!next_token(s, pos, tok)) fail(name, std::string("truncated header: missing ") + field);
   long v = 0;
   for (char ch : tok) {
-    if (!std::isdigit(static_cast<unsigned char>(ch))) fail(name, std::string("bad ") + field + " '" + tok + "'");
+    if (!std::isdigit(static_cast<unsigned char>(ch)))
+      fail(name, std::string("bad ") + field + " '" + tok + "'");
     v = v * 10 + (ch - '0');
     if (v > max_value) fail(name, std::string(field) + " " + tok + " is out of range");
   }
@@ -83,7 +84,8 @@ PgmImage parse_pgm(const std::string& s, const std::string& name) {
   } else {
     std::string tok;
     for (std::size_t k = 0; k < count; ++k) {
-      if (!next_token(s, pos, tok)) fail(name, "truncated pixel data at pixel " + std::to_string(k));
+      if (!next_token(s, pos, tok))
+        fail(name, "truncated pixel data at pixel " + std::to_string(k));
       char* end = nullptr;
       const long v = std::strtol(tok.c_str(), &end, 10);
       if (*end != '\0' || v < 0) fail(name, "bad pixel value '" + tok + "'");
@@ -170,8 +172,9 @@ void save_map(const ProbabilityGrid& grid, const std::filesystem::path& yaml_pat
   }
   std::ofstream out(yaml_path);
   out.precision(17);
-  out << "image: " << pgm_path.filename().string() << "\nmode: scale\nresolution: "
-      << grid.resolution() << "\norigin: [" << grid.origin().x() << ", " << grid.origin().y()
+  out << "image: " << pgm_path.filename().string()
+      << "\nmode: scale\nresolution: " << grid.resolution() << "\norigin: [" << grid.origin().x()
+      << ", " << grid.origin().y()
       << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   if (!out) fail(yaml_path.string(), "cannot write");
 }

@@ -24,7 +24,9 @@ Pose2D read_pose(const json& v, const std::string& what) {
           finite_number(v[2], what + "[2]")};
 }
 
-json pose_json(const Pose2D& p) { return json::array({p.x, p.y, p.theta}); }
+json pose_json(const Pose2D& p) {
+  return json::array({p.x, p.y, p.theta});
+}
 
 }  // namespace
 
@@ -40,15 +42,20 @@ CaseSettings read_case_settings(const std::filesystem::path& path) {
   }
   if (!j.is_object()) throw std::runtime_error(path.string() + ": expected a JSON object");
   try {
-    if (j.contains("linear_window_m")) s.linear_window_m = finite_number(j["linear_window_m"], "linear_window_m");
-    if (j.contains("angular_window_rad")) s.angular_window_rad = finite_number(j["angular_window_rad"], "angular_window_rad");
-    if (j.contains("angular_step_rad")) s.angular_step_rad = finite_number(j["angular_step_rad"], "angular_step_rad");
+    if (j.contains("linear_window_m"))
+      s.linear_window_m = finite_number(j["linear_window_m"], "linear_window_m");
+    if (j.contains("angular_window_rad"))
+      s.angular_window_rad = finite_number(j["angular_window_rad"], "angular_window_rad");
+    if (j.contains("angular_step_rad"))
+      s.angular_step_rad = finite_number(j["angular_step_rad"], "angular_step_rad");
     if (j.contains("pool_factor")) {
-      if (!j["pool_factor"].is_number_integer()) throw std::runtime_error("pool_factor must be an integer");
+      if (!j["pool_factor"].is_number_integer())
+        throw std::runtime_error("pool_factor must be an integer");
       s.pool_factor = j["pool_factor"].get<int>();
     }
     if (j.contains("max_points")) {
-      if (!j["max_points"].is_number_unsigned()) throw std::runtime_error("max_points must be a non-negative integer");
+      if (!j["max_points"].is_number_unsigned())
+        throw std::runtime_error("max_points must be a non-negative integer");
       s.max_points = j["max_points"].get<std::size_t>();
     }
   } catch (const std::exception& e) {
@@ -86,7 +93,8 @@ ScanRecord parse_scan_line(const std::string& line, std::string* id_out) {
   if (!j.contains("initial")) throw std::runtime_error("missing 'initial'");
   rec.initial = read_pose(j["initial"], "initial");
   const bool has_points = j.contains("points"), has_ranges = j.contains("ranges");
-  if (has_points == has_ranges) throw std::runtime_error("needs exactly one of 'points' and 'ranges'");
+  if (has_points == has_ranges)
+    throw std::runtime_error("needs exactly one of 'points' and 'ranges'");
   if (has_points) {
     const json& pts = j["points"];
     if (!pts.is_array()) throw std::runtime_error("'points' must be an array of [x, y]");
@@ -140,7 +148,8 @@ std::string format_result_line(const std::string& id, const MatchResult& r, doub
   j["points"] = r.points_used;
   j["rank"] = r.rank;
   json h = json::array();
-  for (int a = 0; a < 3; ++a) h.push_back(json::array({r.hessian(a, 0), r.hessian(a, 1), r.hessian(a, 2)}));
+  for (int a = 0; a < 3; ++a)
+    h.push_back(json::array({r.hessian(a, 0), r.hessian(a, 1), r.hessian(a, 2)}));
   j["hessian"] = h;
   if (!r.message.empty()) j["message"] = r.message;
   return j.dump();

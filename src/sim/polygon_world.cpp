@@ -45,8 +45,8 @@ std::optional<double> PolygonWorld::cast_ray(const Eigen::Vector2d& origin, doub
     const double denom = cross(dir, e);
     if (std::abs(denom) < 1e-12) continue;  // parallel
     const Eigen::Vector2d q = w.a - origin;
-    const double t = cross(q, e) / denom;   // along the ray
-    const double u = cross(q, dir) / denom; // along the wall
+    const double t = cross(q, e) / denom;    // along the ray
+    const double u = cross(q, dir) / denom;  // along the wall
     if (t > 1e-9 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
   }
   if (best <= max_range) return best;
@@ -71,14 +71,12 @@ std::vector<std::optional<double>> PolygonWorld::simulate_ranges(const Pose2D& p
 PointScan PolygonWorld::simulate_scan(const Pose2D& pose, const LaserModel& laser,
                                       std::mt19937_64* rng) const {
   const auto ranges = simulate_ranges(pose, laser, rng);
-  return points_from_ranges({laser.angle_min, laser.angle_increment, laser.range_min,
-                             laser.range_max},
-                            ranges);
+  return points_from_ranges(
+      {laser.angle_min, laser.angle_increment, laser.range_min, laser.range_max}, ranges);
 }
 
-ProbabilityGrid PolygonWorld::rasterize(double resolution, const Eigen::Vector2d& origin,
-                                        int width, int height, double wall_p,
-                                        double free_p) const {
+ProbabilityGrid PolygonWorld::rasterize(double resolution, const Eigen::Vector2d& origin, int width,
+                                        int height, double wall_p, double free_p) const {
   ProbabilityGrid grid(resolution, origin, width, height, free_p);
   const double half = 0.5 * resolution + 1e-9;
   for (const Wall& w : walls_) {
@@ -87,8 +85,10 @@ ProbabilityGrid PolygonWorld::rasterize(double resolution, const Eigen::Vector2d
     const Eigen::Vector2d hi = w.a.cwiseMax(w.b).array() + resolution;
     const int i0 = std::max(0, static_cast<int>(std::floor((lo.x() - origin.x()) / resolution)));
     const int j0 = std::max(0, static_cast<int>(std::floor((lo.y() - origin.y()) / resolution)));
-    const int i1 = std::min(width - 1, static_cast<int>(std::floor((hi.x() - origin.x()) / resolution)));
-    const int j1 = std::min(height - 1, static_cast<int>(std::floor((hi.y() - origin.y()) / resolution)));
+    const int i1 =
+        std::min(width - 1, static_cast<int>(std::floor((hi.x() - origin.x()) / resolution)));
+    const int j1 =
+        std::min(height - 1, static_cast<int>(std::floor((hi.y() - origin.y()) / resolution)));
     for (int j = j0; j <= j1; ++j) {
       for (int i = i0; i <= i1; ++i) {
         const CellIndex c{i, j};

@@ -11,8 +11,12 @@ Scene corner_room() {
   return s;
 }
 
-Pose2D corner_truth() { return {7.992798, 14.028616, 0.0594 * std::numbers::pi / 180.0}; }
-Pose2D corner_initial() { return {7.90, 14.10, 0.5 * std::numbers::pi / 180.0}; }
+Pose2D corner_truth() {
+  return {7.992798, 14.028616, 0.0594 * std::numbers::pi / 180.0};
+}
+Pose2D corner_initial() {
+  return {7.90, 14.10, 0.5 * std::numbers::pi / 180.0};
+}
 
 Scene indoor_scene() {
   Scene s;
@@ -24,8 +28,8 @@ Scene indoor_scene() {
   w.add_wall({6.025, 10.025}, {7.925, 10.025});
   w.add_wall({4.025, 10.025}, {4.025, 12.025});  // wall with a door
   w.add_wall({4.025, 13.025}, {4.025, 14.925});
-  w.add_wall({2.025, 1.525}, {2.025, 3.525});    // free-standing
-  w.add_wall({5.0, 6.5}, {6.8, 8.3});            // slanted
+  w.add_wall({2.025, 1.525}, {2.025, 3.525});  // free-standing
+  w.add_wall({5.0, 6.5}, {6.8, 8.3});          // slanted
   w.add_box({6.0, 2.0}, {0.6, 0.4}, 0.0);
   w.add_box({1.5, 7.5}, {0.5, 0.5}, 0.0);
   w.add_box({2.5, 12.5}, {0.8, 0.3}, 0.5);

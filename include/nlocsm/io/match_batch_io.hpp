@@ -29,7 +29,7 @@ void apply(const CaseSettings& settings, MatchConfig& config);
 
 struct ScanRecord {
   std::string id;
-  PointScan points;            ///< sensor frame, from `points` or converted from `ranges`
+  PointScan points;  ///< sensor frame, from `points` or converted from `ranges`
   Pose2D initial;
   std::size_t raw_readings = 0;  ///< entries in `ranges` or `points`
 };

@@ -48,8 +48,8 @@ class PolygonWorld {
   /// Sensor-frame points of a scan at `pose`.
   PointScan simulate_scan(const Pose2D& pose, const LaserModel& laser, std::mt19937_64* rng) const;
   /// Cells whose centre lies within resolution/2 of a wall get `wall_p`, all others `free_p`.
-  ProbabilityGrid rasterize(double resolution, const Eigen::Vector2d& origin, int width,
-                            int height, double wall_p = 0.9, double free_p = 0.1) const;
+  ProbabilityGrid rasterize(double resolution, const Eigen::Vector2d& origin, int width, int height,
+                            double wall_p = 0.9, double free_p = 0.1) const;
 
  private:
   std::vector<Wall> walls_;
