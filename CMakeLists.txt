@@ -43,6 +43,7 @@ add_library(nlocsm_core
   src/core/gauss_newton_refiner.cpp
   src/core/match_config.cpp
   src/core/match_status.cpp
+  src/core/matching_engine.cpp
   src/core/scan_matcher.cpp)
 target_include_directories(nlocsm_core PUBLIC include)
 target_link_libraries(nlocsm_core PUBLIC Eigen3::Eigen PRIVATE nlocsm_warnings)
@@ -52,6 +53,17 @@ add_library(nlocsm_sim
   src/sim/polygon_world.cpp
   src/sim/scenes.cpp)
 target_link_libraries(nlocsm_sim PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+
+# Accelerator model: bit-accurate fixed-point datapath, CORDIC, cycle-accurate pipeline,
+# register-level interface and its driver (a MatchingEngine).
+add_library(nlocsm_accel
+  src/accel/fixed_point.cpp
+  src/accel/cordic.cpp
+  src/accel/fixed_point_datapath.cpp
+  src/accel/pipeline_timing.cpp
+  src/accel/accelerator_model.cpp
+  src/accel/fixed_point_engine.cpp)
+target_link_libraries(nlocsm_accel PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
 
 # I/O: map_server maps, match-batch JSONL, PNG pictures.
 add_library(nlocsm_io
@@ -65,7 +77,8 @@ add_executable(nlocsm
   apps/nlocsm_main.cpp
   apps/match_command.cpp
   apps/demo_command.cpp)
-target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_io nlocsm_sim nlocsm_warnings CLI11::CLI11)
+target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_io nlocsm_sim nlocsm_warnings
+                      CLI11::CLI11)
 
 if(NLOCSM_BUILD_TESTS)
   enable_testing()

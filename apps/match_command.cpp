@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "nlocsm/accel/fixed_point_engine.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/match_batch_io.hpp"
 #include "nlocsm/scan_matcher.hpp"
@@ -32,6 +33,7 @@ struct MatchOptions {
   std::optional<std::size_t> max_points;
   std::optional<double> cell_exponent;
   std::string pooled_residual;
+  std::string engine = "float";
   bool quiet = false;
 };
 
@@ -54,7 +56,16 @@ int run_match(const MatchOptions& o) {
   }
   if (auto err = validate(*config)) throw std::runtime_error("bad parameter: " + *err);
 
-  ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config);
+  accel::FixedPointEngine* fixed = nullptr;
+  std::unique_ptr<MatchingEngine> engine;
+  if (o.engine == "fixed") {
+    auto e = std::make_unique<accel::FixedPointEngine>();
+    fixed = e.get();
+    engine = std::move(e);
+  }
+  ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config, std::move(engine));
+  const double clock_hz = accel::AcceleratorConfig{}.power.clock_hz;
+  std::vector<double> frame_cycles;
 
   std::ifstream scans(dir / "scans.jsonl");
   if (!scans) throw std::runtime_error((dir / "scans.jsonl").string() + ": cannot open");
@@ -83,11 +94,18 @@ int run_match(const MatchOptions& o) {
       ++bad_lines;
       continue;
     }
+    if (fixed) fixed->driver().reset_ledger();
     const auto t0 = std::chrono::steady_clock::now();
     const MatchResult res = matcher.match(rec.points, rec.initial);
     const auto t1 = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    out << io::format_result_line(rec.id, res, us) << "\n";
+    std::vector<std::pair<std::string, double>> extra;
+    if (fixed) {
+      const auto cycles = static_cast<double>(fixed->driver().ledger().total());
+      extra = {{"accel_cycles", cycles}, {"accel_time_us", cycles / clock_hz * 1e6}};
+      frame_cycles.push_back(cycles);
+    }
+    out << io::format_result_line(rec.id, res, us, extra) << "\n";
     ++statuses[std::string(to_string(res.status))];
     times.push_back(us);
   }
@@ -99,6 +117,12 @@ int run_match(const MatchOptions& o) {
               << o.profile << " profile):";
     for (const auto& [name, count] : statuses) std::cerr << " " << name << "=" << count;
     if (!times.empty()) std::cerr << "; median time " << times[times.size() / 2] << " us";
+    if (!frame_cycles.empty()) {
+      std::sort(frame_cycles.begin(), frame_cycles.end());
+      const double c = frame_cycles[frame_cycles.size() / 2];
+      std::cerr << "; accelerator model: median " << c << " clocks = " << c / clock_hz * 1e3
+                << " ms per frame at " << clock_hz / 1e6 << " MHz";
+    }
     std::cerr << "\n";
   }
   return bad_lines > 0 ? 2 : 0;
@@ -140,6 +164,9 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--pooled-residual", opts->pooled_residual,
                   "Residual on the pooled levels: peak - M (default profile) or one: 1 - M")
       ->check(CLI::IsMember({"peak", "one"}));
+  cmd->add_option("--engine", opts->engine,
+                  "float (reference) or fixed (the bit-accurate accelerator model)")
+      ->check(CLI::IsMember({"float", "fixed"}));
   cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
   cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });
 }

@@ -6,7 +6,7 @@ target_include_directories(nlocsm_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_
 
 function(nlocsm_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE nlocsm_core nlocsm_io nlocsm_sim nlocsm_test_support
+  target_link_libraries(${name} PRIVATE nlocsm_core nlocsm_accel nlocsm_io nlocsm_sim nlocsm_test_support
                         nlocsm_warnings GTest::gtest_main ${ARGN})
   target_compile_definitions(${name} PRIVATE
     NLOCSM_SHARED_DIR="${NLOCSM_SHARED_DIR}"

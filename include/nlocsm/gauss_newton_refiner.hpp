@@ -48,9 +48,15 @@ struct RefinementResult {
   bool converged = false;
 };
 
+class MatchingEngine;
+
 class GaussNewtonRefiner {
  public:
+  /// Refines on `level` through `engine` (whose scan is already set; the level becomes its map).
   /// `length_scale`: RMS distance of the points from the sensor (m).
+  RefinementResult refine(MatchingEngine& engine, const GridLevel& level, const Pose2D& start,
+                          const RefinerConfig& config, double length_scale) const;
+  /// The same with the float reference engine.
   RefinementResult refine(const GridLevel& level, const PointBuffer& points, const Pose2D& start,
                           const RefinerConfig& config, double length_scale) const;
 };

@@ -3,6 +3,7 @@
 // (Algorithm 1), composed of the pieces in this folder:
 //   prepare_scan -> CorrelativeSearch on the pooled level -> GaussNewtonRefiner per level.
 
+#include <memory>
 #include <string>
 
 #include <Eigen/Core>
@@ -12,6 +13,7 @@
 #include "nlocsm/grid_pyramid.hpp"
 #include "nlocsm/match_config.hpp"
 #include "nlocsm/match_status.hpp"
+#include "nlocsm/matching_engine.hpp"
 #include "nlocsm/point_buffer.hpp"
 #include "nlocsm/point_scan.hpp"
 #include "nlocsm/pose2d.hpp"
@@ -39,7 +41,9 @@ struct MatchResult {
 class ScanMatcher {
  public:
   /// Throws std::invalid_argument when `config` is unusable (see validate()) or the grid is empty.
-  ScanMatcher(ProbabilityGrid grid, const MatchConfig& config);
+  /// `engine` computes scores and H/K (nullptr: the float reference).
+  ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
+              std::unique_ptr<MatchingEngine> engine = nullptr);
 
   /// Never throws on bad scans or poses; the status says what went wrong. Reuses internal buffers:
   /// one matcher per thread.
@@ -48,13 +52,14 @@ class ScanMatcher {
   const ProbabilityGrid& grid() const { return grid_; }
   const GridPyramid& pyramid() const { return pyramid_; }
   const MatchConfig& config() const { return config_; }
+  MatchingEngine& engine() { return *engine_; }
 
  private:
   ProbabilityGrid grid_;
   MatchConfig config_;
   GridPyramid pyramid_;
   GridLevel probabilities_;  ///< the full grid as given, for the reported score
-  CorrelativeSearch search_;
+  std::unique_ptr<MatchingEngine> engine_;
   GaussNewtonRefiner refiner_;
   PointBuffer buffer_;
 };

@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "nlocsm/bilinear_interpolator.hpp"
+#include "nlocsm/matching_engine.hpp"
 
 namespace nlocsm {
 namespace {
@@ -191,10 +192,19 @@ StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, doub
 RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointBuffer& points,
                                             const Pose2D& start, const RefinerConfig& cfg,
                                             double length_scale) const {
+  FloatEngine engine(cfg.gradient);
+  engine.set_scan(points);
+  return refine(engine, level, start, cfg, length_scale);
+}
+
+RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLevel& level,
+                                            const Pose2D& start, const RefinerConfig& cfg,
+                                            double length_scale) const {
+  engine.set_map(level);
   RefinementResult res;
   res.pose = start;
   const float target = cfg.pooled_residual_to_map_peak && level.factor() > 1 ? level.peak() : 1.0f;
-  res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient, target);
+  res.at_pose = engine.hessian_derivs(res.pose, target);
   res.evaluations = 1;
   const double tol = cfg.convergence_cell_fraction * level.cell_size();
   const double max_step = cfg.max_step_cells * level.cell_size();
@@ -215,7 +225,7 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
       const Pose2D next{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
       if (!next.is_finite()) break;
       res.pose = next;
-      res.at_pose = compute_hessian_derivs(level, points, res.pose, cfg.gradient, target);
+      res.at_pose = engine.hessian_derivs(res.pose, target);
       ++res.evaluations;
       ++res.iterations;
       continue;
@@ -230,7 +240,7 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
       len = radius;
     }
     const Pose2D trial{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
-    HessianDerivs hd = compute_hessian_derivs(level, points, trial, cfg.gradient, target);
+    HessianDerivs hd = engine.hessian_derivs(trial, target);
     ++res.evaluations;
     if (hd.cost < res.at_pose.cost) {
       res.pose = trial;

@@ -6,8 +6,10 @@
 
 namespace nlocsm {
 
-ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config)
-    : grid_(std::move(grid)), config_(config) {
+ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
+                         std::unique_ptr<MatchingEngine> engine)
+    : grid_(std::move(grid)), config_(config), engine_(std::move(engine)) {
+  if (!engine_) engine_ = std::make_unique<FloatEngine>(config_.refiner.gradient);
   if (auto err = validate(config_)) throw std::invalid_argument(*err);
   if (grid_.empty()) throw std::invalid_argument("the map is empty");
   pyramid_ = GridPyramid(grid_, config_.pool_factor, config_.cell_exponent);
@@ -42,15 +44,17 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
 
   const bool nlo = config_.algorithm == Algorithm::kNloCsm;
   const GridLevel& search_level = nlo ? pyramid_.coarsest() : pyramid_.finest();
-  const CorrelativeSearchResult coarse =
-      search_.search(search_level, buffer_, start, config_.window);
+  engine_->set_scan(buffer_);
+  engine_->set_map(search_level);
+  const CorrelativeSearchResult coarse = engine_->search(start, config_.window);
   if (coarse.raw_score == 0) {
     res.status = MatchStatus::kOutOfMap;
     res.message = "no point falls on an occupied cell anywhere in the search window";
     return res;
   }
   res.coarse_pose = coarse.pose;
-  res.coarse_score = coarse.score;
+  res.coarse_score = static_cast<double>(coarse.raw_score) /
+                     (ProbabilityGrid::kCellScale * static_cast<double>(buffer_.size()));
   res.pose = coarse.pose;
 
   std::optional<HessianDerivs> final_hd;  // H, K on the full grid at res.pose, when known
@@ -60,7 +64,7 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
     RefinerConfig pooled = config_.refiner;
     pooled.convergence_cell_fraction = config_.refiner.pooled_convergence_cell_fraction;
     for (std::size_t l = first + 1; l-- > 0;) {
-      const RefinementResult r = refiner_.refine(levels[l], buffer_, res.pose,
+      const RefinementResult r = refiner_.refine(*engine_, levels[l], res.pose,
                                                  l == 0 ? config_.refiner : pooled, length_scale);
       res.pose = r.pose;
       res.iterations += r.iterations;
@@ -68,8 +72,11 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
       if (l == 0) final_hd = r.at_pose;
     }
   }
-  const HessianDerivs hd =
-      final_hd ? *final_hd : compute_hessian_derivs(pyramid_.finest(), buffer_, res.pose);
+  if (!final_hd) {
+    engine_->set_map(pyramid_.finest());
+    final_hd = engine_->hessian_derivs(res.pose, 1.0f);
+  }
+  const HessianDerivs& hd = *final_hd;
   res.hessian = hd.H;
   res.score = compute_hessian_derivs(probabilities_, buffer_, res.pose).value_sum /
               static_cast<double>(buffer_.size());

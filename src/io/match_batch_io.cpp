@@ -134,7 +134,8 @@ ScanRecord parse_scan_line(const std::string& line, std::string* id_out) {
   return rec;
 }
 
-std::string format_result_line(const std::string& id, const MatchResult& r, double time_us) {
+std::string format_result_line(const std::string& id, const MatchResult& r, double time_us,
+                               const std::vector<std::pair<std::string, double>>& extra) {
   json j;
   j["id"] = id;
   j["pose"] = pose_json(r.pose);
@@ -152,6 +153,7 @@ std::string format_result_line(const std::string& id, const MatchResult& r, doub
     h.push_back(json::array({r.hessian(a, 0), r.hessian(a, 1), r.hessian(a, 2)}));
   j["hessian"] = h;
   if (!r.message.empty()) j["message"] = r.message;
+  for (const auto& [key, value] : extra) j[key] = value;
   return j.dump();
 }
 

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nlocsm/match_config.hpp"
 #include "nlocsm/point_scan.hpp"
@@ -38,8 +40,9 @@ struct ScanRecord {
 /// id whenever one could be read, even if the rest of the line is bad.
 ScanRecord parse_scan_line(const std::string& line, std::string* id_out = nullptr);
 
-/// One results.jsonl line (no trailing newline) for a match.
-std::string format_result_line(const std::string& id, const MatchResult& result, double time_us);
+/// One results.jsonl line (no trailing newline) for a match, with optional extra numeric keys.
+std::string format_result_line(const std::string& id, const MatchResult& result, double time_us,
+                               const std::vector<std::pair<std::string, double>>& extra = {});
 /// A results line for a scan line that could not be read: pose null, status "bad_input".
 std::string format_error_line(const std::string& id, const std::string& error);
 

@@ -1,0 +1,52 @@
+#pragma once
+// The accelerator as the SoC sees it (Section 4.1): 32-bit control and result registers on an
+// AXI-Lite bus, and AXI-Stream DMA channels that fill the map and scan local memories. The
+// driver talks only to this interface, so a register-level RTL simulation can replace the C++
+// model behind it.
+
+#include <cstdint>
+#include <span>
+
+namespace nlocsm::accel {
+
+namespace reg {
+inline constexpr std::uint32_t kCtrl = 0x00;       ///< bit 0 start, bit 1 mode (1 = H/K)
+inline constexpr std::uint32_t kStatus = 0x04;     ///< bit 0 busy, bit 1 done (write 1 clears), bit 2 error
+inline constexpr std::uint32_t kMapRowLen = 0x08;  ///< map width in cells (row_len of eqs. 5-8)
+inline constexpr std::uint32_t kMapRows = 0x0C;
+inline constexpr std::uint32_t kPoints = 0x10;     ///< points in the scan memory
+inline constexpr std::uint32_t kPoseX = 0x14;      ///< coordinate format, two's complement
+inline constexpr std::uint32_t kPoseY = 0x18;
+inline constexpr std::uint32_t kPoseTheta = 0x1C;  ///< angle register, radians
+inline constexpr std::uint32_t kTarget = 0x20;     ///< residual target, value format
+inline constexpr std::uint32_t kScoreLo = 0x24;
+inline constexpr std::uint32_t kScoreHi = 0x28;
+/// H diagonal 0..2, H off-diagonal (01, 02, 12), K 0..2, sum f^2: ten 64-bit (lo, hi) pairs.
+inline constexpr std::uint32_t kResults = 0x40;
+inline constexpr std::uint32_t kCyclesLo = 0x90;   ///< accelerator clocks since reset
+inline constexpr std::uint32_t kCyclesHi = 0x94;
+
+inline constexpr std::uint32_t kCtrlStart = 1u << 0;
+inline constexpr std::uint32_t kCtrlModeHessian = 1u << 1;
+inline constexpr std::uint32_t kStatusBusy = 1u << 0;
+inline constexpr std::uint32_t kStatusDone = 1u << 1;
+inline constexpr std::uint32_t kStatusError = 1u << 2;
+}  // namespace reg
+
+enum class StreamChannel {
+  kMap,   ///< cells, row-major from row 0 (bottom); resets the map write pointer
+  kScan,  ///< points as two little-endian int32 words (x, y, coordinate format)
+};
+
+class AcceleratorBus {
+ public:
+  virtual ~AcceleratorBus() = default;
+  virtual void write_register(std::uint32_t address, std::uint32_t value) = 0;
+  virtual std::uint32_t read_register(std::uint32_t address) = 0;
+  /// A DMA transfer into local memory; returns the clocks it took.
+  virtual std::uint64_t stream(StreamChannel channel, std::span<const std::uint8_t> bytes) = 0;
+  /// Blocks until the completion interrupt.
+  virtual void wait_for_interrupt() = 0;
+};
+
+}  // namespace nlocsm::accel

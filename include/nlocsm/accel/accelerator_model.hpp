@@ -1,0 +1,42 @@
+#pragma once
+// The accelerator behind the bus: register file, map and scan local memories, CORDIC angle
+// calculator, the bit-accurate datapath and the cycle counter of the pipeline timing.
+
+#include <cstdint>
+#include <vector>
+
+#include "nlocsm/accel/accelerator_bus.hpp"
+#include "nlocsm/accel/accelerator_config.hpp"
+#include "nlocsm/accel/fixed_point_datapath.hpp"
+#include "nlocsm/accel/pipeline_timing.hpp"
+
+namespace nlocsm::accel {
+
+class AcceleratorModel final : public AcceleratorBus {
+ public:
+  explicit AcceleratorModel(const AcceleratorConfig& config);
+
+  void write_register(std::uint32_t address, std::uint32_t value) override;
+  std::uint32_t read_register(std::uint32_t address) override;
+  std::uint64_t stream(StreamChannel channel, std::span<const std::uint8_t> bytes) override;
+  void wait_for_interrupt() override {}  // the model finishes within write_register(kCtrl)
+
+  const AcceleratorConfig& config() const { return config_; }
+  std::uint64_t cycles() const { return cycles_; }
+  const FixedPointDatapath& datapath() const { return datapath_; }
+
+ private:
+  void run(bool hessian);
+
+  AcceleratorConfig config_;
+  FixedPointDatapath datapath_;
+  MapMemory map_;
+  std::vector<PointRegister> scan_;
+  std::uint32_t status_ = 0;
+  std::uint32_t map_row_len_ = 0, map_rows_ = 0, points_ = 0;
+  std::int64_t pose_x_ = 0, pose_y_ = 0, pose_theta_ = 0, target_ = 0;
+  Accumulators result_;
+  std::uint64_t cycles_ = 0;
+};
+
+}  // namespace nlocsm::accel

@@ -1,0 +1,97 @@
+#pragma once
+// The host side of the accelerator (the driver) as a MatchingEngine: it converts the map and the
+// scan into the local-memory formats and streams them, writes the pose registers, starts the
+// score or H/K computation, waits for the interrupt and reads the results back, counting the
+// clocks of every step. NLO-CSM runs end to end on it through ScanMatcher.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "nlocsm/accel/accelerator_bus.hpp"
+#include "nlocsm/accel/accelerator_config.hpp"
+#include "nlocsm/accel/accelerator_model.hpp"
+#include "nlocsm/matching_engine.hpp"
+
+namespace nlocsm::accel {
+
+/// Where the clocks of a frame went, on the accelerator's clock.
+struct CycleLedger {
+  std::uint64_t map_transfers = 0, map_transfer_cycles = 0, map_bytes = 0;
+  std::uint64_t scan_transfers = 0, scan_transfer_cycles = 0;
+  std::uint64_t score_calls = 0, score_cycles = 0;       ///< accelerator work, coarse mode
+  std::uint64_t hessian_calls = 0, hessian_cycles = 0;   ///< accelerator work, fine mode
+  std::uint64_t bus_cycles = 0;        ///< register accesses and interrupts
+  std::uint64_t host_solve_cycles = 0; ///< 3x3 solve and pose update per iteration
+  std::uint64_t total() const {
+    return map_transfer_cycles + scan_transfer_cycles + score_cycles + hessian_cycles +
+           bus_cycles + host_solve_cycles;
+  }
+};
+
+class AcceleratorDriver final : public MatchingEngine {
+ public:
+  /// `bus` must outlive the driver.
+  AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config);
+
+  void set_map(const GridLevel& level) override;
+  void set_scan(const PointBuffer& points) override;
+  std::uint64_t score(const Pose2D& pose) override;
+  HessianDerivs hessian_derivs(const Pose2D& pose, float target) override;
+  /// H and K exactly as the accelerator returns them: cells and radians (no host scaling).
+  HessianDerivs hessian_derivs_in_cells(const Pose2D& pose, float target);
+
+  const CycleLedger& ledger() const { return ledger_; }
+  void reset_ledger() { ledger_ = {}; }
+  /// True when every map and scan so far fitted the local memories.
+  bool fits_local_memory() const { return fits_; }
+
+ protected:
+  double map_cell_size() const override { return level_->cell_size(); }
+
+ private:
+  void upload_scan_if_needed();
+  void write_pose(const Pose2D& pose, double centre_offset);
+  std::uint64_t read64(std::uint32_t address);
+  void write(std::uint32_t address, std::uint32_t value);
+  void start_and_wait(bool hessian);
+
+  AcceleratorBus& bus_;
+  AcceleratorConfig config_;
+  const GridLevel* level_ = nullptr;
+  const PointBuffer* points_ = nullptr;
+  const GridLevel* resident_level_ = nullptr;  // what the map memory holds
+  const PointBuffer* resident_scan_ = nullptr;
+  double resident_scan_cell_ = 0.0;
+  std::size_t resident_scan_size_ = 0;
+  CycleLedger ledger_;
+  bool fits_ = true;
+};
+
+/// The accelerator model and its driver in one engine (`nlocsm match --engine fixed`).
+class FixedPointEngine final : public MatchingEngine {
+ public:
+  explicit FixedPointEngine(const AcceleratorConfig& config = {});
+
+  void set_map(const GridLevel& level) override { driver_->set_map(level); }
+  void set_scan(const PointBuffer& points) override { driver_->set_scan(points); }
+  std::uint64_t score(const Pose2D& pose) override { return driver_->score(pose); }
+  HessianDerivs hessian_derivs(const Pose2D& pose, float target) override {
+    return driver_->hessian_derivs(pose, target);
+  }
+  CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window) override {
+    return driver_->search(center, window);
+  }
+
+  AcceleratorDriver& driver() { return *driver_; }
+  const AcceleratorModel& model() const { return *model_; }
+
+ protected:
+  double map_cell_size() const override { return 0.0; }  // search() is the driver's
+
+ private:
+  std::unique_ptr<AcceleratorModel> model_;
+  std::unique_ptr<AcceleratorDriver> driver_;
+};
+
+}  // namespace nlocsm::accel

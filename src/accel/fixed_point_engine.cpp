@@ -1,0 +1,147 @@
+#include "nlocsm/accel/fixed_point_engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "nlocsm/accel/fixed_point.hpp"
+
+namespace nlocsm::accel {
+namespace {
+
+std::uint32_t as_register(std::int64_t raw) {
+  return static_cast<std::uint32_t>(static_cast<std::int32_t>(raw));
+}
+
+}  // namespace
+
+AcceleratorDriver::AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config)
+    : bus_(bus), config_(config) {}
+
+void AcceleratorDriver::write(std::uint32_t address, std::uint32_t value) {
+  bus_.write_register(address, value);
+  ledger_.bus_cycles += config_.timing.bus_access_cycles;
+}
+
+std::uint64_t AcceleratorDriver::read64(std::uint32_t address) {
+  const std::uint64_t lo = bus_.read_register(address);
+  const std::uint64_t hi = bus_.read_register(address + 4);
+  ledger_.bus_cycles += 2 * config_.timing.bus_access_cycles;
+  return lo | (hi << 32);
+}
+
+void AcceleratorDriver::set_map(const GridLevel& level) {
+  level_ = &level;
+  if (resident_level_ == &level) return;
+  // Local memory holds c / 256: the host rescales the grid's c / 255 (255 saturates at 255/256).
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(level.width()) * level.height());
+  for (int j = 0; j < level.height(); ++j) {
+    for (int i = 0; i < level.width(); ++i) {
+      const int c = level.at(i, j);
+      bytes[static_cast<std::size_t>(j) * level.width() + i] =
+          static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
+    }
+  }
+  write(reg::kMapRowLen, static_cast<std::uint32_t>(level.width()));
+  write(reg::kMapRows, static_cast<std::uint32_t>(level.height()));
+  ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kMap, bytes);
+  ++ledger_.map_transfers;
+  ledger_.map_bytes += bytes.size();
+  if (bytes.size() > config_.memory.map_bytes) fits_ = false;
+  resident_level_ = &level;
+}
+
+void AcceleratorDriver::set_scan(const PointBuffer& points) {
+  points_ = &points;
+  resident_scan_ = nullptr;  // contents may have changed: upload before the next call
+}
+
+void AcceleratorDriver::upload_scan_if_needed() {
+  const double cell = level_->cell_size();
+  if (resident_scan_ == points_ && resident_scan_cell_ == cell &&
+      resident_scan_size_ == points_->size()) {
+    return;
+  }
+  // Points in cells of the resident map, coordinate format.
+  const FixedFormat f = config_.datapath.coordinate();
+  std::vector<std::uint8_t> bytes(points_->size() * 8);
+  for (std::size_t k = 0; k < points_->size(); ++k) {
+    const std::int32_t xy[2] = {static_cast<std::int32_t>(quantize(points_->x[k] / cell, f)),
+                                static_cast<std::int32_t>(quantize(points_->y[k] / cell, f))};
+    std::memcpy(bytes.data() + 8 * k, xy, 8);
+  }
+  write(reg::kPoints, static_cast<std::uint32_t>(points_->size()));
+  ledger_.scan_transfer_cycles += bus_.stream(StreamChannel::kScan, bytes);
+  ++ledger_.scan_transfers;
+  const std::size_t point_bytes = 2 * ((f.bits + 7) / 8);
+  if (points_->size() * point_bytes > config_.memory.scan_bytes) fits_ = false;
+  resident_scan_ = points_;
+  resident_scan_cell_ = cell;
+  resident_scan_size_ = points_->size();
+}
+
+void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
+  const FixedFormat f = config_.datapath.coordinate();
+  const double ic = level_->inv_cell_size();
+  write(reg::kPoseX, as_register(quantize((pose.x - level_->origin().x()) * ic - centre_offset, f)));
+  write(reg::kPoseY, as_register(quantize((pose.y - level_->origin().y()) * ic - centre_offset, f)));
+  const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
+  write(reg::kPoseTheta, as_register(std::llround(std::ldexp(theta, config_.datapath.angle_frac))));
+}
+
+void AcceleratorDriver::start_and_wait(bool hessian) {
+  const std::uint64_t before = (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
+                               bus_.read_register(reg::kCyclesLo);
+  write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
+  bus_.wait_for_interrupt();
+  ledger_.bus_cycles += config_.timing.interrupt_cycles;
+  const std::uint64_t after = (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
+                              bus_.read_register(reg::kCyclesLo);
+  (hessian ? ledger_.hessian_cycles : ledger_.score_cycles) += after - before;
+  write(reg::kStatus, reg::kStatusDone);
+}
+
+std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
+  upload_scan_if_needed();
+  write_pose(pose, 0.0);  // coarse mode reads the cell containing the point
+  start_and_wait(false);
+  ++ledger_.score_calls;
+  return read64(reg::kScoreLo);
+}
+
+HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, float target) {
+  upload_scan_if_needed();
+  write_pose(pose, 0.5);  // fine mode interpolates between cell centres
+  const DatapathConfig& d = config_.datapath;
+  write(reg::kTarget, as_register(quantize(target, d.value())));
+  start_and_wait(true);
+  ++ledger_.hessian_calls;
+  double v[10];
+  const FixedFormat acc = d.accumulator();
+  for (int q = 0; q < 10; ++q) {
+    v[q] = to_double(static_cast<std::int64_t>(read64(reg::kResults + 8 * q)), acc);
+  }
+  HessianDerivs hd;
+  hd.H << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  hd.K << v[6], v[7], v[8];
+  hd.cost = v[9];
+  return hd;
+}
+
+HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target) {
+  HessianDerivs hd = hessian_derivs_in_cells(pose, target);
+  // Cells to metres: J_world = diag(1/cell, 1/cell, 1) J_cell.
+  const double ic = level_->inv_cell_size();
+  const Eigen::Vector3d d(ic, ic, 1.0);
+  hd.H = d.asDiagonal() * hd.H * d.asDiagonal();
+  hd.K = d.asDiagonal() * hd.K;
+  ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
+  return hd;
+}
+
+FixedPointEngine::FixedPointEngine(const AcceleratorConfig& config)
+    : model_(std::make_unique<AcceleratorModel>(config)),
+      driver_(std::make_unique<AcceleratorDriver>(*model_, config)) {}
+
+}  // namespace nlocsm::accel

@@ -1,0 +1,77 @@
+#include "nlocsm/accel/pipeline_timing.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace nlocsm::accel {
+namespace {
+
+struct Shape {
+  std::vector<int> stages;
+  std::vector<int> offset;  // clock at which point 0 enters each used stage
+  int interval = 1;
+  std::int64_t latency = 0;
+};
+
+Shape shape_of(const TimingConfig& t, EngineMode mode) {
+  Shape sh;
+  sh.stages = stages_of(mode);
+  int longest = 0;
+  for (int s : sh.stages) {
+    if (t.stage_cycles[s] < 1) throw std::invalid_argument("stage clocks must be >= 1");
+    longest = std::max(longest, t.stage_cycles[s]);
+  }
+  if (t.initiation_interval < 0) throw std::invalid_argument("initiation interval must be >= 0");
+  const bool synchronous = t.initiation_interval == 0 || t.initiation_interval >= longest;
+  sh.interval = t.initiation_interval == 0 ? longest : t.initiation_interval;
+  int at = 0;
+  for (int s : sh.stages) {
+    sh.offset.push_back(at);
+    at += synchronous ? sh.interval : t.stage_cycles[s];
+  }
+  sh.latency = sh.offset.back() + t.stage_cycles[sh.stages.back()];
+  return sh;
+}
+
+}  // namespace
+
+std::vector<int> stages_of(EngineMode mode) {
+  if (mode == EngineMode::kScore) return {0, 1, 4};
+  return {0, 1, 2, 3, 4};
+}
+
+PipelineRun simulate_pipeline(const TimingConfig& timing, EngineMode mode, int points) {
+  const Shape sh = shape_of(timing, mode);
+  PipelineRun run;
+  run.interval = sh.interval;
+  run.first_latency = sh.latency;
+  if (points <= 0) return run;
+  const std::size_t ns = sh.stages.size();
+  // Clock by clock: a point issues every `interval` clocks; a stage's unit takes the next point
+  // at its entry clock and works on it for its own number of clocks (with an interval shorter
+  // than a stage, that stage is itself pipelined).
+  std::vector<int> next_point(ns, 0);  // next point each stage will take
+  std::int64_t done_at = 0;
+  for (std::int64_t clock = 0; next_point[ns - 1] < points || clock < done_at; ++clock) {
+    for (std::size_t k = 0; k < ns; ++k) {
+      const int i = next_point[k];
+      if (i >= points) continue;
+      const std::int64_t entry = static_cast<std::int64_t>(i) * sh.interval + sh.offset[k];
+      if (clock != entry) continue;
+      const int len = timing.stage_cycles[sh.stages[k]];
+      run.activity.push_back({i, sh.stages[k], clock, clock + len});
+      ++next_point[k];
+      if (k == ns - 1) done_at = std::max(done_at, clock + len);
+    }
+  }
+  run.cycles = done_at;
+  return run;
+}
+
+std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, int points) {
+  if (points <= 0) return 0;
+  const Shape sh = shape_of(timing, mode);
+  return static_cast<std::int64_t>(points - 1) * sh.interval + sh.latency;
+}
+
+}  // namespace nlocsm::accel
