@@ -65,20 +65,26 @@ add_library(nlocsm_accel
   src/accel/fixed_point_engine.cpp)
 target_link_libraries(nlocsm_accel PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
 
+# The paper's accelerator experiments on the model (NRMSE, corner match, bit sweep, timing).
+add_library(nlocsm_accel_experiments src/accel/experiments.cpp)
+target_link_libraries(nlocsm_accel_experiments PUBLIC nlocsm_accel nlocsm_sim PRIVATE nlocsm_warnings)
+
 # I/O: map_server maps, match-batch JSONL, PNG pictures.
 add_library(nlocsm_io
   src/io/map_io.cpp
   src/io/match_batch_io.cpp
-  src/io/png_writer.cpp)
+  src/io/png_writer.cpp
+  src/io/plot.cpp)
 target_link_libraries(nlocsm_io PUBLIC nlocsm_core PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(nlocsm_io PRIVATE ${STB_INCLUDE_DIR})
 
 add_executable(nlocsm
   apps/nlocsm_main.cpp
   apps/match_command.cpp
-  apps/demo_command.cpp)
-target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_io nlocsm_sim nlocsm_warnings
-                      CLI11::CLI11)
+  apps/demo_command.cpp
+  apps/accel_command.cpp)
+target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
+                      nlocsm_sim nlocsm_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 if(NLOCSM_BUILD_TESTS)
   enable_testing()

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   nlocsm::app::add_match_command(app, exit_code);
   nlocsm::app::add_demo_command(app, exit_code);
+  nlocsm::app::add_accel_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,7 +6,8 @@ target_include_directories(nlocsm_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_
 
 function(nlocsm_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE nlocsm_core nlocsm_accel nlocsm_io nlocsm_sim nlocsm_test_support
+  target_link_libraries(${name} PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
+                        nlocsm_sim nlocsm_test_support
                         nlocsm_warnings GTest::gtest_main ${ARGN})
   target_compile_definitions(${name} PRIVATE
     NLOCSM_SHARED_DIR="${NLOCSM_SHARED_DIR}"
@@ -27,4 +28,9 @@ nlocsm_test(map_io_test)
 nlocsm_test(match_batch_io_test)
 nlocsm_test(command_line_test)
 nlocsm_test(shared_cases_test)
+nlocsm_test(fixed_point_test)
+nlocsm_test(cordic_test)
+nlocsm_test(pipeline_timing_test)
+nlocsm_test(fixed_point_datapath_test)
+nlocsm_test(fixed_point_engine_test)
 add_dependencies(command_line_test nlocsm)

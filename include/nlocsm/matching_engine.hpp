@@ -40,8 +40,7 @@ class MatchingEngine {
 /// The float reference: vectorised CorrelativeSearch and compute_hessian_derivs.
 class FloatEngine final : public MatchingEngine {
  public:
-  explicit FloatEngine(GradientFormula formula = GradientFormula::kCorrected)
-      : formula_(formula) {}
+  explicit FloatEngine(GradientFormula formula = GradientFormula::kCorrected) : formula_(formula) {}
 
   void set_map(const GridLevel& level) override { level_ = &level; }
   void set_scan(const PointBuffer& points) override { points_ = &points; }

@@ -5,9 +5,13 @@
 namespace nlocsm::accel {
 namespace {
 
-std::int64_t sign_extend(std::uint32_t v) { return static_cast<std::int32_t>(v); }
+std::int64_t sign_extend(std::uint32_t v) {
+  return static_cast<std::int32_t>(v);
+}
 
-std::uint32_t lo(std::int64_t v) { return static_cast<std::uint32_t>(static_cast<std::uint64_t>(v)); }
+std::uint32_t lo(std::int64_t v) {
+  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(v));
+}
 std::uint32_t hi(std::int64_t v) {
   return static_cast<std::uint32_t>(static_cast<std::uint64_t>(v) >> 32);
 }
@@ -25,43 +29,66 @@ void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value
     case reg::kStatus:
       status_ &= ~(value & (reg::kStatusDone | reg::kStatusError));
       break;
-    case reg::kMapRowLen: map_row_len_ = value; break;
-    case reg::kMapRows: map_rows_ = value; break;
-    case reg::kPoints: points_ = value; break;
-    case reg::kPoseX: pose_x_ = sign_extend(value); break;
-    case reg::kPoseY: pose_y_ = sign_extend(value); break;
-    case reg::kPoseTheta: pose_theta_ = sign_extend(value); break;
-    case reg::kTarget: target_ = sign_extend(value); break;
-    default: break;  // read-only or unmapped: ignored, as the bus would
+    case reg::kMapRowLen:
+      map_row_len_ = value;
+      break;
+    case reg::kMapRows:
+      map_rows_ = value;
+      break;
+    case reg::kPoints:
+      points_ = value;
+      break;
+    case reg::kPoseX:
+      pose_x_ = sign_extend(value);
+      break;
+    case reg::kPoseY:
+      pose_y_ = sign_extend(value);
+      break;
+    case reg::kPoseTheta:
+      pose_theta_ = sign_extend(value);
+      break;
+    case reg::kTarget:
+      target_ = sign_extend(value);
+      break;
+    default:
+      break;  // read-only or unmapped: ignored, as the bus would
   }
 }
 
 std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
-  const std::int64_t results[10] = {result_.h_diag[0], result_.h_diag[1], result_.h_diag[2],
-                                    result_.h_off[0],  result_.h_off[1],  result_.h_off[2],
-                                    result_.k[0],      result_.k[1],      result_.k[2],
-                                    result_.e};
+  const std::int64_t results[10] = {
+      result_.h_diag[0], result_.h_diag[1], result_.h_diag[2], result_.h_off[0], result_.h_off[1],
+      result_.h_off[2],  result_.k[0],      result_.k[1],      result_.k[2],     result_.e};
   if (address >= reg::kResults && address < reg::kResults + 80) {
     const std::uint32_t word = (address - reg::kResults) / 4;
     return word % 2 == 0 ? lo(results[word / 2]) : hi(results[word / 2]);
   }
   switch (address) {
-    case reg::kStatus: return status_;
-    case reg::kMapRowLen: return map_row_len_;
-    case reg::kMapRows: return map_rows_;
-    case reg::kPoints: return points_;
-    case reg::kScoreLo: return lo(static_cast<std::int64_t>(result_.score));
-    case reg::kScoreHi: return hi(static_cast<std::int64_t>(result_.score));
-    case reg::kCyclesLo: return lo(static_cast<std::int64_t>(cycles_));
-    case reg::kCyclesHi: return hi(static_cast<std::int64_t>(cycles_));
-    default: return 0;
+    case reg::kStatus:
+      return status_;
+    case reg::kMapRowLen:
+      return map_row_len_;
+    case reg::kMapRows:
+      return map_rows_;
+    case reg::kPoints:
+      return points_;
+    case reg::kScoreLo:
+      return lo(static_cast<std::int64_t>(result_.score));
+    case reg::kScoreHi:
+      return hi(static_cast<std::int64_t>(result_.score));
+    case reg::kCyclesLo:
+      return lo(static_cast<std::int64_t>(cycles_));
+    case reg::kCyclesHi:
+      return hi(static_cast<std::int64_t>(cycles_));
+    default:
+      return 0;
   }
 }
 
 std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const std::uint8_t> bytes) {
   const TimingConfig& t = config_.timing;
-  const std::uint64_t clocks = t.dma_setup_cycles +
-                               (bytes.size() + t.dma_bytes_per_cycle - 1) / t.dma_bytes_per_cycle;
+  const std::uint64_t clocks =
+      t.dma_setup_cycles + (bytes.size() + t.dma_bytes_per_cycle - 1) / t.dma_bytes_per_cycle;
   cycles_ += clocks;
   if (channel == StreamChannel::kMap) {
     if (bytes.size() > config_.memory.map_bytes) status_ |= reg::kStatusError;

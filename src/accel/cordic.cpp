@@ -10,14 +10,17 @@ namespace nlocsm::accel {
 
 Cordic::Cordic(const FixedFormat& out, int iterations, int angle_frac)
     : out_(out), iterations_(iterations), angle_frac_(angle_frac), internal_frac_(out.frac + 2) {
-  if (iterations < 1 || iterations > 40) throw std::invalid_argument("CORDIC iterations must be in [1, 40]");
-  if (out.bits < 4 || out.bits > 31 || out.frac < 1 || out.frac > out.bits - 2) {
-    throw std::invalid_argument("CORDIC output format must hold [-1, 1] (2 <= integer bits)");
+  if (iterations < 1 || iterations > 40)
+    throw std::invalid_argument("CORDIC iterations must be in [1, 40]");
+  if (out.bits < 4 || out.bits > 31 || out.frac < 1 || out.frac > out.bits - 1) {
+    throw std::invalid_argument("CORDIC output format must have 4..31 bits");
   }
-  if (angle_frac < 4 || angle_frac > 40) throw std::invalid_argument("CORDIC angle bits out of range");
+  if (angle_frac < 4 || angle_frac > 40)
+    throw std::invalid_argument("CORDIC angle bits out of range");
   double k = 1.0;
   for (int i = 0; i < iterations; ++i) {
-    atan_table_.push_back(static_cast<std::int64_t>(std::llround(std::ldexp(std::atan(std::ldexp(1.0, -i)), angle_frac))));
+    atan_table_.push_back(static_cast<std::int64_t>(
+        std::llround(std::ldexp(std::atan(std::ldexp(1.0, -i)), angle_frac))));
     k *= std::cos(std::atan(std::ldexp(1.0, -i)));
   }
   gain_ = std::llround(std::ldexp(k, internal_frac_));

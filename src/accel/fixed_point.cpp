@@ -4,7 +4,9 @@
 
 namespace nlocsm::accel {
 
-double FixedFormat::lsb() const { return std::ldexp(1.0, -frac); }
+double FixedFormat::lsb() const {
+  return std::ldexp(1.0, -frac);
+}
 
 std::string FixedFormat::name() const {
   std::string s = "s";  // built by appending: GCC 12 warns falsely on "s" + std::string
@@ -47,8 +49,8 @@ std::int64_t rescale(std::int64_t raw, int from_frac, int to_frac) {
   return (raw + (std::int64_t{1} << (shift - 1))) >> shift;  // arithmetic shift: half up
 }
 
-std::int64_t multiply(std::int64_t a, int a_frac, std::int64_t b, int b_frac, const FixedFormat& out,
-                      SaturationCount* count) {
+std::int64_t multiply(std::int64_t a, int a_frac, std::int64_t b, int b_frac,
+                      const FixedFormat& out, SaturationCount* count) {
   // Operands are at most 31 bits wide in every format the model allows, so a * b fits 62 bits.
   return saturate(rescale(a * b, a_frac + b_frac, out.frac), out, count);
 }

@@ -12,7 +12,8 @@ FixedPointDatapath::FixedPointDatapath(const DatapathConfig& c)
       value_(c.value()),
       jac_(c.jacobian()),
       acc_(c.accumulator()) {
-  if (c.frac_bits < 2 || c.frac_bits > 14) throw std::invalid_argument("fractional bits must be in [2, 14]");
+  if (c.frac_bits < 2 || c.frac_bits > 14)
+    throw std::invalid_argument("fractional bits must be in [2, 14]");
 }
 
 CoordinateOutput FixedPointDatapath::coordinate_unit(const PointRegister& p,

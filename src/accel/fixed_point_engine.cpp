@@ -84,20 +84,24 @@ void AcceleratorDriver::upload_scan_if_needed() {
 void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
   const FixedFormat f = config_.datapath.coordinate();
   const double ic = level_->inv_cell_size();
-  write(reg::kPoseX, as_register(quantize((pose.x - level_->origin().x()) * ic - centre_offset, f)));
-  write(reg::kPoseY, as_register(quantize((pose.y - level_->origin().y()) * ic - centre_offset, f)));
+  write(reg::kPoseX,
+        as_register(quantize((pose.x - level_->origin().x()) * ic - centre_offset, f)));
+  write(reg::kPoseY,
+        as_register(quantize((pose.y - level_->origin().y()) * ic - centre_offset, f)));
   const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
   write(reg::kPoseTheta, as_register(std::llround(std::ldexp(theta, config_.datapath.angle_frac))));
 }
 
 void AcceleratorDriver::start_and_wait(bool hessian) {
-  const std::uint64_t before = (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
-                               bus_.read_register(reg::kCyclesLo);
+  const std::uint64_t before =
+      (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
+      bus_.read_register(reg::kCyclesLo);
   write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
   bus_.wait_for_interrupt();
   ledger_.bus_cycles += config_.timing.interrupt_cycles;
-  const std::uint64_t after = (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
-                              bus_.read_register(reg::kCyclesLo);
+  const std::uint64_t after =
+      (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
+      bus_.read_register(reg::kCyclesLo);
   (hessian ? ledger_.hessian_cycles : ledger_.score_cycles) += after - before;
   write(reg::kStatus, reg::kStatusDone);
 }

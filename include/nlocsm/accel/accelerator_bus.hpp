@@ -10,12 +10,13 @@
 namespace nlocsm::accel {
 
 namespace reg {
-inline constexpr std::uint32_t kCtrl = 0x00;       ///< bit 0 start, bit 1 mode (1 = H/K)
-inline constexpr std::uint32_t kStatus = 0x04;     ///< bit 0 busy, bit 1 done (write 1 clears), bit 2 error
+inline constexpr std::uint32_t kCtrl = 0x00;  ///< bit 0 start, bit 1 mode (1 = H/K)
+inline constexpr std::uint32_t kStatus =
+    0x04;  ///< bit 0 busy, bit 1 done (write 1 clears), bit 2 error
 inline constexpr std::uint32_t kMapRowLen = 0x08;  ///< map width in cells (row_len of eqs. 5-8)
 inline constexpr std::uint32_t kMapRows = 0x0C;
-inline constexpr std::uint32_t kPoints = 0x10;     ///< points in the scan memory
-inline constexpr std::uint32_t kPoseX = 0x14;      ///< coordinate format, two's complement
+inline constexpr std::uint32_t kPoints = 0x10;  ///< points in the scan memory
+inline constexpr std::uint32_t kPoseX = 0x14;   ///< coordinate format, two's complement
 inline constexpr std::uint32_t kPoseY = 0x18;
 inline constexpr std::uint32_t kPoseTheta = 0x1C;  ///< angle register, radians
 inline constexpr std::uint32_t kTarget = 0x20;     ///< residual target, value format
@@ -23,7 +24,7 @@ inline constexpr std::uint32_t kScoreLo = 0x24;
 inline constexpr std::uint32_t kScoreHi = 0x28;
 /// H diagonal 0..2, H off-diagonal (01, 02, 12), K 0..2, sum f^2: ten 64-bit (lo, hi) pairs.
 inline constexpr std::uint32_t kResults = 0x40;
-inline constexpr std::uint32_t kCyclesLo = 0x90;   ///< accelerator clocks since reset
+inline constexpr std::uint32_t kCyclesLo = 0x90;  ///< accelerator clocks since reset
 inline constexpr std::uint32_t kCyclesHi = 0x94;
 
 inline constexpr std::uint32_t kCtrlStart = 1u << 0;

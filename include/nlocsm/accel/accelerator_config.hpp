@@ -11,17 +11,17 @@
 namespace nlocsm::accel {
 
 struct DatapathConfig {
-  int sincos_bits = 15;       ///< paper: sin/cos in 15-bit fixed point (s1.13)
+  int sincos_bits = 15;  ///< paper: sin/cos in 15-bit fixed point (s0.14, 1 saturates)
   int cordic_iterations = 14;
-  int angle_frac = 16;        ///< pose angle register: radians, s2.16
-  int frac_bits = 8;          ///< paper: "8-bit fixed point" for coordinates .. H/K
+  int angle_frac = 16;  ///< pose angle register: radians, s2.16
+  int frac_bits = 8;    ///< paper: "8-bit fixed point" for coordinates .. H/K
   // Integer bits (sign excluded) chosen for maps up to 32768 cells a side and up to 512 points:
-  int coordinate_int = 15;    ///< points, pose, S_i, dS/dtheta in cells: +-32768
-  int value_int = 2;          ///< weights, M, gradient (per cell), f: |.| <= 2
-  int jacobian_int = 16;      ///< j3 = grad . dS/dtheta: |.| <= 2 * 32768
-  int accumulator_int = 41;   ///< H, K, sum f^2: 512 points of j3^2 <= 2^32 each
+  int coordinate_int = 15;   ///< points, pose, S_i, dS/dtheta in cells: +-32768
+  int value_int = 2;         ///< weights, M, gradient (per cell), f: |.| <= 2
+  int jacobian_int = 16;     ///< j3 = grad . dS/dtheta: |.| <= 2 * 32768
+  int accumulator_int = 41;  ///< H, K, sum f^2: 512 points of j3^2 <= 2^32 each
 
-  FixedFormat sincos() const { return {sincos_bits, sincos_bits - 2}; }
+  FixedFormat sincos() const { return {sincos_bits, sincos_bits - 1}; }
   FixedFormat coordinate() const { return {1 + coordinate_int + frac_bits, frac_bits}; }
   FixedFormat value() const { return {1 + value_int + frac_bits, frac_bits}; }
   FixedFormat jacobian() const { return {1 + jacobian_int + frac_bits, frac_bits}; }
@@ -37,16 +37,16 @@ struct TimingConfig {
   /// fully pipelined unit with a banked map memory (four reads per clock).
   int initiation_interval = 0;
   // Assumptions (not in the paper):
-  int bus_access_cycles = 4;        ///< one AXI-Lite register read or write
-  int dma_bytes_per_cycle = 4;      ///< 32-bit AXI-Stream
-  int dma_setup_cycles = 32;        ///< per transfer
-  int host_solve_cycles = 400;      ///< 3x3 solve + pose update per Gauss-Newton iteration
-  int interrupt_cycles = 20;        ///< completion interrupt to the host reading results
+  int bus_access_cycles = 4;    ///< one AXI-Lite register read or write
+  int dma_bytes_per_cycle = 4;  ///< 32-bit AXI-Stream
+  int dma_setup_cycles = 32;    ///< per transfer
+  int host_solve_cycles = 400;  ///< 3x3 solve + pose update per Gauss-Newton iteration
+  int interrupt_cycles = 20;    ///< completion interrupt to the host reading results
 };
 
 struct MemoryConfig {
-  std::uint32_t map_bytes = 256 * 1024;   ///< paper (ASIC): 256 KB SRAM for the grid map
-  std::uint32_t scan_bytes = 3 * 1024;    ///< paper (ASIC): 3 KB for the LiDAR points
+  std::uint32_t map_bytes = 256 * 1024;  ///< paper (ASIC): 256 KB SRAM for the grid map
+  std::uint32_t scan_bytes = 3 * 1024;   ///< paper (ASIC): 3 KB for the LiDAR points
 };
 
 /// Power figures of the paper, used to turn cycles into energy. They are the paper's figures,
@@ -64,6 +64,8 @@ struct AcceleratorConfig {
 };
 
 /// The paper's 65 nm ASIC operating point.
-inline PowerConfig asic_power() { return {116e6, 11.2e-3}; }
+inline PowerConfig asic_power() {
+  return {116e6, 11.2e-3};
+}
 
 }  // namespace nlocsm::accel

@@ -18,7 +18,8 @@ struct SinCos {
 
 class Cordic {
  public:
-  /// `out`: format of sin and cos (the paper: 15 bits); the angle register has `angle_frac`
+  /// `out`: format of sin and cos (the paper: 15 bits; with no integer bit, 1 saturates to
+  /// 1 - 2^-frac); the angle register has `angle_frac`
   /// fractional bits of radians; the internal x, y registers carry 2 guard bits.
   Cordic(const FixedFormat& out, int iterations, int angle_frac = 16);
 

@@ -32,7 +32,7 @@ double to_double(std::int64_t raw, const FixedFormat& f);
 /// raw * 2^-from_frac re-expressed with to_frac bits (rounding half up when bits are dropped).
 std::int64_t rescale(std::int64_t raw, int from_frac, int to_frac);
 /// a (a_frac bits) * b (b_frac bits) -> `out`, rounded half up and saturated.
-std::int64_t multiply(std::int64_t a, int a_frac, std::int64_t b, int b_frac, const FixedFormat& out,
-                      SaturationCount* count = nullptr);
+std::int64_t multiply(std::int64_t a, int a_frac, std::int64_t b, int b_frac,
+                      const FixedFormat& out, SaturationCount* count = nullptr);
 
 }  // namespace nlocsm::accel

@@ -43,12 +43,12 @@ struct PointRegister {
 struct PoseRegisters {
   std::int64_t x = 0;  ///< coordinate format, cells, relative to the map's continuous origin
   std::int64_t y = 0;
-  SinCos trig;         ///< from the CORDIC unit
+  SinCos trig;  ///< from the CORDIC unit
 };
 
 struct CoordinateOutput {
-  std::int64_t sx = 0, sy = 0;      ///< S_i
-  std::int64_t dsx = 0, dsy = 0;    ///< dS_i/dtheta
+  std::int64_t sx = 0, sy = 0;    ///< S_i
+  std::int64_t dsx = 0, dsy = 0;  ///< dS_i/dtheta
 };
 
 struct MapReadOutput {
@@ -61,7 +61,7 @@ struct GradientOutput {
   std::int64_t value = 0;  ///< M, value format
   std::int64_t gx = 0;     ///< dM/dx per cell, value format
   std::int64_t gy = 0;
-  std::int64_t f = 0;      ///< target - M
+  std::int64_t f = 0;  ///< target - M
 };
 
 struct Jacobian {

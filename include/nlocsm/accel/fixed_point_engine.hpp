@@ -19,13 +19,13 @@ namespace nlocsm::accel {
 struct CycleLedger {
   std::uint64_t map_transfers = 0, map_transfer_cycles = 0, map_bytes = 0;
   std::uint64_t scan_transfers = 0, scan_transfer_cycles = 0;
-  std::uint64_t score_calls = 0, score_cycles = 0;       ///< accelerator work, coarse mode
-  std::uint64_t hessian_calls = 0, hessian_cycles = 0;   ///< accelerator work, fine mode
-  std::uint64_t bus_cycles = 0;        ///< register accesses and interrupts
-  std::uint64_t host_solve_cycles = 0; ///< 3x3 solve and pose update per iteration
+  std::uint64_t score_calls = 0, score_cycles = 0;      ///< accelerator work, coarse mode
+  std::uint64_t hessian_calls = 0, hessian_cycles = 0;  ///< accelerator work, fine mode
+  std::uint64_t bus_cycles = 0;                         ///< register accesses and interrupts
+  std::uint64_t host_solve_cycles = 0;                  ///< 3x3 solve and pose update per iteration
   std::uint64_t total() const {
-    return map_transfer_cycles + scan_transfer_cycles + score_cycles + hessian_cycles +
-           bus_cycles + host_solve_cycles;
+    return map_transfer_cycles + scan_transfer_cycles + score_cycles + hessian_cycles + bus_cycles +
+           host_solve_cycles;
   }
 };
 

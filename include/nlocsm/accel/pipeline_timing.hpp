@@ -20,15 +20,15 @@ enum class EngineMode { kScore, kHessian };
 
 struct StageActivity {
   int point = 0;
-  int stage = 0;      ///< 0..4 for subtasks 1..5
+  int stage = 0;  ///< 0..4 for subtasks 1..5
   std::int64_t start = 0;
   std::int64_t end = 0;  ///< exclusive
 };
 
 struct PipelineRun {
-  std::int64_t cycles = 0;          ///< first point in to last point out
-  std::int64_t first_latency = 0;   ///< clocks one point spends in the pipeline
-  int interval = 0;                 ///< clocks between points
+  std::int64_t cycles = 0;              ///< first point in to last point out
+  std::int64_t first_latency = 0;       ///< clocks one point spends in the pipeline
+  int interval = 0;                     ///< clocks between points
   std::vector<StageActivity> activity;  ///< every stage of every point
 };
 

@@ -1,0 +1,68 @@
+#include "nlocsm/accel/pipeline_timing.hpp"
+
+#include <gtest/gtest.h>
+
+namespace nlocsm::accel {
+namespace {
+
+// Counted by hand from Figure 11: a stage every 6 clocks, 5 stages.
+TEST(PipelineTiming, PaperFineModeCycles) {
+  const TimingConfig t;
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 1), 30);  // 4 * 6 + 6
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 2), 36);
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 90), 564);  // 89 * 6 + 30
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 0), 0);
+}
+
+TEST(PipelineTiming, CoarseModeUsesThreeStages) {
+  const TimingConfig t;
+  EXPECT_EQ(stages_of(EngineMode::kScore), (std::vector<int>{0, 1, 4}));
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kScore, 1), 18);
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kScore, 90), 89 * 6 + 18);
+}
+
+TEST(PipelineTiming, OnePointPerClock) {
+  TimingConfig t;
+  t.initiation_interval = 1;
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 1), 3 + 6 + 5 + 3 + 6);
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kHessian, 90), 89 + 23);
+  EXPECT_EQ(pipeline_cycles(t, EngineMode::kScore, 90), 89 + 3 + 6 + 6);
+}
+
+TEST(PipelineTiming, SimulationAgreesWithTheClosedForm) {
+  for (int ii : {0, 1, 2, 6, 8}) {
+    TimingConfig t;
+    t.initiation_interval = ii;
+    for (EngineMode m : {EngineMode::kScore, EngineMode::kHessian}) {
+      for (int n : {1, 2, 7, 90}) {
+        const PipelineRun run = simulate_pipeline(t, m, n);
+        EXPECT_EQ(run.cycles, pipeline_cycles(t, m, n)) << ii << " " << n;
+        EXPECT_EQ(run.activity.size(), static_cast<std::size_t>(n) * stages_of(m).size());
+      }
+    }
+  }
+}
+
+TEST(PipelineTiming, ScheduleOfTheFirstPoints) {
+  const PipelineRun run = simulate_pipeline(TimingConfig{}, EngineMode::kHessian, 3);
+  EXPECT_EQ(run.interval, 6);
+  EXPECT_EQ(run.first_latency, 30);
+  // Point 1 (index 1): stage 1 at clock 6 for 3 clocks, stage 3 (gradient) at 18 for 5.
+  bool seen_s1 = false, seen_s3 = false;
+  for (const auto& a : run.activity) {
+    if (a.point == 1 && a.stage == 0) {
+      EXPECT_EQ(a.start, 6);
+      EXPECT_EQ(a.end, 9);
+      seen_s1 = true;
+    }
+    if (a.point == 1 && a.stage == 2) {
+      EXPECT_EQ(a.start, 18);
+      EXPECT_EQ(a.end, 23);
+      seen_s3 = true;
+    }
+  }
+  EXPECT_TRUE(seen_s1 && seen_s3);
+}
+
+}  // namespace
+}  // namespace nlocsm::accel
