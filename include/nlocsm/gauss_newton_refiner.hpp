@@ -19,6 +19,8 @@ struct HessianDerivs {
   Eigen::Vector3d K = Eigen::Vector3d::Zero();  ///< sum J^T f
   double cost = 0.0;                            ///< sum f^2
   double value_sum = 0.0;                       ///< sum M(S_i)
+  /// Rounding noise of the entries of H (0 for float): an eigenvalue below it observes nothing.
+  double h_noise = 0.0;
 };
 
 /// get_HessianDerivs of Algorithm 2 for one pose, over all points, with f_i = target - M(S_i)
@@ -36,9 +38,10 @@ struct StepSolution {
 
 /// Solves H dL = K. `length_scale` (m) makes theta comparable with x, y when judging how well a
 /// direction is observed. With `pseudo_inverse`, directions whose normalised eigenvalue is below
-/// degeneracy_ratio * largest get no step; without it a singular H gives solved = false.
+/// degeneracy_ratio * largest, or below the arithmetic's `noise_floor`, get no step; without it
+/// a singular H gives solved = false.
 StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, double length_scale,
-                        bool pseudo_inverse, double degeneracy_ratio);
+                        bool pseudo_inverse, double degeneracy_ratio, double noise_floor = 0.0);
 
 struct RefinementResult {
   Pose2D pose;

@@ -140,6 +140,10 @@ HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target
   const Eigen::Vector3d d(ic, ic, 1.0);
   hd.H = d.asDiagonal() * hd.H * d.asDiagonal();
   hd.K = d.asDiagonal() * hd.K;
+  // Each entry sums one rounded product per point, errors of about an LSB that add up like
+  // a random walk: sqrt(n) LSB, in the world units of the x and y entries.
+  hd.h_noise = std::sqrt(static_cast<double>(points_->size())) *
+               std::ldexp(1.0, -config_.datapath.frac_bits) * ic * ic;
   ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
   return hd;
 }

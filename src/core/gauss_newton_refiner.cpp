@@ -137,7 +137,7 @@ HessianDerivs compute_hessian_derivs(const GridLevel& level, const PointBuffer& 
 }
 
 StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, double length_scale,
-                        bool pseudo_inverse, double degeneracy_ratio) {
+                        bool pseudo_inverse, double degeneracy_ratio, double noise_floor) {
   StepSolution sol;
   if (!H.allFinite() || !K.allFinite()) return sol;
   if (!pseudo_inverse) {
@@ -162,7 +162,10 @@ StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, doub
   Eigen::Vector3d lambda = eig.eigenvalues();  // ascending
   const double top = lambda(2);
   if (!(top > 0.0)) return sol;
-  if (lambda(0) > degeneracy_ratio * top) {
+  // Normalising scales entries of H by up to max(1, 1/r^2), and so its noise.
+  const double floor_n = 3.0 * noise_floor * std::max(1.0, 1.0 / (r * r));
+  const double keep = std::max(degeneracy_ratio * top, floor_n);
+  if (lambda(0) > keep) {
     const Eigen::LLT<Eigen::Matrix3d> llt(Hn);
     if (llt.info() == Eigen::Success) {
       sol.delta = d.asDiagonal() * llt.solve(Kn);
@@ -177,7 +180,7 @@ StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, doub
   lambda = eig.eigenvalues();
   Eigen::Vector3d step_n = Eigen::Vector3d::Zero();
   for (int q = 0; q < 3; ++q) {
-    if (lambda(q) > degeneracy_ratio * top) {
+    if (lambda(q) > keep) {
       const Eigen::Vector3d v = eig.eigenvectors().col(q);
       step_n += v * (v.dot(Kn) / lambda(q));
       ++sol.rank;
@@ -215,7 +218,8 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
   double radius = max_step > 0.0 ? max_step : std::numeric_limits<double>::infinity();
   for (int it = 0; it < cfg.max_iterations; ++it) {
     StepSolution sol =
-        solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse, cfg.degeneracy_ratio);
+        solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse, cfg.degeneracy_ratio,
+                   res.at_pose.h_noise);
     if (!sol.solved) break;  // singular or zero H: nothing observed to step in
     Eigen::Vector3d delta = sol.delta;
     double len = std::max(delta.head<2>().norm(), std::abs(delta(2)) * scale);

@@ -80,7 +80,9 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   res.hessian = hd.H;
   res.score = compute_hessian_derivs(probabilities_, buffer_, res.pose).value_sum /
               static_cast<double>(buffer_.size());
-  res.rank = solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio).rank;
+  res.rank = solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio,
+                        hd.h_noise)
+                 .rank;
   if (res.rank < 3) {
     res.status = MatchStatus::kDegenerate;
     res.message = "the scan observes only " + std::to_string(res.rank) +

@@ -115,6 +115,7 @@ std::vector<double> nice_ticks(double lo, double hi, int target) {
 
 std::string fmt(double v) {
   char buf[32];
+  if (std::abs(v) < 1e-12) return "0";
   if (v != 0.0 && (std::abs(v) < 1e-3 || std::abs(v) >= 1e5)) {
     std::snprintf(buf, sizeof buf, "%.0e", v);
   } else {
@@ -175,10 +176,14 @@ RgbImage render(const LinePlot& p, int width, int height) {
   }
   line(img, left, top + ph, left + pw, top + ph, axis);
   line(img, left, top, left, top + ph, axis);
-  for (const auto& h : p.hlines) {
+  for (std::size_t q = 0; q < p.hlines.size(); ++q) {
+    const auto& h = p.hlines[q];
     const double y = sy(h.first);
     for (int x = left; x < left + pw; x += 8) line(img, x, y, x + 4, y, {200, 40, 40});
-    text(img, left + pw - 4, static_cast<int>(y) - 5, h.second, 13, {200, 40, 40}, 2);
+    // Alternate sides so that close reference lines keep readable labels.
+    const bool right_side = q % 2 == 0;
+    text(img, right_side ? left + pw - 4 : left + 6, static_cast<int>(y) - 5, h.second, 13,
+         {200, 40, 40}, right_side ? 2 : 0);
   }
   for (const Series& s : p.series) {
     double px = 0, py = 0;
