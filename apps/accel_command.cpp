@@ -192,12 +192,14 @@ int run_timing_cmd(const AccelOptions& o) {
   fast.timing.initiation_interval = 1;
   // The cases' window, then the windows that bring the paper configuration to 8.98 ms.
   const accel::FrameTiming base = accel::time_frame("cases window", paper, 0.25, 0.12);
-  const double per_pose = static_cast<double>(base.ledger.score_cycles + base.ledger.bus_cycles) /
-                          static_cast<double>(base.ledger.score_calls);  // bus cycles mostly coarse
+  // Clocks per extra coarse pose, from a second frame with a wider window (the rest of the
+  // frame does not change with the window).
+  const accel::FrameTiming wider = accel::time_frame("wider", paper, 0.25, 0.24);
+  const double per_pose = static_cast<double>(wider.ledger.total() - base.ledger.total()) /
+                          static_cast<double>(wider.coarse_poses - base.coarse_poses);
   const double target_cycles = 8.98e-3 * paper.power.clock_hz;
-  const double other = static_cast<double>(base.ledger.total()) -
-                       per_pose * static_cast<double>(base.ledger.score_calls);
-  const double poses_needed = (target_cycles - other) / per_pose;
+  const double poses_needed =
+      base.coarse_poses + (target_cycles - static_cast<double>(base.ledger.total())) / per_pose;
   std::vector<accel::FrameTiming> runs = {base};
   // Windows at 20 cm and 1 deg steps with about poses_needed candidates.
   for (int n : {2, 3, 4}) {
@@ -266,6 +268,8 @@ int run_timing_cmd(const AccelOptions& o) {
     j["schedule"].push_back(
         {{"point", a.point}, {"stage", a.stage + 1}, {"start", a.start}, {"end", a.end}});
   }
+  j["per_coarse_pose_cycles"] = per_pose;
+  j["coarse_poses_for_8_98_ms"] = poses_needed;
   j["pipeline"] = {
       {"interval", run.interval},
       {"latency", run.first_latency},

@@ -137,10 +137,37 @@ TEST_F(CommandLine, FatalErrorsExitOneWithAMessage) {
   EXPECT_NE(run("frobnicate 2>/dev/null"), 0);
 }
 
+TEST_F(CommandLine, AccelNrmseJsonHasTheKeys) {
+  const fs::path out = dir / "nrmse.json";
+  EXPECT_EQ(
+      run("accel nrmse --poses 20 --json --out " + (dir / "rep").string() + " >" + out.string()),
+      0);
+  std::ifstream in(out);
+  const json j = json::parse(in);
+  for (const char* key : {"nrmse_h", "nrmse_k"}) {
+    ASSERT_TRUE(j.contains(key)) << key;
+    EXPECT_GE(j[key]["max"].get<double>(), j[key]["mean"].get<double>());
+  }
+  EXPECT_TRUE(fs::exists(dir / "rep" / "nrmse.png"));
+  EXPECT_EQ(run("accel timing --out " + (dir / "rep").string() + " >/dev/null"), 0);
+  EXPECT_TRUE(fs::exists(dir / "rep" / "pipeline-schedule.png"));
+  const fs::path res = dir / "fixed.jsonl";
+  EXPECT_EQ(run("match " + (dir / "case").string() + " --engine fixed -q --out " + res.string() +
+                " 2>/dev/null"),
+            2);
+  for (const auto& r : read_jsonl(res)) {
+    if (r["status"] != "bad_input") {
+      EXPECT_GT(r["accel_cycles"].get<double>(), 0.0);
+    }
+  }
+}
+
 TEST_F(CommandLine, HelpOnEveryCommand) {
   EXPECT_EQ(run("--help >/dev/null"), 0);
   EXPECT_EQ(run("match --help >/dev/null"), 0);
   EXPECT_EQ(run("demo --help >/dev/null"), 0);
+  EXPECT_EQ(run("accel --help >/dev/null"), 0);
+  EXPECT_EQ(run("accel sweep --help >/dev/null"), 0);
 }
 
 TEST_F(CommandLine, DemoPrintsTheMatchAndWritesAPicture) {
