@@ -24,6 +24,7 @@ namespace fs = std::filesystem;
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 struct AccelOptions {
+  accel::AcceleratorConfig config;
   std::string out = "accel-report";
   bool json_only = false;
   int poses = 200;
@@ -61,8 +62,7 @@ json ledger_json(const accel::CycleLedger& l) {
 
 int run_nrmse_cmd(const AccelOptions& o) {
   const sim::Scene scene = sim::corner_room();
-  const accel::NrmseRun r =
-      accel::run_nrmse(scene, sim::corner_truth(), o.poses, o.seed, accel::AcceleratorConfig{});
+  const accel::NrmseRun r = accel::run_nrmse(scene, sim::corner_truth(), o.poses, o.seed, o.config);
   json j = {{"experiment", "nrmse"},
             {"scene", "corner room 10 m x 16 m, 5 cm, 90-point scan"},
             {"poses", o.poses},
@@ -89,7 +89,7 @@ int run_nrmse_cmd(const AccelOptions& o) {
 }
 
 int run_corner_cmd(const AccelOptions& o) {
-  const accel::CornerRun r = accel::run_corner(accel::AcceleratorConfig{});
+  const accel::CornerRun r = accel::run_corner(o.config);
   json j = {{"experiment", "corner"},
             {"truth", {r.truth.x, r.truth.y, r.truth.theta}},
             {"initial", {r.initial.x, r.initial.y, r.initial.theta}},
@@ -187,7 +187,7 @@ int run_timing_cmd(const AccelOptions& o) {
         {"interrupt_cycles", accel::TimingConfig{}.interrupt_cycles}}},
       {"power_source",
        "the paper's figures (0.79 W at 100 MHz FPGA, 11.2 mW at 116 MHz ASIC), not measurements"}};
-  accel::AcceleratorConfig paper;
+  accel::AcceleratorConfig paper = o.config;
   accel::AcceleratorConfig fast = paper;
   fast.timing.initiation_interval = 1;
   // The cases' window, then the windows that bring the paper configuration to 8.98 ms.
@@ -283,6 +283,26 @@ int run_timing_cmd(const AccelOptions& o) {
 
 }  // namespace
 
+void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
+  cmd.add_option("--frac-bits", c.datapath.frac_bits,
+                 "Accelerator: fractional bits of coordinates .. H/K (paper 8)")
+      ->check(CLI::Range(2, 14));
+  cmd.add_option("--sincos-bits", c.datapath.sincos_bits, "Accelerator: sin/cos bits (paper 15)")
+      ->check(CLI::Range(4, 24));
+  cmd.add_option("--cordic-iterations", c.datapath.cordic_iterations,
+                 "Accelerator: CORDIC micro-rotations")
+      ->check(CLI::Range(1, 30));
+  cmd.add_option("--initiation-interval", c.timing.initiation_interval,
+                 "Accelerator: clocks per point, 0 = longest stage (paper: 6), 1 = fully pipelined")
+      ->check(CLI::Range(0, 64));
+  cmd.add_option_function<double>(
+         "--clock-mhz", [&c](double mhz) { c.power.clock_hz = mhz * 1e6; },
+         "Accelerator clock for frame times (paper: 100)")
+      ->check(CLI::Range(1.0, 10000.0));
+  cmd.add_option("--power-w", c.power.power_w, "Power for energy per frame (paper: 0.79 W)")
+      ->check(CLI::Range(0.0, 1000.0));
+}
+
 void add_accel_command(CLI::App& app, int& exit_code) {
   CLI::App* accel =
       app.add_subcommand("accel",
@@ -297,6 +317,7 @@ void add_accel_command(CLI::App& app, int& exit_code) {
     cmd->add_option("--poses", opts->poses, "Initial poses (nrmse, sweep)")
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", opts->seed, "Seed of the scan noise and the poses");
+    if (std::string(name) != "sweep") add_accelerator_options(*cmd, opts->config);
     cmd->callback([opts, fn, &exit_code] { exit_code = fn(*opts); });
   };
   add("nrmse", "NRMSE of H and K, fixed against float, over initial poses (eqs. 11-12, Fig. 13)",

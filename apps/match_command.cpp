@@ -34,6 +34,7 @@ struct MatchOptions {
   std::optional<double> cell_exponent;
   std::string pooled_residual;
   std::string engine = "float";
+  accel::AcceleratorConfig accel_config;
   bool quiet = false;
 };
 
@@ -59,12 +60,12 @@ int run_match(const MatchOptions& o) {
   accel::FixedPointEngine* fixed = nullptr;
   std::unique_ptr<MatchingEngine> engine;
   if (o.engine == "fixed") {
-    auto e = std::make_unique<accel::FixedPointEngine>();
+    auto e = std::make_unique<accel::FixedPointEngine>(o.accel_config);
     fixed = e.get();
     engine = std::move(e);
   }
   ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config, std::move(engine));
-  const double clock_hz = accel::AcceleratorConfig{}.power.clock_hz;
+  const double clock_hz = o.accel_config.power.clock_hz;
   std::vector<double> frame_cycles;
 
   std::ifstream scans(dir / "scans.jsonl");
@@ -167,6 +168,7 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--engine", opts->engine,
                   "float (reference) or fixed (the bit-accurate accelerator model)")
       ->check(CLI::IsMember({"float", "fixed"}));
+  add_accelerator_options(*cmd, opts->accel_config);
   cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
   cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });
 }

@@ -105,7 +105,7 @@ TEST(FixedPointEngine, HessianDerivsWithinBoundsFromTheBitWidths) {
   FixedPointEngine fixed(cfg);
   const double lsb = std::ldexp(1.0, -cfg.datapath.frac_bits);
   const double cs_err =
-      Cordic(cfg.datapath.sincos(), cfg.datapath.cordic_iterations, cfg.datapath.angle_frac)
+      Cordic(cfg.datapath.sincos(), cfg.datapath.cordic_iterations, cfg.datapath.angle_bits())
           .error_bound();
   std::mt19937_64 rng(11);
   const Pose2D truth = sim::corner_truth();
@@ -162,10 +162,10 @@ TEST(FixedPointEngine, HessianDerivsWithinBoundsFromTheBitWidths) {
   EXPECT_EQ(compared, 30);
 }
 
-// Figure 14 on both engines. The paper's accelerator lands about 0.05 cm and 0.002 deg from its
-// float result; with Algorithm 2 as written (paper profile) the model does at least as well. The
-// default profile converges to 0.005 cell, so the engines may differ by about a hundredth of a
-// cell there.
+// Figure 14 on both engines. The paper's accelerator landed 0.068 cm and 0.0022 deg from its
+// float result ((799.2294, 1402.9074 cm, 0.0572 deg) against (799.2798, 1402.8616, 0.0594));
+// with Algorithm 2 as written (paper profile) the model must do at least as well. The default
+// profile converges to 0.005 cell, so there the engines may differ by about 0.01 cell.
 TEST(FixedPointEngine, CornerMatchAgreesWithFloat) {
   const CornerRun run = run_corner(AcceleratorConfig{});
   ASSERT_EQ(run.matches.size(), 4u);
@@ -175,8 +175,8 @@ TEST(FixedPointEngine, CornerMatchAgreesWithFloat) {
     const Pose2D& fx = run.matches[q + 1].pose;
     const bool paper = run.matches[q].profile == "paper";
     EXPECT_EQ(run.matches[q + 1].status, "ok");
-    EXPECT_LT(std::hypot(fx.x - fl.x, fx.y - fl.y), paper ? 5e-4 : 1e-3) << run.matches[q].profile;
-    EXPECT_LT(std::abs(normalize_angle(fx.theta - fl.theta)), (paper ? 0.002 : 0.005) * deg);
+    EXPECT_LT(std::hypot(fx.x - fl.x, fx.y - fl.y), paper ? 6.8e-4 : 1e-3) << run.matches[q].profile;
+    EXPECT_LT(std::abs(normalize_angle(fx.theta - fl.theta)), (paper ? 0.0022 : 0.005) * deg);
   }
   const auto& ledger = run.matches[1].ledger;
   EXPECT_GT(ledger.score_calls, 0u);

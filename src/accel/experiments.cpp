@@ -94,7 +94,6 @@ std::vector<SweepPoint> run_sweep(const std::vector<int>& frac_bits,
     c.datapath.frac_bits = frac;
     c.datapath.sincos_bits = sc;
     c.datapath.cordic_iterations = std::max(1, sc - 1);
-    c.datapath.angle_frac = std::max(16, sc + 2);  // the angle register must not limit CORDIC
     SweepPoint p;
     p.frac_bits = frac;
     p.sincos_bits = sc;

@@ -6,7 +6,7 @@ namespace nlocsm::accel {
 
 FixedPointDatapath::FixedPointDatapath(const DatapathConfig& c)
     : config_(c),
-      cordic_(c.sincos(), c.cordic_iterations, c.angle_frac),
+      cordic_(c.sincos(), c.cordic_iterations, c.angle_bits()),
       sincos_(c.sincos()),
       coord_(c.coordinate()),
       value_(c.value()),

@@ -89,7 +89,8 @@ void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
   write(reg::kPoseY,
         as_register(quantize((pose.y - level_->origin().y()) * ic - centre_offset, f)));
   const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
-  write(reg::kPoseTheta, as_register(std::llround(std::ldexp(theta, config_.datapath.angle_frac))));
+  write(reg::kPoseTheta,
+        as_register(std::llround(std::ldexp(theta, config_.datapath.angle_bits()))));
 }
 
 void AcceleratorDriver::start_and_wait(bool hessian) {

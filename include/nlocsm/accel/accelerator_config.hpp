@@ -13,8 +13,8 @@ namespace nlocsm::accel {
 struct DatapathConfig {
   int sincos_bits = 15;  ///< paper: sin/cos in 15-bit fixed point (s0.14, 1 saturates)
   int cordic_iterations = 14;
-  int angle_frac = 16;  ///< pose angle register: radians, s2.16
-  int frac_bits = 8;    ///< paper: "8-bit fixed point" for coordinates .. H/K
+  int angle_frac = 0;  ///< pose angle register fractional bits; 0: sin/cos bits + 2
+  int frac_bits = 8;   ///< paper: "8-bit fixed point" for coordinates .. H/K
   // Integer bits (sign excluded) chosen for maps up to 32768 cells a side and up to 512 points:
   int coordinate_int = 15;   ///< points, pose, S_i, dS/dtheta in cells: +-32768
   int value_int = 2;         ///< weights, M, gradient (per cell), f: |.| <= 2
@@ -22,6 +22,8 @@ struct DatapathConfig {
   int accumulator_int = 41;  ///< H, K, sum f^2: 512 points of j3^2 <= 2^32 each
 
   FixedFormat sincos() const { return {sincos_bits, sincos_bits - 1}; }
+  /// Fractional bits of the angle register (radians): enough not to limit the CORDIC.
+  int angle_bits() const { return angle_frac > 0 ? angle_frac : sincos_bits + 2; }
   FixedFormat coordinate() const { return {1 + coordinate_int + frac_bits, frac_bits}; }
   FixedFormat value() const { return {1 + value_int + frac_bits, frac_bits}; }
   FixedFormat jacobian() const { return {1 + jacobian_int + frac_bits, frac_bits}; }
