@@ -121,7 +121,6 @@ TEST(CorrelativeSearch, ScanOffTheMapScoresZero) {
   CorrelativeSearch search;
   const auto res = search.search(pyramid.coarsest(), buf, {1000.0, -1000.0, 0.3}, SearchWindow{});
   EXPECT_EQ(res.raw_score, 0u);
-  EXPECT_EQ(res.score, 0.0);
 }
 
 }  // namespace

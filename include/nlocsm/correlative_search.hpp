@@ -21,7 +21,6 @@ namespace nlocsm {
 struct CorrelativeSearchResult {
   Pose2D pose;
   std::uint64_t raw_score = 0;  ///< sum of 8-bit cells (p * 255) at `pose`
-  double score = 0.0;           ///< mean cell probability over the points at `pose`
   std::size_t candidates = 0;   ///< poses scored
 };
 

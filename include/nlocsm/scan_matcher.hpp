@@ -55,10 +55,15 @@ class ScanMatcher {
   MatchingEngine& engine() { return *engine_; }
 
  private:
+  /// The full grid as given, for the reported score.
+  const GridLevel& score_level() const {
+    return config_.cell_exponent != 1.0 ? probabilities_ : pyramid_.finest();
+  }
+
   ProbabilityGrid grid_;
   MatchConfig config_;
   GridPyramid pyramid_;
-  GridLevel probabilities_;  ///< the full grid as given, for the reported score
+  GridLevel probabilities_;  ///< the full grid as given, when the search map is sharpened
   std::unique_ptr<MatchingEngine> engine_;
   GaussNewtonRefiner refiner_;
   PointBuffer buffer_;

@@ -149,10 +149,6 @@ CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level, const 
   }
   best.raw_score = best_raw;
   best.candidates = static_cast<std::size_t>(side) * side * (2 * na + 1);
-  best.score = points.empty()
-                   ? 0.0
-                   : static_cast<double>(best_raw) /
-                         (ProbabilityGrid::kCellScale * static_cast<double>(points.size()));
   return best;
 }
 

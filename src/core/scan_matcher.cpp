@@ -13,7 +13,7 @@ ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
   if (auto err = validate(config_)) throw std::invalid_argument(*err);
   if (grid_.empty()) throw std::invalid_argument("the map is empty");
   pyramid_ = GridPyramid(grid_, config_.pool_factor, config_.cell_exponent);
-  probabilities_ = GridLevel(grid_, 1);
+  if (config_.cell_exponent != 1.0) probabilities_ = GridLevel(grid_, 1);
 }
 
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
@@ -78,11 +78,10 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   }
   const HessianDerivs& hd = *final_hd;
   res.hessian = hd.H;
-  res.score = compute_hessian_derivs(probabilities_, buffer_, res.pose).value_sum /
+  res.score = compute_hessian_derivs(score_level(), buffer_, res.pose).value_sum /
               static_cast<double>(buffer_.size());
-  res.rank = solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio,
-                        hd.h_noise)
-                 .rank;
+  res.rank =
+      solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio, hd.h_noise).rank;
   if (res.rank < 3) {
     res.status = MatchStatus::kDegenerate;
     res.message = "the scan observes only " + std::to_string(res.rank) +
