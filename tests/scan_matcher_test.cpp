@@ -69,13 +69,16 @@ void PrintTo(const SceneCase& c, std::ostream* os) {
 
 class KnownAnswer : public ::testing::TestWithParam<SceneCase> {};
 
+// 40 window offsets on the scene matched with the default profile.
+Errors run_default_profile(const sim::Scene& scene, double noise, unsigned seed) {
+  ScanMatcher m(scene.grid, default_profile());
+  return run(m, make_trials(scene, 40, noise, seed));
+}
+
 // Noise-free scans: every offset within the window is recovered to well under a millimetre
 // (the map's walls lie on cell centres, so nothing but the optimiser limits the error).
 TEST_P(KnownAnswer, DefaultProfileRecoversWindowOffsetsBelowAMillimetre) {
-  const sim::Scene scene = GetParam().make();
-  ScanMatcher m(scene.grid, default_profile());
-  const auto trials = make_trials(scene, 40, 0.0, 17);
-  Errors e = run(m, trials);
+  Errors e = run_default_profile(GetParam().make(), 0.0, 17);
   EXPECT_EQ(e.successes, 40);
   EXPECT_LT(e.median_trans(), 3e-4);
   EXPECT_LT(e.max_trans(), 1e-3);
@@ -84,10 +87,7 @@ TEST_P(KnownAnswer, DefaultProfileRecoversWindowOffsetsBelowAMillimetre) {
 
 // 0.5 mm range noise as in the shipped cases.
 TEST_P(KnownAnswer, DefaultProfileWithRangeNoise) {
-  const sim::Scene scene = GetParam().make();
-  ScanMatcher m(scene.grid, default_profile());
-  const auto trials = make_trials(scene, 40, 0.0005, 18);
-  Errors e = run(m, trials);
+  Errors e = run_default_profile(GetParam().make(), 0.0005, 18);
   EXPECT_EQ(e.successes, 40);
   EXPECT_LT(e.median_trans(), 1e-3);
 }

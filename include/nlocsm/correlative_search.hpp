@@ -27,6 +27,26 @@ struct CorrelativeSearchResult {
 /// Number of steps on each side of the centre: round(window / step).
 int search_half_steps(double window, double step);
 
+/// Poses of a window with n translation steps and na angle steps on each side.
+inline std::size_t window_candidates(int n, int na) {
+  return static_cast<std::size_t>(2 * n + 1) * (2 * n + 1) * (2 * na + 1);
+}
+
+/// The search's choice among candidates: the highest score, ties to the lowest rank (squared
+/// steps from the initial pose).
+struct BestCandidate {
+  std::uint64_t raw = 0;
+  long rank = -1;  ///< -1 until the first offer
+  bool offer(std::uint64_t candidate_raw, long candidate_rank) {
+    if (rank >= 0 && !(candidate_raw > raw || (candidate_raw == raw && candidate_rank < rank))) {
+      return false;
+    }
+    raw = candidate_raw;
+    rank = candidate_rank;
+    return true;
+  }
+};
+
 class CorrelativeSearch {
  public:
   /// Translation steps are the level's cell size. Keeps its buffers between calls; not

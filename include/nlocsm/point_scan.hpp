@@ -35,5 +35,8 @@ struct ScanPreparation {
 /// Drops non-finite points and points farther than `max_range_m` from the sensor, then keeps at
 /// most `max_points` by uniform index subsampling (0 keeps all).
 ScanPreparation prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points);
+/// The same into `out`, reusing its storage (no allocation once it has grown).
+void prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points,
+                  ScanPreparation& out);
 
 }  // namespace nlocsm

@@ -66,6 +66,7 @@ class ScanMatcher {
   GridLevel probabilities_;  ///< the full grid as given, when the search map is sharpened
   std::unique_ptr<MatchingEngine> engine_;
   GaussNewtonRefiner refiner_;
+  ScanPreparation prep_;
   PointBuffer buffer_;
 };
 

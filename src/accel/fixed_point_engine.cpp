@@ -93,17 +93,18 @@ void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
         as_register(std::llround(std::ldexp(theta, config_.datapath.angle_bits()))));
 }
 
+std::uint64_t AcceleratorDriver::device_cycles() {
+  // The model's own clock counter: instrumentation, not traffic the SoC would generate.
+  return (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
+         bus_.read_register(reg::kCyclesLo);
+}
+
 void AcceleratorDriver::start_and_wait(bool hessian) {
-  const std::uint64_t before =
-      (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
-      bus_.read_register(reg::kCyclesLo);
+  const std::uint64_t before = device_cycles();
   write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
   bus_.wait_for_interrupt();
   ledger_.bus_cycles += config_.timing.interrupt_cycles;
-  const std::uint64_t after =
-      (static_cast<std::uint64_t>(bus_.read_register(reg::kCyclesHi)) << 32) |
-      bus_.read_register(reg::kCyclesLo);
-  (hessian ? ledger_.hessian_cycles : ledger_.score_cycles) += after - before;
+  (hessian ? ledger_.hessian_cycles : ledger_.score_cycles) += device_cycles() - before;
   write(reg::kStatus, reg::kStatusDone);
 }
 

@@ -192,6 +192,19 @@ StepSolution solve_step(const Eigen::Matrix3d& H, const Eigen::Vector3d& K, doub
   return sol;
 }
 
+namespace {
+
+// Length of a step: translation, or rotation times the scan radius, whichever is larger.
+double step_length(const Eigen::Vector3d& delta, double scale) {
+  return std::max(delta.head<2>().norm(), std::abs(delta(2)) * scale);
+}
+
+Pose2D stepped(const Pose2D& p, const Eigen::Vector3d& delta) {
+  return {p.x + delta(0), p.y + delta(1), p.theta + delta(2)};
+}
+
+}  // namespace
+
 RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointBuffer& points,
                                             const Pose2D& start, const RefinerConfig& cfg,
                                             double length_scale) const {
@@ -210,23 +223,23 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
   res.at_pose = engine.hessian_derivs(res.pose, target);
   res.evaluations = 1;
   const double tol = cfg.convergence_cell_fraction * level.cell_size();
-  const double max_step = cfg.max_step_cells * level.cell_size();
+  const double max_step = cfg.max_step_cells > 0.0 ? cfg.max_step_cells * level.cell_size()
+                                                   : std::numeric_limits<double>::infinity();
   const double scale = std::max(length_scale, 1e-3);
-  // Trust radius of the step control: a rejected step halves it, a full accepted one doubles it.
-  // Needed because the bilinear map peaks in a kink below 1 at a wall: Gauss-Newton extrapolates
-  // the residual to zero and overshoots the peak, then oscillates around it.
-  double radius = max_step > 0.0 ? max_step : std::numeric_limits<double>::infinity();
+  // Trust radius of the step control: a rejected step shrinks it, an accepted clipped one doubles
+  // it. Needed because the bilinear map peaks in a kink below 1 at a wall: Gauss-Newton
+  // extrapolates the residual to zero and overshoots the peak, then oscillates around it.
+  double radius = max_step;
   for (int it = 0; it < cfg.max_iterations; ++it) {
-    StepSolution sol =
-        solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse, cfg.degeneracy_ratio,
-                   res.at_pose.h_noise);
+    StepSolution sol = solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse,
+                                  cfg.degeneracy_ratio, res.at_pose.h_noise);
     if (!sol.solved) break;  // singular or zero H: nothing observed to step in
     Eigen::Vector3d delta = sol.delta;
-    double len = std::max(delta.head<2>().norm(), std::abs(delta(2)) * scale);
+    double len = step_length(delta, scale);
     if (!cfg.step_control) {
       // Algorithm 2 as written: take every step, whatever it does to the cost.
-      if (max_step > 0.0 && len > max_step) delta *= max_step / len;
-      const Pose2D next{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
+      if (len > max_step) delta *= max_step / len;
+      const Pose2D next = stepped(res.pose, delta);
       if (!next.is_finite()) break;
       res.pose = next;
       res.at_pose = engine.hessian_derivs(res.pose, target);
@@ -243,14 +256,14 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
       delta *= radius / len;
       len = radius;
     }
-    const Pose2D trial{res.pose.x + delta(0), res.pose.y + delta(1), res.pose.theta + delta(2)};
+    const Pose2D trial = stepped(res.pose, delta);
     HessianDerivs hd = engine.hessian_derivs(trial, target);
     ++res.evaluations;
     if (hd.cost < res.at_pose.cost) {
       res.pose = trial;
       res.at_pose = hd;
       ++res.iterations;
-      if (clipped) radius = std::min(2.0 * radius, max_step > 0.0 ? max_step : radius * 2.0);
+      if (clipped) radius = std::min(2.0 * radius, max_step);
     } else {
       // Shrink to the minimum of the parabola through the cost at 0 and 1 along the step with
       // the slope -2 K.delta at 0, kept within [0.1, 0.5] of the rejected step.

@@ -10,7 +10,7 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
   const int na = search_half_steps(w.angular_window_rad, w.angular_step_rad);
   CorrelativeSearchResult best;
   best.pose = center;
-  long best_rank = -1;
+  BestCandidate choice;
   // Same candidates and order as CorrelativeSearch: angle, then y, then x.
   for (int a = -na; a <= na; ++a) {
     const double theta = normalize_angle(center.theta + a * w.angular_step_rad);
@@ -19,15 +19,12 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
         const Pose2D pose{center.x + q * cell, center.y + r * cell, theta};
         const std::uint64_t raw = score(pose);
         const long rank = static_cast<long>(q * q + r * r + a * a);
-        if (best_rank < 0 || raw > best.raw_score || (raw == best.raw_score && rank < best_rank)) {
-          best.raw_score = raw;
-          best_rank = rank;
-          best.pose = pose;
-        }
+        if (choice.offer(raw, rank)) best.pose = pose;
       }
     }
   }
-  best.candidates = static_cast<std::size_t>(2 * n + 1) * (2 * n + 1) * (2 * na + 1);
+  best.raw_score = choice.raw;
+  best.candidates = window_candidates(n, na);
   return best;
 }
 

@@ -22,27 +22,30 @@ PointScan points_from_ranges(const LaserScanGeometry& g,
   return out;
 }
 
-ScanPreparation prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points) {
-  ScanPreparation prep;
-  PointScan valid;
-  valid.reserve(raw.size());
+void prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points,
+                  ScanPreparation& out) {
+  out.points.clear();
+  out.dropped_non_finite = out.dropped_far = 0;
   for (const auto& p : raw) {
     if (!std::isfinite(p.x()) || !std::isfinite(p.y())) {
-      ++prep.dropped_non_finite;
+      ++out.dropped_non_finite;
     } else if (!(p.norm() <= max_range_m)) {
-      ++prep.dropped_far;
+      ++out.dropped_far;
     } else {
-      valid.push_back(p);
+      out.points.push_back(p);
     }
   }
-  if (max_points == 0 || valid.size() <= max_points) {
-    prep.points = std::move(valid);
-    return prep;
-  }
+  const std::size_t n = out.points.size();
+  if (max_points == 0 || n <= max_points) return;
   // Uniform index subsampling: index k*n/m for k = 0..m-1 keeps the angular spread of the scan.
-  prep.points.reserve(max_points);
-  const std::size_t n = valid.size();
-  for (std::size_t k = 0; k < max_points; ++k) prep.points.push_back(valid[k * n / max_points]);
+  // k*n/m >= k, so compacting in place reads only entries not yet overwritten.
+  for (std::size_t k = 0; k < max_points; ++k) out.points[k] = out.points[k * n / max_points];
+  out.points.resize(max_points);
+}
+
+ScanPreparation prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points) {
+  ScanPreparation prep;
+  prepare_scan(raw, max_range_m, max_points, prep);
   return prep;
 }
 

@@ -29,7 +29,8 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   const Pose2D start = initial.normalized();
   res.pose = res.coarse_pose = start;
 
-  ScanPreparation prep = prepare_scan(scan, config_.max_point_range_m, config_.max_points);
+  ScanPreparation& prep = prep_;
+  prepare_scan(scan, config_.max_point_range_m, config_.max_points, prep);
   res.points_used = prep.points.size();
   res.points_dropped = prep.dropped_far + prep.dropped_non_finite;
   if (prep.points.empty()) {

@@ -53,6 +53,7 @@ class AcceleratorDriver final : public MatchingEngine {
   void upload_scan_if_needed();
   void write_pose(const Pose2D& pose, double centre_offset);
   std::uint64_t read64(std::uint32_t address);
+  std::uint64_t device_cycles();
   void write(std::uint32_t address, std::uint32_t value);
   void start_and_wait(bool hessian);
 
