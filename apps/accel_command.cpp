@@ -8,6 +8,7 @@
 #include <memory>
 #include <numbers>
 #include <string>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -284,9 +285,26 @@ int run_timing_cmd(const AccelOptions& o) {
 }  // namespace
 
 void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
-  cmd.add_option("--frac-bits", c.datapath.frac_bits,
-                 "Accelerator: fractional bits of coordinates .. H/K (paper 8)")
+  // CLI11 runs option callbacks in the order they are defined: --frac-bits sets every signal,
+  // then a per-signal option overrides its own.
+  cmd.add_option_function<int>(
+         "--frac-bits", [&c](int f) { c.datapath.set_frac_bits(f); },
+         "Accelerator: fractional bits of every signal, coordinates .. H/K (paper 8)")
       ->check(CLI::Range(2, 14));
+  const std::pair<const char*, int accel::DatapathConfig::*> signals[] = {
+      {"--coordinate-frac", &accel::DatapathConfig::coordinate_frac},
+      {"--weight-frac", &accel::DatapathConfig::weight_frac},
+      {"--value-frac", &accel::DatapathConfig::value_frac},
+      {"--gradient-frac", &accel::DatapathConfig::gradient_frac},
+      {"--residual-frac", &accel::DatapathConfig::residual_frac},
+      {"--jacobian-frac", &accel::DatapathConfig::jacobian_frac},
+      {"--accumulator-frac", &accel::DatapathConfig::accumulator_frac}};
+  for (const auto& [flag, field] : signals) {
+    cmd.add_option(flag, c.datapath.*field,
+                   std::string("Accelerator: fractional bits of one signal (default 8); see "
+                               "docs/accelerator.md"))
+        ->check(CLI::Range(2, 14));
+  }
   cmd.add_option("--sincos-bits", c.datapath.sincos_bits, "Accelerator: sin/cos bits (paper 15)")
       ->check(CLI::Range(4, 24));
   cmd.add_option("--cordic-iterations", c.datapath.cordic_iterations,

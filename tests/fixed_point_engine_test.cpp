@@ -103,7 +103,7 @@ TEST(FixedPointEngine, HessianDerivsWithinBoundsFromTheBitWidths) {
   const GridLevel level(scene.grid, 1);
   AcceleratorConfig cfg;
   FixedPointEngine fixed(cfg);
-  const double lsb = std::ldexp(1.0, -cfg.datapath.frac_bits);
+  const double lsb = std::ldexp(1.0, -cfg.datapath.value_frac);  // every signal has 8 bits
   const double cs_err =
       Cordic(cfg.datapath.sincos(), cfg.datapath.cordic_iterations, cfg.datapath.angle_bits())
           .error_bound();

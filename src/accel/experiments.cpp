@@ -91,7 +91,7 @@ std::vector<SweepPoint> run_sweep(const std::vector<int>& frac_bits,
   std::vector<SweepPoint> out;
   auto one = [&](int frac, int sc) {
     AcceleratorConfig c;
-    c.datapath.frac_bits = frac;
+    c.datapath.set_frac_bits(frac);
     c.datapath.sincos_bits = sc;
     c.datapath.cordic_iterations = std::max(1, sc - 1);
     SweepPoint p;

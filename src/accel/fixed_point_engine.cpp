@@ -144,8 +144,9 @@ HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target
   hd.K = d.asDiagonal() * hd.K;
   // Each entry sums one rounded product per point, errors of about an LSB that add up like
   // a random walk: sqrt(n) LSB, in the world units of the x and y entries.
+  const DatapathConfig& dp = config_.datapath;
   hd.h_noise = std::sqrt(static_cast<double>(points_->size())) *
-               std::ldexp(1.0, -config_.datapath.frac_bits) * ic * ic;
+               std::ldexp(1.0, -std::min(dp.jacobian_frac, dp.accumulator_frac)) * ic * ic;
   ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
   return hd;
 }

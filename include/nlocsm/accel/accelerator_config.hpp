@@ -14,20 +14,40 @@ struct DatapathConfig {
   int sincos_bits = 15;  ///< paper: sin/cos in 15-bit fixed point (s0.14, 1 saturates)
   int cordic_iterations = 14;
   int angle_frac = 0;  ///< pose angle register fractional bits; 0: sin/cos bits + 2
-  int frac_bits = 8;   ///< paper: "8-bit fixed point" for coordinates .. H/K
+  // Fractional bits of each signal (paper: "8-bit fixed point" for all of them).
+  int coordinate_frac = 8;   ///< points, pose, S_i, dS/dtheta (cells)
+  int weight_frac = 8;       ///< interpolation weights x - x0, y - y0 and their complements
+  int value_frac = 8;        ///< cells inside the datapath, row values, interpolated M, target
+  int gradient_frac = 8;     ///< grad M (per cell)
+  int residual_frac = 8;     ///< f = target - M
+  int jacobian_frac = 8;     ///< j1, j2, j3
+  int accumulator_frac = 8;  ///< H, K, sum f^2
   // Integer bits (sign excluded) chosen for maps up to 32768 cells a side and up to 512 points:
   int coordinate_int = 15;   ///< points, pose, S_i, dS/dtheta in cells: +-32768
   int value_int = 2;         ///< weights, M, gradient (per cell), f: |.| <= 2
   int jacobian_int = 16;     ///< j3 = grad . dS/dtheta: |.| <= 2 * 32768
   int accumulator_int = 41;  ///< H, K, sum f^2: 512 points of j3^2 <= 2^32 each
 
+  /// Sets the fractional bits of every signal at once (the paper's single "8-bit" figure).
+  void set_frac_bits(int frac) {
+    coordinate_frac = weight_frac = value_frac = gradient_frac = residual_frac = jacobian_frac =
+        accumulator_frac = frac;
+  }
+
   FixedFormat sincos() const { return {sincos_bits, sincos_bits - 1}; }
   /// Fractional bits of the angle register (radians): enough not to limit the CORDIC.
   int angle_bits() const { return angle_frac > 0 ? angle_frac : sincos_bits + 2; }
-  FixedFormat coordinate() const { return {1 + coordinate_int + frac_bits, frac_bits}; }
-  FixedFormat value() const { return {1 + value_int + frac_bits, frac_bits}; }
-  FixedFormat jacobian() const { return {1 + jacobian_int + frac_bits, frac_bits}; }
-  FixedFormat accumulator() const { return {1 + accumulator_int + frac_bits, frac_bits}; }
+  /// The angle register: radians in [-4, 4).
+  FixedFormat angle() const { return {angle_bits() + 3, angle_bits()}; }
+  FixedFormat coordinate() const { return {1 + coordinate_int + coordinate_frac, coordinate_frac}; }
+  FixedFormat weight() const { return {1 + value_int + weight_frac, weight_frac}; }
+  FixedFormat value() const { return {1 + value_int + value_frac, value_frac}; }
+  FixedFormat gradient() const { return {1 + value_int + gradient_frac, gradient_frac}; }
+  FixedFormat residual() const { return {1 + value_int + residual_frac, residual_frac}; }
+  FixedFormat jacobian() const { return {1 + jacobian_int + jacobian_frac, jacobian_frac}; }
+  FixedFormat accumulator() const {
+    return {1 + accumulator_int + accumulator_frac, accumulator_frac};
+  }
 };
 
 struct TimingConfig {

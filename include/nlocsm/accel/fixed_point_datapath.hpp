@@ -59,9 +59,9 @@ struct MapReadOutput {
 
 struct GradientOutput {
   std::int64_t value = 0;  ///< M, value format
-  std::int64_t gx = 0;     ///< dM/dx per cell, value format
+  std::int64_t gx = 0;     ///< dM/dx per cell, gradient format
   std::int64_t gy = 0;
-  std::int64_t f = 0;  ///< target - M
+  std::int64_t f = 0;  ///< target - M, residual format
 };
 
 struct Jacobian {
@@ -104,7 +104,7 @@ class FixedPointDatapath {
  private:
   DatapathConfig config_;
   Cordic cordic_;
-  FixedFormat sincos_, coord_, value_, jac_, acc_;
+  FixedFormat sincos_, coord_, weight_, value_, grad_, res_, jac_, acc_;
   SaturationCount sat_;
 };
 
