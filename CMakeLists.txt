@@ -9,6 +9,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(NLOCSM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 option(NLOCSM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NLOCSM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+option(NLOCSM_BUILD_RTL "Simulate rtl/ with Verilator (nlocsm match --engine rtl, RTL tests)" ON)
 set(NLOCSM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the benchmark cases (optional; tests that need it skip without it)")
 
@@ -78,6 +79,17 @@ add_library(nlocsm_io
 target_link_libraries(nlocsm_io PUBLIC nlocsm_core PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json)
 target_include_directories(nlocsm_io PRIVATE ${STB_INCLUDE_DIR})
 
+# RTL simulation: Verilator models of rtl/ and the bus that drives them.
+if(NLOCSM_BUILD_RTL)
+  find_package(verilator 5.006 QUIET HINTS $ENV{VERILATOR_ROOT})
+  if(verilator_FOUND)
+    add_subdirectory(src/rtlsim)
+  else()
+    message(STATUS "nlocsm: verilator not found: the RTL simulation, nlocsm match --engine rtl "
+                   "and the RTL tests are left out (scripts/install-deps.sh installs verilator)")
+  endif()
+endif()
+
 add_executable(nlocsm
   apps/nlocsm_main.cpp
   apps/match_command.cpp
@@ -85,6 +97,9 @@ add_executable(nlocsm
   apps/accel_command.cpp)
 target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
                       nlocsm_sim nlocsm_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(TARGET nlocsm_rtlsim)
+  target_link_libraries(nlocsm PRIVATE nlocsm_rtlsim)
+endif()
 
 if(NLOCSM_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,9 @@
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/match_batch_io.hpp"
 #include "nlocsm/scan_matcher.hpp"
+#ifdef NLOCSM_HAVE_RTL
+#include "nlocsm/rtlsim/rtl_bus.hpp"
+#endif
 
 namespace nlocsm::app {
 namespace {
@@ -34,6 +37,7 @@ struct MatchOptions {
   std::optional<double> cell_exponent;
   std::string pooled_residual;
   std::string engine = "float";
+  std::string trace;
   accel::AcceleratorConfig accel_config;
   bool quiet = false;
 };
@@ -59,10 +63,26 @@ int run_match(const MatchOptions& o) {
 
   accel::FixedPointEngine* fixed = nullptr;
   std::unique_ptr<MatchingEngine> engine;
-  if (o.engine == "fixed") {
-    auto e = std::make_unique<accel::FixedPointEngine>(o.accel_config);
+  if (o.engine == "fixed" || o.engine == "rtl") {
+    std::unique_ptr<accel::FixedPointEngine> e;
+    if (o.engine == "rtl") {
+#ifdef NLOCSM_HAVE_RTL
+      rtlsim::RtlBusOptions bus_options;
+      bus_options.trace_path = o.trace;
+      e = std::make_unique<accel::FixedPointEngine>(
+          std::make_unique<rtlsim::RtlBus>(o.accel_config, bus_options), o.accel_config);
+#else
+      throw std::runtime_error(
+          "--engine rtl: this build has no RTL simulation (verilator was not found when it was "
+          "configured; scripts/install-deps.sh installs it)");
+#endif
+    } else {
+      e = std::make_unique<accel::FixedPointEngine>(o.accel_config);
+    }
     fixed = e.get();
     engine = std::move(e);
+  } else if (!o.trace.empty()) {
+    throw std::runtime_error("--trace needs --engine rtl");
   }
   ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config, std::move(engine));
   const double clock_hz = o.accel_config.power.clock_hz;
@@ -166,8 +186,11 @@ void add_match_command(CLI::App& app, int& exit_code) {
                   "Residual on the pooled levels: peak - M (default profile) or one: 1 - M")
       ->check(CLI::IsMember({"peak", "one"}));
   cmd->add_option("--engine", opts->engine,
-                  "float (reference) or fixed (the bit-accurate accelerator model)")
-      ->check(CLI::IsMember({"float", "fixed"}));
+                  "float (reference), fixed (the bit-accurate accelerator model) or rtl (the "
+                  "Verilator simulation of rtl/nlocsm_accel.sv behind the same driver)")
+      ->check(CLI::IsMember({"float", "fixed", "rtl"}));
+  cmd->add_option("--trace", opts->trace,
+                  "With --engine rtl: write every clock of the simulation to this FST file");
   add_accelerator_options(*cmd, opts->accel_config);
   cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
   cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });

@@ -1,19 +1,22 @@
 #include "nlocsm/accel/accelerator_model.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 namespace nlocsm::accel {
 namespace {
 
-std::int64_t sign_extend(std::uint32_t v) {
-  return static_cast<std::int32_t>(v);
+std::uint32_t lo(std::uint64_t v) {
+  return static_cast<std::uint32_t>(v);
 }
-
-std::uint32_t lo(std::int64_t v) {
+std::uint32_t hi(std::uint64_t v) {
+  return static_cast<std::uint32_t>(v >> 32);
+}
+std::uint32_t as_word(std::int64_t v) {
   return static_cast<std::uint32_t>(static_cast<std::uint64_t>(v));
 }
-std::uint32_t hi(std::int64_t v) {
-  return static_cast<std::uint32_t>(static_cast<std::uint64_t>(v) >> 32);
+std::int64_t from_word(std::uint32_t v) {
+  return static_cast<std::int32_t>(v);
 }
 
 }  // namespace
@@ -22,9 +25,10 @@ AcceleratorModel::AcceleratorModel(const AcceleratorConfig& config)
     : config_(config), datapath_(config.datapath) {}
 
 void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value) {
+  const DatapathConfig& d = config_.datapath;
   switch (address) {
     case reg::kCtrl:
-      if (value & reg::kCtrlStart) run((value & reg::kCtrlModeHessian) != 0);
+      if (value & reg::kCtrlStart) start((value & reg::kCtrlModeHessian) != 0);
       break;
     case reg::kStatus:
       status_ &= ~(value & (reg::kStatusDone | reg::kStatusError));
@@ -39,19 +43,19 @@ void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value
       points_ = value;
       break;
     case reg::kPoseX:
-      pose_x_ = sign_extend(value);
+      pose_x_ = wrap(from_word(value), d.coordinate());
       break;
     case reg::kPoseY:
-      pose_y_ = sign_extend(value);
+      pose_y_ = wrap(from_word(value), d.coordinate());
       break;
     case reg::kPoseTheta:
-      pose_theta_ = sign_extend(value);
+      pose_theta_ = wrap(from_word(value), d.angle());
       break;
     case reg::kTarget:
-      target_ = sign_extend(value);
+      target_ = wrap(from_word(value), d.value());
       break;
     default:
-      break;  // read-only or unmapped: ignored, as the bus would
+      break;  // read-only or unmapped: ignored
   }
 }
 
@@ -59,9 +63,10 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
   const std::int64_t results[10] = {
       result_.h_diag[0], result_.h_diag[1], result_.h_diag[2], result_.h_off[0], result_.h_off[1],
       result_.h_off[2],  result_.k[0],      result_.k[1],      result_.k[2],     result_.e};
-  if (address >= reg::kResults && address < reg::kResults + 80) {
+  if (address >= reg::kResults && address < reg::kResults + 80 && address % 4 == 0) {
     const std::uint32_t word = (address - reg::kResults) / 4;
-    return word % 2 == 0 ? lo(results[word / 2]) : hi(results[word / 2]);
+    const auto v = static_cast<std::uint64_t>(results[word / 2]);
+    return word % 2 == 0 ? lo(v) : hi(v);
   }
   switch (address) {
     case reg::kStatus:
@@ -72,65 +77,89 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
       return map_rows_;
     case reg::kPoints:
       return points_;
+    case reg::kPoseX:
+      return as_word(pose_x_);
+    case reg::kPoseY:
+      return as_word(pose_y_);
+    case reg::kPoseTheta:
+      return as_word(pose_theta_);
+    case reg::kTarget:
+      return as_word(target_);
     case reg::kScoreLo:
-      return lo(static_cast<std::int64_t>(result_.score));
+      return lo(result_.score);
     case reg::kScoreHi:
-      return hi(static_cast<std::int64_t>(result_.score));
+      return hi(result_.score);
     case reg::kCyclesLo:
-      return lo(static_cast<std::int64_t>(cycles_));
+      return lo(cycles_);
     case reg::kCyclesHi:
-      return hi(static_cast<std::int64_t>(cycles_));
+      return hi(cycles_);
     default:
-      return 0;
+      return 0;  // CTRL is write-only; unmapped addresses read 0
   }
 }
 
 std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const std::uint8_t> bytes) {
   const TimingConfig& t = config_.timing;
-  const std::uint64_t clocks =
-      t.dma_setup_cycles + (bytes.size() + t.dma_bytes_per_cycle - 1) / t.dma_bytes_per_cycle;
-  cycles_ += clocks;
   if (channel == StreamChannel::kMap) {
-    if (bytes.size() > config_.memory.map_bytes) status_ |= reg::kStatusError;
-    map_.cells.assign(bytes.begin(), bytes.end());
+    // Bytes past the memory are dropped; the transfer is then refused at the next start.
+    const std::size_t kept = std::min<std::size_t>(bytes.size(), config_.memory.map_bytes);
+    map_overflow_ = kept < bytes.size();
+    map_.cells.assign(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(kept));
+    if (map_overflow_) status_ |= reg::kStatusError;
   } else {
+    // Two 32-bit words per point; the memory keeps the coordinate format's bits of each.
     const std::size_t n = bytes.size() / 8;
-    // Two coordinate registers per point in the scan memory.
-    const std::size_t point_bytes = 2 * ((config_.datapath.coordinate().bits + 7) / 8);
-    if (n * point_bytes > config_.memory.scan_bytes) status_ |= reg::kStatusError;
-    scan_.resize(n);
-    for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t kept = std::min<std::size_t>(n, config_.memory.scan_points);
+    scan_overflow_ = kept < n;
+    if (scan_overflow_) status_ |= reg::kStatusError;
+    scan_.resize(kept);
+    const FixedFormat f = config_.datapath.coordinate();
+    for (std::size_t k = 0; k < kept; ++k) {
       std::int32_t xy[2];
       std::memcpy(xy, bytes.data() + 8 * k, 8);
-      scan_[k] = {xy[0], xy[1]};
+      scan_[k] = {wrap(xy[0], f), wrap(xy[1], f)};
     }
   }
-  return clocks;
+  // One 32-bit beat per clock, as the RTL's stream sink accepts them (an empty transfer is one
+  // null beat), after the DMA engine's set-up (an assumption about the DMA engine outside the
+  // accelerator).
+  const std::size_t beats =
+      std::max<std::size_t>(1, (bytes.size() + t.dma_bytes_per_cycle - 1) / t.dma_bytes_per_cycle);
+  return t.dma_setup_cycles + beats;
 }
 
-void AcceleratorModel::run(bool hessian) {
-  status_ |= reg::kStatusBusy;
-  map_.row_len = static_cast<int>(map_row_len_);
-  map_.rows = static_cast<int>(map_rows_);
-  if (static_cast<std::uint64_t>(map_row_len_) * map_rows_ != map_.cells.size() ||
-      points_ > scan_.size()) {
-    status_ = (status_ & ~reg::kStatusBusy) | reg::kStatusError | reg::kStatusDone;
-    result_ = {};
+bool AcceleratorModel::inputs_consistent() const {
+  const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
+  return !map_overflow_ && !scan_overflow_ && cells == map_.cells.size() &&
+         points_ <= scan_.size();
+}
+
+std::uint64_t AcceleratorModel::call_cycles(bool hessian, std::uint32_t points) const {
+  const EngineMode mode = hessian ? EngineMode::kHessian : EngineMode::kScore;
+  return static_cast<std::uint64_t>(datapath_.cordic().latency_cycles()) +
+         static_cast<std::uint64_t>(
+             pipeline_cycles(config_.timing, mode, static_cast<int>(points)));
+}
+
+void AcceleratorModel::start(bool hessian) {
+  result_ = {};
+  status_ &= ~reg::kStatusDone;
+  if (!inputs_consistent()) {
+    // Refused: nothing runs, done and error at once.
+    status_ |= reg::kStatusError | reg::kStatusDone;
     return;
   }
+  map_.row_len = map_row_len_;
+  map_.rows = map_rows_;
   const std::vector<PointRegister> points(scan_.begin(), scan_.begin() + points_);
-  PoseRegisters pose{pose_x_, pose_y_, datapath_.cordic().compute(pose_theta_)};
-  result_ = {};
-  const EngineMode mode = hessian ? EngineMode::kHessian : EngineMode::kScore;
+  const PoseRegisters pose{pose_x_, pose_y_, datapath_.cordic().compute(pose_theta_)};
   if (hessian) {
     result_ = datapath_.hessian_derivs(points, pose, map_, target_);
   } else {
     result_.score = datapath_.score(points, pose, map_);
   }
-  cycles_ += static_cast<std::uint64_t>(datapath_.cordic().latency_cycles()) +
-             static_cast<std::uint64_t>(
-                 pipeline_cycles(config_.timing, mode, static_cast<int>(points.size())));
-  status_ = (status_ & ~reg::kStatusBusy) | reg::kStatusDone;
+  cycles_ += call_cycles(hessian, points_);
+  status_ |= reg::kStatusDone;
 }
 
 }  // namespace nlocsm::accel

@@ -17,6 +17,10 @@ Cordic::Cordic(const FixedFormat& out, int iterations, int angle_frac)
   }
   if (angle_frac < 4 || angle_frac > 40)
     throw std::invalid_argument("CORDIC angle bits out of range");
+  // A later micro-rotation's angle rounds to half an angle LSB or less: it adds nothing, and its
+  // table entry would depend on how exactly atan is evaluated.
+  if (iterations > angle_frac + 1)
+    throw std::invalid_argument("CORDIC iterations must not exceed the angle bits + 1");
   double k = 1.0;
   for (int i = 0; i < iterations; ++i) {
     atan_table_.push_back(static_cast<std::int64_t>(
@@ -50,13 +54,14 @@ SinCos Cordic::compute(std::int64_t angle) const {
       z += atan_table_[i];
     }
   }
+  // Undo the fold before saturating, so that the result always fits the output format.
+  if (negate) {
+    x = -x;
+    y = -y;
+  }
   SinCos r;
   r.cos = saturate(rescale(x, internal_frac_, out_.frac), out_);
   r.sin = saturate(rescale(y, internal_frac_, out_.frac), out_);
-  if (negate) {
-    r.cos = -r.cos;
-    r.sin = -r.sin;
-  }
   return r;
 }
 

@@ -16,6 +16,11 @@ std::string FixedFormat::name() const {
   return s;
 }
 
+std::int64_t wrap(std::int64_t raw, const FixedFormat& f) {
+  const int unused = 64 - f.bits;
+  return static_cast<std::int64_t>(static_cast<std::uint64_t>(raw) << unused) >> unused;
+}
+
 std::int64_t saturate(std::int64_t raw, const FixedFormat& f, SaturationCount* count) {
   if (raw > f.max_raw()) {
     if (count) ++count->events;

@@ -33,23 +33,54 @@ std::uint64_t AcceleratorDriver::read64(std::uint32_t address) {
 
 void AcceleratorDriver::set_map(const GridLevel& level) {
   level_ = &level;
-  if (resident_level_ == &level) return;
+}
+
+void AcceleratorDriver::upload_map_around(const Pose2D& pose) {
+  const GridLevel& level = *level_;
+  const std::uint64_t capacity = config_.memory.map_bytes;
+  const bool whole = std::uint64_t(level.width()) * std::uint64_t(level.height()) <= capacity;
+  int w = level.width(), h = level.height(), x0 = 0, y0 = 0;
+  if (!whole) {
+    // A window as square as the memory allows, centred on the pose's cell, inside the level.
+    const int side = static_cast<int>(std::sqrt(static_cast<double>(capacity)));
+    w = std::min(w, std::max(side, 1));
+    h = std::min<int>(h, static_cast<int>(capacity / static_cast<std::uint64_t>(w)));
+    const double ic = level.inv_cell_size();
+    const double cx = std::isfinite(pose.x) ? (pose.x - level.origin().x()) * ic : 0.0;
+    const double cy = std::isfinite(pose.y) ? (pose.y - level.origin().y()) * ic : 0.0;
+    auto place = [](double c, int size, int total) {
+      const double start = std::clamp(c - size / 2.0, 0.0, static_cast<double>(total - size));
+      return static_cast<int>(start);
+    };
+    x0 = place(cx, w, level.width());
+    y0 = place(cy, h, level.height());
+    if (resident_level_ == &level && window_w_ == w && window_h_ == h) {
+      // Keep the resident window while the pose stays in its middle half: one upload per level
+      // per scan, not per pose of the search.
+      const bool inside = std::abs(cx - (window_x_ + w / 2.0)) <= w / 4.0 &&
+                          std::abs(cy - (window_y_ + h / 2.0)) <= h / 4.0;
+      if (inside || (x0 == window_x_ && y0 == window_y_)) return;
+    }
+    fits_ = false;
+  } else if (resident_level_ == &level) {
+    return;
+  }
   // Local memory holds c / 256: the host rescales the grid's c / 255 (255 saturates at 255/256).
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(level.width()) * level.height());
-  for (int j = 0; j < level.height(); ++j) {
-    for (int i = 0; i < level.width(); ++i) {
-      const int c = level.at(i, j);
-      bytes[static_cast<std::size_t>(j) * level.width() + i] =
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const int c = level.at(x0 + i, y0 + j);
+      bytes[static_cast<std::size_t>(j) * w + i] =
           static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
     }
   }
-  write(reg::kMapRowLen, static_cast<std::uint32_t>(level.width()));
-  write(reg::kMapRows, static_cast<std::uint32_t>(level.height()));
+  write(reg::kMapRowLen, static_cast<std::uint32_t>(w));
+  write(reg::kMapRows, static_cast<std::uint32_t>(h));
   ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kMap, bytes);
   ++ledger_.map_transfers;
   ledger_.map_bytes += bytes.size();
-  if (bytes.size() > config_.memory.map_bytes) fits_ = false;
   resident_level_ = &level;
+  window_x_ = x0, window_y_ = y0, window_w_ = w, window_h_ = h;
 }
 
 void AcceleratorDriver::set_scan(const PointBuffer& points) {
@@ -74,8 +105,7 @@ void AcceleratorDriver::upload_scan_if_needed() {
   write(reg::kPoints, static_cast<std::uint32_t>(points_->size()));
   ledger_.scan_transfer_cycles += bus_.stream(StreamChannel::kScan, bytes);
   ++ledger_.scan_transfers;
-  const std::size_t point_bytes = 2 * ((f.bits + 7) / 8);
-  if (points_->size() * point_bytes > config_.memory.scan_bytes) fits_ = false;
+  if (points_->size() > config_.memory.scan_points) fits_ = false;
   resident_scan_ = points_;
   resident_scan_cell_ = cell;
   resident_scan_size_ = points_->size();
@@ -84,10 +114,10 @@ void AcceleratorDriver::upload_scan_if_needed() {
 void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
   const FixedFormat f = config_.datapath.coordinate();
   const double ic = level_->inv_cell_size();
-  write(reg::kPoseX,
-        as_register(quantize((pose.x - level_->origin().x()) * ic - centre_offset, f)));
-  write(reg::kPoseY,
-        as_register(quantize((pose.y - level_->origin().y()) * ic - centre_offset, f)));
+  write(reg::kPoseX, as_register(quantize(
+                         (pose.x - level_->origin().x()) * ic - window_x_ - centre_offset, f)));
+  write(reg::kPoseY, as_register(quantize(
+                         (pose.y - level_->origin().y()) * ic - window_y_ - centre_offset, f)));
   const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
   write(reg::kPoseTheta,
         as_register(std::llround(std::ldexp(theta, config_.datapath.angle_bits()))));
@@ -109,6 +139,7 @@ void AcceleratorDriver::start_and_wait(bool hessian) {
 }
 
 std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
+  upload_map_around(pose);
   upload_scan_if_needed();
   write_pose(pose, 0.0);  // coarse mode reads the cell containing the point
   start_and_wait(false);
@@ -117,6 +148,7 @@ std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
 }
 
 HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, float target) {
+  upload_map_around(pose);
   upload_scan_if_needed();
   write_pose(pose, 0.5);  // fine mode interpolates between cell centres
   const DatapathConfig& d = config_.datapath;
@@ -152,7 +184,10 @@ HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target
 }
 
 FixedPointEngine::FixedPointEngine(const AcceleratorConfig& config)
-    : model_(std::make_unique<AcceleratorModel>(config)),
-      driver_(std::make_unique<AcceleratorDriver>(*model_, config)) {}
+    : FixedPointEngine(std::make_unique<AcceleratorModel>(config), config) {}
+
+FixedPointEngine::FixedPointEngine(std::unique_ptr<AcceleratorBus> bus,
+                                   const AcceleratorConfig& config)
+    : bus_(std::move(bus)), driver_(std::make_unique<AcceleratorDriver>(*bus_, config)) {}
 
 }  // namespace nlocsm::accel

@@ -68,7 +68,9 @@ struct TimingConfig {
 
 struct MemoryConfig {
   std::uint32_t map_bytes = 256 * 1024;  ///< paper (ASIC): 256 KB SRAM for the grid map
-  std::uint32_t scan_bytes = 3 * 1024;   ///< paper (ASIC): 3 KB for the LiDAR points
+  /// Points the scan memory holds (the paper's ASIC has 3 KB for the LiDAR points: 512 points
+  /// of two 24-bit coordinates).
+  std::uint32_t scan_points = 512;
 };
 
 /// Power figures of the paper, used to turn cycles into energy. They are the paper's figures,

@@ -1,6 +1,8 @@
 #pragma once
 // The accelerator behind the bus: register file, map and scan local memories, CORDIC angle
-// calculator, the bit-accurate datapath and the cycle counter of the pipeline timing.
+// calculator, the bit-accurate datapath and the cycle counter of the pipeline timing. It
+// behaves as the RTL (rtl/nlocsm_accel.sv) does at its registers: registers hold only their
+// hardware widths, memories only their capacity, and CYCLES counts the clocks spent busy.
 
 #include <cstdint>
 #include <vector>
@@ -22,18 +24,26 @@ class AcceleratorModel final : public AcceleratorBus {
   void wait_for_interrupt() override {}  // the model finishes within write_register(kCtrl)
 
   const AcceleratorConfig& config() const { return config_; }
+  /// The CYCLES register: clocks spent computing since reset.
   std::uint64_t cycles() const { return cycles_; }
   const FixedPointDatapath& datapath() const { return datapath_; }
+  /// Clocks one call takes: CORDIC, then the pipeline for `points` points.
+  std::uint64_t call_cycles(bool hessian, std::uint32_t points) const;
 
  private:
-  void run(bool hessian);
+  void start(bool hessian);
+  /// Whether the memories hold what MAP_ROW_LEN, MAP_ROWS and POINTS describe.
+  bool inputs_consistent() const;
 
   AcceleratorConfig config_;
   FixedPointDatapath datapath_;
-  MapMemory map_;
-  std::vector<PointRegister> scan_;
+  MapMemory map_;  // the cells of the last map transfer, at most map_bytes of them
+  bool map_overflow_ = false;
+  std::vector<PointRegister> scan_;  // at most scan_points
+  bool scan_overflow_ = false;
   std::uint32_t status_ = 0;
   std::uint32_t map_row_len_ = 0, map_rows_ = 0, points_ = 0;
+  // As the registers hold them: the hardware widths, sign-extended.
   std::int64_t pose_x_ = 0, pose_y_ = 0, pose_theta_ = 0, target_ = 0;
   Accumulators result_;
   std::uint64_t cycles_ = 0;

@@ -24,6 +24,8 @@ struct SaturationCount {
   std::uint64_t events = 0;
 };
 
+/// What a register of the format's width holds when given `raw`: the low bits, sign-extended.
+std::int64_t wrap(std::int64_t raw, const FixedFormat& f);
 /// Clamps to the format's range.
 std::int64_t saturate(std::int64_t raw, const FixedFormat& f, SaturationCount* count = nullptr);
 /// Nearest representable value of `v` (half up), saturated; NaN gives 0.

@@ -25,13 +25,13 @@ namespace nlocsm::accel {
 
 /// Map memory: 8-bit cells, row-major, row 0 at the bottom; a cell byte c means c / 256.
 struct MapMemory {
-  int row_len = 0;
-  int rows = 0;
+  std::int64_t row_len = 0;  // the registers' values: the check at start bounds them
+  std::int64_t rows = 0;
   std::vector<std::uint8_t> cells;
 
   std::uint8_t read(std::int64_t x, std::int64_t y) const {
     if (x < 0 || y < 0 || x >= row_len || y >= rows) return 0;
-    return cells[static_cast<std::size_t>(y) * row_len + static_cast<std::size_t>(x)];
+    return cells[static_cast<std::size_t>(y * row_len + x)];
   }
 };
 

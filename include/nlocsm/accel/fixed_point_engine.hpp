@@ -43,13 +43,18 @@ class AcceleratorDriver final : public MatchingEngine {
 
   const CycleLedger& ledger() const { return ledger_; }
   void reset_ledger() { ledger_ = {}; }
-  /// True when every map and scan so far fitted the local memories.
+  /// True when every map level so far fitted the map memory whole (no window was needed) and
+  /// every scan the scan memory.
   bool fits_local_memory() const { return fits_; }
 
  protected:
   double map_cell_size() const override { return level_->cell_size(); }
 
  private:
+  /// Makes the map memory hold the level, or, when the level is larger than the memory, the
+  /// largest window of it the memory holds, centred near `pose` (moved only when the pose
+  /// leaves the window's middle half).
+  void upload_map_around(const Pose2D& pose);
   void upload_scan_if_needed();
   void write_pose(const Pose2D& pose, double centre_offset);
   std::uint64_t read64(std::uint32_t address);
@@ -61,7 +66,10 @@ class AcceleratorDriver final : public MatchingEngine {
   AcceleratorConfig config_;
   const GridLevel* level_ = nullptr;
   const PointBuffer* points_ = nullptr;
-  const GridLevel* resident_level_ = nullptr;  // what the map memory holds
+  // What the map memory holds: the window_w_ x window_h_ cells of resident_level_ from cell
+  // (window_x_, window_y_).
+  const GridLevel* resident_level_ = nullptr;
+  int window_x_ = 0, window_y_ = 0, window_w_ = 0, window_h_ = 0;
   const PointBuffer* resident_scan_ = nullptr;
   double resident_scan_cell_ = 0.0;
   std::size_t resident_scan_size_ = 0;
@@ -69,10 +77,13 @@ class AcceleratorDriver final : public MatchingEngine {
   bool fits_ = true;
 };
 
-/// The accelerator model and its driver in one engine (`nlocsm match --engine fixed`).
+/// The driver and the accelerator behind its bus in one engine: the C++ model
+/// (`nlocsm match --engine fixed`), or any other implementation of the bus, such as the RTL
+/// simulation (`--engine rtl`).
 class FixedPointEngine final : public MatchingEngine {
  public:
   explicit FixedPointEngine(const AcceleratorConfig& config = {});
+  FixedPointEngine(std::unique_ptr<AcceleratorBus> bus, const AcceleratorConfig& config);
 
   void set_map(const GridLevel& level) override { driver_->set_map(level); }
   void set_scan(const PointBuffer& points) override { driver_->set_scan(points); }
@@ -85,13 +96,13 @@ class FixedPointEngine final : public MatchingEngine {
   }
 
   AcceleratorDriver& driver() { return *driver_; }
-  const AcceleratorModel& model() const { return *model_; }
+  AcceleratorBus& bus() { return *bus_; }
 
  protected:
   double map_cell_size() const override { return 0.0; }  // search() is the driver's
 
  private:
-  std::unique_ptr<AcceleratorModel> model_;
+  std::unique_ptr<AcceleratorBus> bus_;
   std::unique_ptr<AcceleratorDriver> driver_;
 };
 

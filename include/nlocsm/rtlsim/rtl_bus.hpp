@@ -1,0 +1,76 @@
+#pragma once
+// accel::AcceleratorBus on the RTL: a Verilator simulation of rtl/nlocsm_accel.sv driven clock
+// by clock. Register accesses are AXI4-Lite transactions, stream() sends AXI4-Stream beats, and
+// wait_for_interrupt() clocks until the irq output rises, so accel::AcceleratorDriver and
+// everything above it run on the RTL unchanged. Optionally the master inserts random stalls
+// (late valid, low ready), and the simulation writes an FST waveform.
+
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <span>
+#include <string>
+
+#include "nlocsm/accel/accelerator_bus.hpp"
+#include "nlocsm/accel/accelerator_config.hpp"
+
+namespace nlocsm::rtlsim {
+
+struct RtlBusOptions {
+  /// Per clock, the chance that the master holds back a valid it could raise, or lowers a ready
+  /// (BREADY, RREADY). 0: valid and ready as early as AXI allows.
+  double stall_probability = 0.0;
+  std::uint64_t stall_seed = 1;
+  /// FST waveform of every clock; empty: none.
+  std::string trace_path;
+  /// wait_for_interrupt() gives up after this many clocks.
+  std::uint64_t interrupt_timeout = 50'000'000;
+};
+
+class RtlTop;  // the simulated top (src/rtlsim/rtl_top.hpp)
+
+class RtlBus final : public accel::AcceleratorBus {
+ public:
+  /// Simulates the built configuration that implements `config`; throws std::invalid_argument
+  /// naming the built ones when there is none.
+  explicit RtlBus(const accel::AcceleratorConfig& config, RtlBusOptions options = {});
+  ~RtlBus() override;
+
+  void write_register(std::uint32_t address, std::uint32_t value) override;
+  std::uint32_t read_register(std::uint32_t address) override;
+  /// The clocks of the beats (from the first clock the transfer could start to its last
+  /// handshake) after the DMA engine's set-up, TimingConfig::dma_setup_cycles, which is an
+  /// assumption about the DMA engine outside the accelerator.
+  std::uint64_t stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) override;
+  void wait_for_interrupt() override;
+
+  /// A write with byte strobes; returns BRESP.
+  std::uint32_t write_register_strobed(std::uint32_t address, std::uint32_t value,
+                                       std::uint8_t strobes);
+  /// A start written without waiting for the interrupt (tests of a start while busy).
+  void start_without_waiting(bool hessian);
+  /// Idle clocks.
+  void idle(std::uint64_t clocks);
+
+  const std::string& configuration() const { return configuration_; }
+  std::uint64_t clocks() const { return clocks_; }
+  /// Clocks the last register access took, and its response (0 OKAY, 2 SLVERR).
+  std::uint64_t last_access_clocks() const { return last_access_clocks_; }
+  std::uint32_t last_response() const { return last_response_; }
+  bool interrupt() const;
+
+ private:
+  bool stall();
+  void clock();  // settles the master's signals, then one rising edge
+
+  accel::AcceleratorConfig config_;
+  RtlBusOptions options_;
+  std::string configuration_;
+  std::unique_ptr<RtlTop> top_;
+  std::mt19937_64 rng_;
+  std::uint64_t clocks_ = 0;
+  std::uint64_t last_access_clocks_ = 0;
+  std::uint32_t last_response_ = 0;
+};
+
+}  // namespace nlocsm::rtlsim

@@ -1,0 +1,92 @@
+// Subtask 1, the derivative and coordinate calculator (Figure 12a): the point rotated and moved
+// to the pose, S_i = R(theta) s_i + t, and its derivative by theta, dS_i/dtheta = R'(theta) s_i,
+// which is the rotated point turned by 90 degrees and needs no multiplier of its own.
+//
+// INITIATION_INTERVAL = 1: four multipliers, three register levels (products, rotated point,
+// outputs). INITIATION_INTERVAL >= 6: two multipliers used twice; the point is read during the
+// slot, the outputs change only at its last clock (slot_end).
+module coordinate_unit #(
+    parameter int INITIATION_INTERVAL = 6,
+    parameter int SINCOS_BITS = 15,
+    parameter int COORD_W = 24,     // coordinate format: cells, COORD_FRAC fractional bits
+    parameter int COORD_FRAC = 8,
+    parameter int PH_W = 3
+) (
+    input  logic                      clk,
+    input  logic [          PH_W-1:0] ph,        // clock within the slot (shared datapath)
+    input  logic                      slot_end,
+    input  logic signed [SINCOS_BITS-1:0] sin_theta,
+    input  logic signed [SINCOS_BITS-1:0] cos_theta,
+    input  logic signed [   COORD_W-1:0] pose_x,
+    input  logic signed [   COORD_W-1:0] pose_y,
+    input  logic signed [   COORD_W-1:0] px,
+    input  logic signed [   COORD_W-1:0] py,
+    output logic signed [   COORD_W-1:0] sx,
+    output logic signed [   COORD_W-1:0] sy,
+    output logic signed [   COORD_W-1:0] dsx,
+    output logic signed [   COORD_W-1:0] dsy
+);
+  localparam int SF = SINCOS_BITS - 1;
+
+  // The four adders of Figure 12a, on registered products.
+  logic signed [COORD_W-1:0] s_px, c_py, c_px, s_py, rx, ry;
+  logic signed [COORD_W-1:0] rx_next, ry_next, sx_next, sy_next, dsx_next;
+  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_rx (.in({c_px[COORD_W-1], c_px} - {s_py[COORD_W-1], s_py}), .out(rx_next));
+  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_ry (.in({s_px[COORD_W-1], s_px} + {c_py[COORD_W-1], c_py}), .out(ry_next));
+  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_sx (.in({rx[COORD_W-1], rx} + {pose_x[COORD_W-1], pose_x}), .out(sx_next));
+  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_sy (.in({ry[COORD_W-1], ry} + {pose_y[COORD_W-1], pose_y}), .out(sy_next));
+  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_dsx (.in(-{ry[COORD_W-1], ry}), .out(dsx_next));
+
+  generate
+    if (INITIATION_INTERVAL == 1) begin : g_parallel
+      logic signed [COORD_W-1:0] m_spx, m_cpy, m_cpx, m_spy;
+      fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
+          u_m0 (.a(sin_theta), .b(px), .out(m_spx)),
+          u_m1 (.a(cos_theta), .b(py), .out(m_cpy)),
+          u_m2 (.a(cos_theta), .b(px), .out(m_cpx)),
+          u_m3 (.a(sin_theta), .b(py), .out(m_spy));
+      always_ff @(posedge clk) begin
+        s_px <= m_spx;
+        c_py <= m_cpy;
+        c_px <= m_cpx;
+        s_py <= m_spy;
+        rx <= rx_next;
+        ry <= ry_next;
+        sx <= sx_next;
+        sy <= sy_next;
+        dsx <= dsx_next;
+        dsy <= rx;
+      end
+      logic unused;
+      assign unused = ^{ph, slot_end};
+    end else begin : g_shared
+      // Clock 0: s.px and c.py; clock 1: c.px and s.py; clock 2: the rotated point.
+      logic first;
+      logic signed [COORD_W-1:0] m_a, m_b;
+      assign first = ph == PH_W'(0);
+      fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
+          u_ma (.a(first ? sin_theta : cos_theta), .b(px), .out(m_a)),
+          u_mb (.a(first ? cos_theta : sin_theta), .b(py), .out(m_b));
+      always_ff @(posedge clk) begin
+        if (first) begin
+          s_px <= m_a;
+          c_py <= m_b;
+        end
+        if (ph == PH_W'(1)) begin
+          c_px <= m_a;
+          s_py <= m_b;
+        end
+        if (ph == PH_W'(2)) begin
+          rx <= rx_next;
+          ry <= ry_next;
+        end
+        if (slot_end) begin
+          sx <= sx_next;
+          sy <= sy_next;
+          dsx <= dsx_next;
+          dsy <= rx;
+        end
+      end
+    end
+  endgenerate
+endmodule

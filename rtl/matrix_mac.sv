@@ -1,0 +1,159 @@
+// Subtask 5, the matrix MAC unit (Figure 12e, eq. 10): H += j^T j, K += j^T f, and sum f^2 (the
+// cost of the default profile's step control), in three register groups: the H diagonal, the H
+// off-diagonal, and K with sum f^2. In coarse mode the same unit sums the cells: the score.
+// Every product rounds into the accumulator format and every sum saturates
+// (accel::FixedPointDatapath::matrix_mac).
+//
+// INITIATION_INTERVAL = 1: ten multipliers; the operands wait three clocks, then products, rounded
+// products, and the sums in the sixth clock, when mac_en is high. INITIATION_INTERVAL >= 6: three
+// multipliers, one per group, serial over four clocks; each group rotates through its single
+// adder, so that after a point its registers are back in place.
+module matrix_mac #(
+    parameter int INITIATION_INTERVAL = 6,
+    parameter int JAC_W = 25,
+    parameter int JACOBIAN_FRAC = 8,
+    parameter int RES_W = 11,
+    parameter int RESIDUAL_FRAC = 8,
+    parameter int ACC_W = 50,
+    parameter int ACCUMULATOR_FRAC = 8,
+    parameter int SCORE_W = 18,
+    parameter int PH_W = 3
+) (
+    input  logic                     clk,
+    input  logic [         PH_W-1:0] ph,
+    input  logic                     clear,     // start of a call: all sums to zero
+    input  logic                     mac_en,    // fine mode: this point counts
+    input  logic                     score_en,  // coarse mode: this cell counts
+    input  logic signed [  JAC_W-1:0] j1,
+    input  logic signed [  JAC_W-1:0] j2,
+    input  logic signed [  JAC_W-1:0] j3,
+    input  logic signed [  RES_W-1:0] f,
+    input  logic [               7:0] score_cell,
+    output logic signed [  ACC_W-1:0] h11,
+    output logic signed [  ACC_W-1:0] h22,
+    output logic signed [  ACC_W-1:0] h33,
+    output logic signed [  ACC_W-1:0] h12,
+    output logic signed [  ACC_W-1:0] h13,
+    output logic signed [  ACC_W-1:0] h23,
+    output logic signed [  ACC_W-1:0] k1,
+    output logic signed [  ACC_W-1:0] k2,
+    output logic signed [  ACC_W-1:0] k3,
+    output logic signed [  ACC_W-1:0] e,
+    output logic [        SCORE_W-1:0] score
+);
+  localparam int JJ_W = 2 * JAC_W;
+  localparam int JF_W = JAC_W + RES_W;
+
+  // reg <- sat(reg + product)
+  function automatic logic signed [ACC_W-1:0] accumulate(input logic signed [ACC_W-1:0] acc,
+                                                         input logic signed [ACC_W-1:0] p);
+    logic signed [ACC_W:0] sum;
+    sum = {acc[ACC_W-1], acc} + {p[ACC_W-1], p};
+    if (sum[ACC_W] != sum[ACC_W-1]) accumulate = {sum[ACC_W], {(ACC_W - 1) {~sum[ACC_W]}}};
+    else accumulate = sum[ACC_W-1:0];
+  endfunction
+
+  generate
+    if (INITIATION_INTERVAL == 1) begin : g_parallel
+      // Operands wait three clocks, the cell five (coarse mode reads it four levels earlier).
+      logic signed [JAC_W-1:0] j1_d, j2_d, j3_d;
+      logic signed [RES_W-1:0] f_d;
+      logic [7:0] cell_d;
+      delay_line #(.WIDTH(3 * JAC_W + RES_W), .DEPTH(3)) u_operands (
+          .clk, .in({j1, j2, j3, f}), .out({j1_d, j2_d, j3_d, f_d}));
+      delay_line #(.WIDTH(8), .DEPTH(5)) u_cell (.clk, .in(score_cell), .out(cell_d));
+      logic signed [JJ_W-1:0] p11, p22, p33, p12, p13, p23;
+      logic signed [JF_W-1:0] p1f, p2f, p3f;
+      logic signed [2*RES_W-1:0] pff;
+      logic signed [ACC_W-1:0] r11, r22, r33, r12, r13, r23, r1f, r2f, r3f, rff;
+      logic signed [ACC_W-1:0] q11, q22, q33, q12, q13, q23, q1f, q2f, q3f, qff;
+      fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_r11 (.in(p11), .out(r11)), u_r22 (.in(p22), .out(r22)), u_r33 (.in(p33), .out(r33)),
+          u_r12 (.in(p12), .out(r12)), u_r13 (.in(p13), .out(r13)), u_r23 (.in(p23), .out(r23));
+      fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_r1f (.in(p1f), .out(r1f)), u_r2f (.in(p2f), .out(r2f)), u_r3f (.in(p3f), .out(r3f));
+      fx_rescale #(.IW(2 * RES_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_rff (.in(pff), .out(rff));
+      always_ff @(posedge clk) begin
+        p11 <= j1_d * j1_d;
+        p22 <= j2_d * j2_d;
+        p33 <= j3_d * j3_d;
+        p12 <= j1_d * j2_d;
+        p13 <= j1_d * j3_d;
+        p23 <= j2_d * j3_d;
+        p1f <= j1_d * f_d;
+        p2f <= j2_d * f_d;
+        p3f <= j3_d * f_d;
+        pff <= f_d * f_d;
+        {q11, q22, q33, q12, q13, q23} <= {r11, r22, r33, r12, r13, r23};
+        {q1f, q2f, q3f, qff} <= {r1f, r2f, r3f, rff};
+      end
+      always_ff @(posedge clk) begin
+        if (clear) begin
+          {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
+          score <= '0;
+        end else begin
+          if (mac_en) begin
+            h11 <= accumulate(h11, q11);
+            h22 <= accumulate(h22, q22);
+            h33 <= accumulate(h33, q33);
+            h12 <= accumulate(h12, q12);
+            h13 <= accumulate(h13, q13);
+            h23 <= accumulate(h23, q23);
+            k1 <= accumulate(k1, q1f);
+            k2 <= accumulate(k2, q2f);
+            k3 <= accumulate(k3, q3f);
+            e <= accumulate(e, qff);
+          end
+          if (score_en) score <= score + SCORE_W'(cell_d);
+        end
+      end
+      logic unused;
+      assign unused = ^ph;
+    end else begin : g_shared
+      // Clock 0: j1j1, j1j2, j1f | 1: j2j2, j1j3, j2f | 2: j3j3, j2j3, j3f | 3: -, -, ff. Each
+      // group adds the product of the clock before to its first register and rotates.
+      logic signed [JAC_W-1:0] diag_a, off_a, off_b, kf_a;
+      always_comb begin
+        case (ph)
+          PH_W'(0): {diag_a, off_a, off_b, kf_a} = {j1, j1, j2, j1};
+          PH_W'(1): {diag_a, off_a, off_b, kf_a} = {j2, j1, j3, j2};
+          PH_W'(2): {diag_a, off_a, off_b, kf_a} = {j3, j2, j3, j3};
+          default: {diag_a, off_a, off_b, kf_a} = {j3, j2, j3, {{(JAC_W - RES_W) {f[RES_W-1]}}, f}};
+        endcase
+      end
+      logic signed [JJ_W-1:0] p_diag, p_off;
+      logic signed [JF_W-1:0] p_kf;
+      logic f_squared;  // p_kf holds f.f, with the residual's fractional bits twice
+      logic signed [ACC_W-1:0] r_diag, r_off, r_jf, r_ff;
+      fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_rd (.in(p_diag), .out(r_diag)), u_ro (.in(p_off), .out(r_off));
+      fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_rjf (.in(p_kf), .out(r_jf));
+      fx_rescale #(.IW(JF_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
+          u_rff (.in(p_kf), .out(r_ff));
+      always_ff @(posedge clk) begin
+        p_diag <= diag_a * diag_a;
+        p_off <= off_a * off_b;
+        p_kf <= kf_a * f;
+        f_squared <= ph == PH_W'(3);
+      end
+      logic three_group, four_group;
+      assign three_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(3);
+      assign four_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(4);
+      always_ff @(posedge clk) begin
+        if (clear) begin
+          {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
+          score <= '0;
+        end else begin
+          if (three_group) begin
+            {h11, h22, h33} <= {h22, h33, accumulate(h11, r_diag)};
+            {h12, h13, h23} <= {h13, h23, accumulate(h12, r_off)};
+          end
+          if (four_group) {k1, k2, k3, e} <= {k2, k3, e, accumulate(k1, f_squared ? r_ff : r_jf)};
+          if (score_en && ph == PH_W'(0)) score <= score + SCORE_W'(score_cell);
+        end
+      end
+    end
+  endgenerate
+endmodule

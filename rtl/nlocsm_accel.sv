@@ -1,0 +1,222 @@
+// The NLO-CSM accelerator (Figure 9): preprocessing (pose registers, CORDIC angle calculator),
+// local memories (map, scan) and the score / H-K calculation module (five subtasks, Figure 12),
+// behind an AXI4-Lite register slave (docs/accelerator.md) and an AXI4-Stream sink for the map
+// and the scan (TDEST 0: map, 1: scan). irq is high while STATUS.done is set. One clock, reset
+// synchronous and active high. It computes exactly what accel::AcceleratorModel computes, clock
+// for clock (tests/rtl).
+//
+// Two configurations: INITIATION_INTERVAL = 6 (or more), the paper's synchronous pipeline with
+// one map read port and shared multipliers; INITIATION_INTERVAL = 1, one point per clock with
+// the map memory in two dual-port banks.
+module nlocsm_accel #(
+    // datapath formats (accel::DatapathConfig; defaults: the paper's widths)
+    parameter int SINCOS_BITS = 15,
+    parameter int CORDIC_ITERATIONS = 14,
+    parameter int ANGLE_FRAC = 17,
+    parameter int COORD_INT = 15,
+    parameter int COORD_FRAC = 8,
+    parameter int VALUE_INT = 2,
+    parameter int WEIGHT_FRAC = 8,
+    parameter int VALUE_FRAC = 8,
+    parameter int GRADIENT_FRAC = 8,
+    parameter int RESIDUAL_FRAC = 8,
+    parameter int JACOBIAN_INT = 16,
+    parameter int JACOBIAN_FRAC = 8,
+    parameter int ACCUMULATOR_INT = 41,
+    parameter int ACCUMULATOR_FRAC = 8,
+    // memories and pipeline
+    parameter int MAP_BYTES = 262144,
+    parameter int SCAN_POINTS = 512,
+    parameter int INITIATION_INTERVAL = 6,
+    parameter int AXIL_ADDR_W = 12
+) (
+    input  logic                   clk,
+    input  logic                   rst,
+    // AXI4-Lite slave
+    input  logic [AXIL_ADDR_W-1:0] s_axil_awaddr,
+    input  logic                   s_axil_awvalid,
+    output logic                   s_axil_awready,
+    input  logic [           31:0] s_axil_wdata,
+    input  logic [            3:0] s_axil_wstrb,
+    input  logic                   s_axil_wvalid,
+    output logic                   s_axil_wready,
+    output logic [            1:0] s_axil_bresp,
+    output logic                   s_axil_bvalid,
+    input  logic                   s_axil_bready,
+    input  logic [AXIL_ADDR_W-1:0] s_axil_araddr,
+    input  logic                   s_axil_arvalid,
+    output logic                   s_axil_arready,
+    output logic [           31:0] s_axil_rdata,
+    output logic [            1:0] s_axil_rresp,
+    output logic                   s_axil_rvalid,
+    input  logic                   s_axil_rready,
+    // AXI4-Stream sink
+    input  logic [           31:0] s_axis_tdata,
+    input  logic [            3:0] s_axis_tkeep,
+    input  logic                   s_axis_tvalid,
+    output logic                   s_axis_tready,
+    input  logic                   s_axis_tlast,
+    input  logic                   s_axis_tdest,
+    output logic                   irq
+);
+  localparam int COORD_W = 1 + COORD_INT + COORD_FRAC;
+  localparam int VALUE_W = 1 + VALUE_INT + VALUE_FRAC;
+  localparam int GRAD_W = 1 + VALUE_INT + GRADIENT_FRAC;
+  localparam int RES_W = 1 + VALUE_INT + RESIDUAL_FRAC;
+  localparam int JAC_W = 1 + JACOBIAN_INT + JACOBIAN_FRAC;
+  localparam int ACC_W = 1 + ACCUMULATOR_INT + ACCUMULATOR_FRAC;
+  localparam int ANGLE_W = ANGLE_FRAC + 3;
+  localparam int MAP_AW = $clog2(MAP_BYTES);
+  localparam int PW = $clog2(SCAN_POINTS + 1);
+  localparam int PA = $clog2(SCAN_POINTS);
+  localparam int SCORE_W = 8 + PW;
+  localparam int PH_W = INITIATION_INTERVAL > 1 ? $clog2(INITIATION_INTERVAL) : 1;
+
+  // Configurations the design implements (an unsupported one fails to elaborate).
+  generate
+    if (!(INITIATION_INTERVAL == 1 || INITIATION_INTERVAL >= 6)) begin : g_bad_interval
+      initial $error("INITIATION_INTERVAL must be 1 or at least 6");
+    end
+    if (MAP_BYTES % 4 != 0 || MAP_BYTES < 16) begin : g_bad_map
+      initial $error("MAP_BYTES must be a multiple of 4, at least 16");
+    end
+    if (SCAN_POINTS < 2 || COORD_W > 31 || ANGLE_W > 32 || RES_W > JAC_W) begin : g_bad_widths
+      initial $error("unsupported widths");
+    end
+    if (CORDIC_ITERATIONS > ANGLE_FRAC + 1) begin : g_bad_cordic
+      initial $error("CORDIC_ITERATIONS must not exceed ANGLE_FRAC + 1");
+    end
+  endgenerate
+
+  // Registers.
+  logic reg_wr_en, reg_wr_ok, reg_rd_ok;
+  logic [AXIL_ADDR_W-1:0] reg_wr_addr, reg_rd_addr;
+  logic [31:0] reg_wr_data, reg_rd_data;
+  logic [3:0] reg_wr_strb;
+  logic reg_rd_en_unused;
+  axi_lite_slave #(.ADDR_W(AXIL_ADDR_W)) u_axil (
+      .clk, .rst,
+      .s_axil_awaddr, .s_axil_awvalid, .s_axil_awready, .s_axil_wdata, .s_axil_wstrb,
+      .s_axil_wvalid, .s_axil_wready, .s_axil_bresp, .s_axil_bvalid, .s_axil_bready,
+      .s_axil_araddr, .s_axil_arvalid, .s_axil_arready, .s_axil_rdata, .s_axil_rresp,
+      .s_axil_rvalid, .s_axil_rready,
+      .reg_wr_en, .reg_wr_addr, .reg_wr_data, .reg_wr_strb, .reg_wr_ok,
+      .reg_rd_en(reg_rd_en_unused), .reg_rd_addr, .reg_rd_data, .reg_rd_ok);
+
+  logic [MAP_AW:0] map_bytes;
+  logic map_overflow, scan_overflow, overflow_event;
+  logic [PW-1:0] scan_points, points;
+  logic start, clear, hessian, done, busy;
+  logic [31:0] map_row_len, map_rows;
+  logic signed [COORD_W-1:0] pose_x, pose_y;
+  logic signed [ANGLE_W-1:0] pose_theta;
+  logic signed [VALUE_W-1:0] target;
+  logic signed [ACC_W-1:0] h11, h22, h33, h12, h13, h23, k1, k2, k3, e;
+  logic [SCORE_W-1:0] score;
+  register_file #(
+      .ADDR_W(AXIL_ADDR_W), .MAP_AW(MAP_AW), .PW(PW), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W),
+      .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W)
+  ) u_registers (
+      .clk, .rst,
+      .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data), .wr_strb(reg_wr_strb),
+      .wr_ok(reg_wr_ok), .rd_addr(reg_rd_addr), .rd_data(reg_rd_data), .rd_ok(reg_rd_ok),
+      .map_bytes, .map_overflow, .scan_points, .scan_overflow, .overflow_event,
+      .start, .clear, .hessian, .done, .busy, .map_row_len, .map_rows, .points,
+      .pose_x, .pose_y, .pose_theta, .target,
+      .result_h11(h11), .result_h22(h22), .result_h33(h33), .result_h12(h12), .result_h13(h13),
+      .result_h23(h23), .result_k1(k1), .result_k2(k2), .result_k3(k3), .result_e(e),
+      .score, .irq);
+
+  // Local memories' write side.
+  logic map_wr_en, point_wr_en;
+  logic [MAP_AW-3:0] map_wr_word;
+  logic [31:0] map_wr_data;
+  logic [3:0] map_wr_keep;
+  logic [PA-1:0] point_wr_addr;
+  logic [2*COORD_W-1:0] point_wr_data;
+  stream_sink #(
+      .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
+      .COORD_W(COORD_W)
+  ) u_stream (
+      .clk, .rst, .busy,
+      .s_axis_tdata, .s_axis_tkeep, .s_axis_tvalid, .s_axis_tready, .s_axis_tlast, .s_axis_tdest,
+      .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .map_bytes, .map_overflow,
+      .point_wr_en, .point_wr_addr, .point_wr_data, .scan_points, .scan_overflow,
+      .overflow_event);
+
+  // Preprocessing: sin and cos of the pose angle.
+  logic signed [SINCOS_BITS-1:0] sin_theta, cos_theta;
+  logic cordic_finishing;
+  cordic #(.SINCOS_BITS(SINCOS_BITS), .ITERATIONS(CORDIC_ITERATIONS), .ANGLE_FRAC(ANGLE_FRAC))
+      u_cordic (.clk, .rst, .start, .angle(pose_theta), .sin_out(sin_theta), .cos_out(cos_theta),
+                .finishing(cordic_finishing));
+
+  // Pipeline control and the scan memory's read side.
+  logic point_rd_en, slot_end, mac_en, score_en;
+  logic [PA-1:0] point_rd_addr;
+  logic [PH_W-1:0] ph;
+  pipeline_control #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
+      .PH_W(PH_W)
+  ) u_control (
+      .clk, .rst, .start, .hessian, .points, .cordic_finishing, .point_rd_en, .point_rd_addr,
+      .ph, .slot_end, .mac_en, .score_en, .done);
+  logic [2*COORD_W-1:0] point;
+  point_memory #(.SCAN_POINTS(SCAN_POINTS), .COORD_W(COORD_W), .PA(PA)) u_points (
+      .clk, .wr_en(point_wr_en), .wr_addr(point_wr_addr), .wr_point(point_wr_data),
+      .rd_en(point_rd_en), .rd_addr(point_rd_addr), .rd_point(point));
+
+  // Subtask 1.
+  logic signed [COORD_W-1:0] sx, sy, dsx1, dsy1;
+  coordinate_unit #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .SINCOS_BITS(SINCOS_BITS), .COORD_W(COORD_W),
+      .COORD_FRAC(COORD_FRAC), .PH_W(PH_W)
+  ) u_coordinate (
+      .clk, .ph, .slot_end, .sin_theta, .cos_theta, .pose_x, .pose_y,
+      .px(point[2*COORD_W-1:COORD_W]), .py(point[COORD_W-1:0]),
+      .sx, .sy, .dsx(dsx1), .dsy(dsy1));
+
+  // Subtask 2.
+  logic [7:0] cell_00, cell_10, cell_01, cell_11;
+  logic [COORD_FRAC-1:0] frac_x, frac_y;
+  logic signed [COORD_W-1:0] dsx2, dsy2;
+  map_read_controller #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+      .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .PH_W(PH_W)
+  ) u_map_read (
+      .clk, .ph, .slot_end, .row_len(map_row_len), .rows(map_rows),
+      .wr_en(map_wr_en), .wr_word(map_wr_word), .wr_data(map_wr_data), .wr_keep(map_wr_keep),
+      .sx, .sy, .dsx(dsx1), .dsy(dsy1),
+      .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y, .dsx_out(dsx2), .dsy_out(dsy2));
+
+  // Subtask 3.
+  logic signed [GRAD_W-1:0] gx, gy;
+  logic signed [RES_W-1:0] f3, f4;
+  logic signed [COORD_W-1:0] dsx3, dsy3;
+  gradient_unit #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+      .VALUE_INT(VALUE_INT), .WEIGHT_FRAC(WEIGHT_FRAC), .VALUE_FRAC(VALUE_FRAC),
+      .GRADIENT_FRAC(GRADIENT_FRAC), .RESIDUAL_FRAC(RESIDUAL_FRAC), .PH_W(PH_W)
+  ) u_gradient (
+      .clk, .ph, .slot_end, .target, .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y,
+      .dsx(dsx2), .dsy(dsy2), .gx, .gy, .f(f3), .dsx_out(dsx3), .dsy_out(dsy3));
+
+  // Subtask 4.
+  logic signed [JAC_W-1:0] j1, j2, j3;
+  matrix_multiplier #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+      .GRAD_W(GRAD_W), .GRADIENT_FRAC(GRADIENT_FRAC), .RES_W(RES_W), .JAC_W(JAC_W),
+      .JACOBIAN_FRAC(JACOBIAN_FRAC), .PH_W(PH_W)
+  ) u_multiplier (
+      .clk, .ph, .slot_end, .gx, .gy, .dsx(dsx3), .dsy(dsy3), .f(f3), .j1, .j2, .j3, .f_out(f4));
+
+  // Subtask 5; in coarse mode it sums the cell that contains S_i (A00 without the half-cell
+  // shift of fine mode).
+  matrix_mac #(
+      .INITIATION_INTERVAL(INITIATION_INTERVAL), .JAC_W(JAC_W), .JACOBIAN_FRAC(JACOBIAN_FRAC),
+      .RES_W(RES_W), .RESIDUAL_FRAC(RESIDUAL_FRAC), .ACC_W(ACC_W),
+      .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .PH_W(PH_W)
+  ) u_mac (
+      .clk, .ph, .clear, .mac_en, .score_en, .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
+      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .e, .score);
+endmodule

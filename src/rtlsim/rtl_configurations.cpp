@@ -1,0 +1,119 @@
+#include "nlocsm/rtlsim/rtl_configurations.hpp"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "rtl_models.inc"
+
+namespace nlocsm::rtlsim {
+namespace {
+
+constexpr std::array<int, 5> kRtlStageCycles{3, 6, 5, 3, 6};
+
+// "A=1,B=2" over the defaults.
+RtlParameters parse_overrides(const std::string& text) {
+  RtlParameters p = *rtl_parameters(accel::AcceleratorConfig{});
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) throw std::logic_error("bad RTL parameter '" + item + "'");
+    const std::string name = item.substr(0, eq);
+    if (!p.count(name)) throw std::logic_error("unknown RTL parameter '" + name + "'");
+    p[name] = std::stol(item.substr(eq + 1));
+  }
+  return p;
+}
+
+accel::AcceleratorConfig config_of(const RtlParameters& p) {
+  accel::AcceleratorConfig c;
+  accel::DatapathConfig& d = c.datapath;
+  d.sincos_bits = static_cast<int>(p.at("SINCOS_BITS"));
+  d.cordic_iterations = static_cast<int>(p.at("CORDIC_ITERATIONS"));
+  d.angle_frac = static_cast<int>(p.at("ANGLE_FRAC"));
+  d.coordinate_int = static_cast<int>(p.at("COORD_INT"));
+  d.coordinate_frac = static_cast<int>(p.at("COORD_FRAC"));
+  d.value_int = static_cast<int>(p.at("VALUE_INT"));
+  d.weight_frac = static_cast<int>(p.at("WEIGHT_FRAC"));
+  d.value_frac = static_cast<int>(p.at("VALUE_FRAC"));
+  d.gradient_frac = static_cast<int>(p.at("GRADIENT_FRAC"));
+  d.residual_frac = static_cast<int>(p.at("RESIDUAL_FRAC"));
+  d.jacobian_int = static_cast<int>(p.at("JACOBIAN_INT"));
+  d.jacobian_frac = static_cast<int>(p.at("JACOBIAN_FRAC"));
+  d.accumulator_int = static_cast<int>(p.at("ACCUMULATOR_INT"));
+  d.accumulator_frac = static_cast<int>(p.at("ACCUMULATOR_FRAC"));
+  c.memory.map_bytes = static_cast<std::uint32_t>(p.at("MAP_BYTES"));
+  c.memory.scan_points = static_cast<std::uint32_t>(p.at("SCAN_POINTS"));
+  c.timing.initiation_interval = static_cast<int>(p.at("INITIATION_INTERVAL"));
+  return c;
+}
+
+}  // namespace
+
+std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& config) {
+  const accel::DatapathConfig& d = config.datapath;
+  const accel::TimingConfig& t = config.timing;
+  if (t.stage_cycles != kRtlStageCycles) return std::nullopt;
+  // The model's 0 is the longest stage: 6.
+  const int interval = t.initiation_interval == 0 ? 6 : t.initiation_interval;
+  if (interval != 1 && interval < 6) return std::nullopt;
+  return RtlParameters{
+      {"SINCOS_BITS", d.sincos_bits},
+      {"CORDIC_ITERATIONS", d.cordic_iterations},
+      {"ANGLE_FRAC", d.angle_bits()},
+      {"COORD_INT", d.coordinate_int},
+      {"COORD_FRAC", d.coordinate_frac},
+      {"VALUE_INT", d.value_int},
+      {"WEIGHT_FRAC", d.weight_frac},
+      {"VALUE_FRAC", d.value_frac},
+      {"GRADIENT_FRAC", d.gradient_frac},
+      {"RESIDUAL_FRAC", d.residual_frac},
+      {"JACOBIAN_INT", d.jacobian_int},
+      {"JACOBIAN_FRAC", d.jacobian_frac},
+      {"ACCUMULATOR_INT", d.accumulator_int},
+      {"ACCUMULATOR_FRAC", d.accumulator_frac},
+      {"MAP_BYTES", static_cast<long>(config.memory.map_bytes)},
+      {"SCAN_POINTS", static_cast<long>(config.memory.scan_points)},
+      {"INITIATION_INTERVAL", interval}};
+}
+
+const std::vector<RtlConfiguration>& rtl_configurations() {
+  static const std::vector<RtlConfiguration> all = [] {
+    std::vector<RtlConfiguration> v;
+#define NLOCSM_ADD_CONFIGURATION(name, overrides)  \
+  {                                                \
+    const RtlParameters p = parse_overrides(overrides); \
+    v.push_back({#name, p, config_of(p)});         \
+  }
+    NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
+#undef NLOCSM_ADD_CONFIGURATION
+    return v;
+  }();
+  return all;
+}
+
+const RtlConfiguration* find_rtl_configuration(const accel::AcceleratorConfig& config) {
+  const auto wanted = rtl_parameters(config);
+  if (!wanted) return nullptr;
+  for (const RtlConfiguration& c : rtl_configurations()) {
+    if (c.parameters == *wanted) return &c;
+  }
+  return nullptr;
+}
+
+std::string describe_rtl_configurations() {
+  const RtlParameters defaults = *rtl_parameters(accel::AcceleratorConfig{});
+  std::string s;
+  for (const RtlConfiguration& c : rtl_configurations()) {
+    if (!s.empty()) s += ", ";
+    s += c.name;
+    std::string diff;
+    for (const auto& [k, v] : c.parameters) {
+      if (defaults.at(k) == v) continue;
+      diff += (diff.empty() ? "" : ",") + k + "=" + std::to_string(v);
+    }
+    s += " (" + (diff.empty() ? std::string("the paper's parameters") : diff) + ")";
+  }
+  return s;
+}
+
+}  // namespace nlocsm::rtlsim

@@ -1,0 +1,128 @@
+#pragma once
+// The pins of nlocsm_accel and one Verilated configuration behind a small interface, so that
+// RtlBus drives every configuration with the same code (one virtual call per clock).
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <type_traits>
+
+#include <verilated.h>
+#include <verilated_fst_c.h>
+
+namespace nlocsm::rtlsim {
+
+struct RtlPins {
+  // driven by the master (the bus)
+  bool rst = true;
+  std::uint32_t awaddr = 0;
+  bool awvalid = false;
+  std::uint32_t wdata = 0;
+  std::uint8_t wstrb = 0;
+  bool wvalid = false;
+  bool bready = false;
+  std::uint32_t araddr = 0;
+  bool arvalid = false;
+  bool rready = false;
+  std::uint32_t tdata = 0;
+  std::uint8_t tkeep = 0;
+  bool tvalid = false;
+  bool tlast = false;
+  bool tdest = false;
+  // driven by the accelerator
+  bool awready = false, wready = false, bvalid = false;
+  std::uint8_t bresp = 0;
+  bool arready = false, rvalid = false;
+  std::uint32_t rdata = 0;
+  std::uint8_t rresp = 0;
+  bool tready = false;
+  bool irq = false;
+};
+
+class RtlTop {
+ public:
+  virtual ~RtlTop() = default;
+  /// Applies the master's signals of `pins` with the clock low; the accelerator's outputs in
+  /// `pins` settle.
+  virtual void settle() = 0;
+  /// The rising edge; the outputs in `pins` as they are after it.
+  virtual void rise() = 0;
+  virtual void trace_to(const std::string& path) = 0;
+
+  RtlPins pins;
+};
+
+template <class Model>
+class VerilatedTop final : public RtlTop {
+ public:
+  VerilatedTop() : model_(std::make_unique<Model>(&context_, "nlocsm_accel")) {}
+  ~VerilatedTop() override {
+    if (trace_) trace_->close();
+    model_->final();
+  }
+
+  void settle() override {
+    const RtlPins& p = pins;
+    Model& m = *model_;
+    m.clk = 0;
+    m.rst = p.rst;
+    m.s_axil_awaddr = static_cast<std::decay_t<decltype(m.s_axil_awaddr)>>(p.awaddr);
+    m.s_axil_awvalid = p.awvalid;
+    m.s_axil_wdata = p.wdata;
+    m.s_axil_wstrb = p.wstrb;
+    m.s_axil_wvalid = p.wvalid;
+    m.s_axil_bready = p.bready;
+    m.s_axil_araddr = static_cast<std::decay_t<decltype(m.s_axil_araddr)>>(p.araddr);
+    m.s_axil_arvalid = p.arvalid;
+    m.s_axil_rready = p.rready;
+    m.s_axis_tdata = p.tdata;
+    m.s_axis_tkeep = p.tkeep;
+    m.s_axis_tvalid = p.tvalid;
+    m.s_axis_tlast = p.tlast;
+    m.s_axis_tdest = p.tdest;
+    m.eval();
+    dump();
+    read();
+  }
+
+  void rise() override {
+    model_->clk = 1;
+    model_->eval();
+    dump();
+    read();
+  }
+
+  void trace_to(const std::string& path) override {
+    context_.traceEverOn(true);
+    trace_ = std::make_unique<VerilatedFstC>();
+    model_->trace(trace_.get(), 99);
+    trace_->open(path.c_str());
+  }
+
+ private:
+  void read() {
+    RtlPins& p = pins;
+    const Model& m = *model_;
+    p.awready = m.s_axil_awready;
+    p.wready = m.s_axil_wready;
+    p.bvalid = m.s_axil_bvalid;
+    p.bresp = m.s_axil_bresp;
+    p.arready = m.s_axil_arready;
+    p.rvalid = m.s_axil_rvalid;
+    p.rdata = m.s_axil_rdata;
+    p.rresp = m.s_axil_rresp;
+    p.tready = m.s_axis_tready;
+    p.irq = m.irq;
+  }
+  void dump() {
+    if (trace_) trace_->dump(time_);
+    ++time_;
+  }
+
+  VerilatedContext context_;
+  std::unique_ptr<Model> model_;
+  std::unique_ptr<VerilatedFstC> trace_;
+  std::uint64_t time_ = 0;
+};
+
+}  // namespace nlocsm::rtlsim

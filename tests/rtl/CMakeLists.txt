@@ -1,0 +1,15 @@
+# Tests of the RTL (Verilator): only when src/rtlsim was configured.
+function(nlocsm_rtl_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE nlocsm_rtlsim nlocsm_rtl_models nlocsm_accel nlocsm_core
+                        nlocsm_sim nlocsm_io nlocsm_test_support nlocsm_warnings GTest::gtest_main
+                        ${ARGN})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/rtlsim)
+  target_compile_definitions(${name} PRIVATE
+    NLOCSM_SHARED_DIR="${NLOCSM_SHARED_DIR}"
+    NLOCSM_CLI="$<TARGET_FILE:nlocsm>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800 LABELS rtl)
+endfunction()
+
+nlocsm_rtl_test(rtl_accelerator_test)
+nlocsm_rtl_test(rtl_units_test)

@@ -1,0 +1,219 @@
+// The whole accelerator in RTL against accel::AcceleratorModel, register for register and clock
+// for clock: random maps (off-size and oversize ones included), scans from one point to the scan
+// memory's limit (points off the map, saturating coordinates), random poses, angles, targets and
+// both modes, on every configuration this build simulates. Score, H, K, sum f^2, STATUS and the
+// CYCLES register must be equal after every call; CYCLES must also equal the cycle model's count.
+
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "nlocsm/accel/accelerator_model.hpp"
+#include "nlocsm/rtlsim/rtl_bus.hpp"
+#include "nlocsm/rtlsim/rtl_configurations.hpp"
+
+namespace nlocsm::rtlsim {
+namespace {
+
+namespace reg = accel::reg;
+using accel::AcceleratorBus;
+using accel::StreamChannel;
+
+// The same bus operations on the model and on the RTL.
+struct Pair {
+  accel::AcceleratorModel model;
+  RtlBus rtl;
+  explicit Pair(const accel::AcceleratorConfig& c) : model(c), rtl(c) {}
+  void write(std::uint32_t a, std::uint32_t v) {
+    model.write_register(a, v);
+    rtl.write_register(a, v);
+  }
+  void stream(StreamChannel ch, const std::vector<std::uint8_t>& bytes) {
+    const std::uint64_t m = model.stream(ch, bytes), r = rtl.stream(ch, bytes);
+    EXPECT_EQ(m, r) << "stream clocks, " << bytes.size() << " bytes";
+  }
+};
+
+// Every readable register, named, from one side.
+std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus) {
+  std::vector<std::pair<std::string, std::uint32_t>> v;
+  const std::pair<const char*, std::uint32_t> named[] = {
+      {"STATUS", reg::kStatus},     {"MAP_ROW_LEN", reg::kMapRowLen}, {"MAP_ROWS", reg::kMapRows},
+      {"POINTS", reg::kPoints},     {"POSE_X", reg::kPoseX},         {"POSE_Y", reg::kPoseY},
+      {"POSE_THETA", reg::kPoseTheta}, {"TARGET", reg::kTarget},     {"SCORE_LO", reg::kScoreLo},
+      {"SCORE_HI", reg::kScoreHi},  {"CTRL", reg::kCtrl}};
+  for (const auto& [name, a] : named) v.emplace_back(name, bus.read_register(a));
+  const char* results[10] = {"H00", "H11", "H22", "H01", "H02", "H12", "K0", "K1", "K2", "SUM_F2"};
+  for (int q = 0; q < 10; ++q) {
+    v.emplace_back(std::string(results[q]) + ".lo", bus.read_register(reg::kResults + 8 * q));
+    v.emplace_back(std::string(results[q]) + ".hi", bus.read_register(reg::kResults + 8 * q + 4));
+  }
+  return v;
+}
+
+std::uint64_t cycles(AcceleratorBus& bus) {
+  return bus.read_register(reg::kCyclesLo) |
+         (std::uint64_t{bus.read_register(reg::kCyclesHi)} << 32);
+}
+
+// First difference, or empty.
+std::string compare(Pair& p) {
+  const auto m = registers(p.model), r = registers(p.rtl);
+  for (std::size_t k = 0; k < m.size(); ++k) {
+    if (m[k].second != r[k].second) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s: model 0x%08x, RTL 0x%08x", m[k].first.c_str(),
+                    m[k].second, r[k].second);
+      return buf;
+    }
+  }
+  const std::uint64_t mc = cycles(p.model), rc = cycles(p.rtl);
+  if (mc != rc) {
+    return "CYCLES: model " + std::to_string(mc) + ", RTL " + std::to_string(rc);
+  }
+  return "";
+}
+
+struct Scenario {
+  int width = 1, height = 1;
+  std::vector<std::uint8_t> cells;
+  std::vector<std::uint8_t> scan;  // two int32 per point
+  std::uint32_t row_len = 1, rows = 1, points = 0;
+};
+
+Scenario random_scenario(const accel::AcceleratorConfig& c, std::mt19937_64& rng) {
+  auto uni = [&](long lo, long hi) { return std::uniform_int_distribution<long>(lo, hi)(rng); };
+  Scenario s;
+  const long capacity = c.memory.map_bytes;
+  const long kind = uni(0, 99);
+  if (kind < 3) {  // the whole memory
+    s.width = 512, s.height = static_cast<int>(capacity / 512);
+  } else if (kind < 5) {  // larger than the memory
+    s.width = 600, s.height = static_cast<int>(capacity / 600 + 3);
+  } else {
+    s.width = static_cast<int>(uni(1, 160)), s.height = static_cast<int>(uni(1, 160));
+  }
+  s.cells.resize(static_cast<std::size_t>(s.width) * s.height);
+  const long style = uni(0, 3);
+  for (auto& cell : s.cells) {
+    const long r = uni(0, 99);
+    cell = style == 0 ? static_cast<std::uint8_t>(uni(0, 255))
+                      : static_cast<std::uint8_t>(r < 60 ? 0 : r < 80 ? 255 : uni(0, 255));
+  }
+  s.row_len = static_cast<std::uint32_t>(s.width);
+  s.rows = static_cast<std::uint32_t>(s.height);
+  if (uni(0, 49) == 0) s.row_len += static_cast<std::uint32_t>(uni(1, 3));  // inconsistent sizes
+  if (uni(0, 99) == 0) s.row_len = 0;
+  // Scan: 1 .. the memory's limit, sometimes more.
+  const long cap = c.memory.scan_points;
+  const long size_kind = uni(0, 29);
+  const long n = size_kind < 12   ? uni(1, 24)
+                 : size_kind < 21 ? uni(1, cap)
+                 : size_kind < 29 ? cap
+                                  : cap + uni(1, 8);
+  const int frac = c.datapath.coordinate_frac;
+  const long coord_max = (1L << (c.datapath.coordinate().bits - 1)) - 1;
+  for (long k = 0; k < n; ++k) {
+    long xy[2];
+    for (int q = 0; q < 2; ++q) {
+      const long extent = (q == 0 ? s.width : s.height) << frac;
+      const long pick = uni(0, 99);
+      xy[q] = pick < 85   ? uni(-extent / 2, extent + extent / 2)
+              : pick < 95 ? uni(-coord_max - 1, coord_max)
+                          : uni(INT32_MIN, INT32_MAX);  // bits above the format: dropped
+    }
+    for (long v : xy) {
+      const auto u = static_cast<std::uint32_t>(static_cast<std::int32_t>(v));
+      for (int b = 0; b < 4; ++b) s.scan.push_back(static_cast<std::uint8_t>(u >> (8 * b)));
+    }
+  }
+  s.points = static_cast<std::uint32_t>(std::min(n, cap));
+  if (uni(0, 49) == 0) s.points += 1;  // more points than stored: refused
+  if (uni(0, 19) == 0) s.points = static_cast<std::uint32_t>(uni(0, std::min(n, cap)));
+  return s;
+}
+
+class RtlAccelerator : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
+  const RtlConfiguration* conf = nullptr;
+  for (const auto& c : rtl_configurations()) {
+    if (c.name == GetParam()) conf = &c;
+  }
+  ASSERT_NE(conf, nullptr);
+  const accel::AcceleratorConfig& config = conf->config;
+  const unsigned seed = 20261216u + static_cast<unsigned>(std::hash<std::string>{}(GetParam()) % 1000);
+  std::printf("seed %u (configuration %s)\n", seed, conf->name.c_str());
+  std::mt19937_64 rng(seed);
+  auto uni = [&](long lo, long hi) { return std::uniform_int_distribution<long>(lo, hi)(rng); };
+  Pair p(config);
+  const accel::DatapathConfig& d = config.datapath;
+  const long coord_max = (1L << (d.coordinate().bits - 1)) - 1;
+  const long angle_max = (1L << (d.angle().bits - 1)) - 1;
+  const long value_max = (1L << (d.value().bits - 1)) - 1;
+  int calls = 0, refused = 0, hessian_calls = 0;
+  for (int scenario = 0; scenario < 2500 && !HasFailure(); ++scenario) {
+    const Scenario s = random_scenario(config, rng);
+    p.stream(StreamChannel::kMap, s.cells);
+    p.write(reg::kMapRowLen, s.row_len);
+    p.write(reg::kMapRows, s.rows);
+    p.stream(StreamChannel::kScan, s.scan);
+    p.write(reg::kPoints, s.points);
+    const long n_calls = uni(1, 4);
+    for (long q = 0; q < n_calls && !HasFailure(); ++q) {
+      const int frac = d.coordinate_frac;
+      const long pick = uni(0, 9);
+      auto pose = [&](int extent) {
+        return pick < 8 ? uni(-(2L << frac), (static_cast<long>(extent) + 2) << frac)
+                        : uni(-coord_max - 1, coord_max);
+      };
+      p.write(reg::kPoseX, static_cast<std::uint32_t>(pose(s.width)));
+      p.write(reg::kPoseY, static_cast<std::uint32_t>(pose(s.height)));
+      p.write(reg::kPoseTheta, static_cast<std::uint32_t>(uni(0, 9) == 0
+                                                               ? uni(INT32_MIN, INT32_MAX)
+                                                               : uni(-angle_max - 1, angle_max)));
+      p.write(reg::kTarget, static_cast<std::uint32_t>(uni(0, 3) == 0 ? uni(-value_max - 1, value_max)
+                                                                      : uni(0, 1L << d.value_frac)));
+      const bool hessian = uni(0, 2) != 0;
+      const std::uint64_t before = cycles(p.model);
+      p.write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
+      p.rtl.wait_for_interrupt();
+      const std::string diff = compare(p);
+      ASSERT_EQ(diff, "") << "seed " << seed << ", scenario " << scenario << ", call " << q << " ("
+                          << (hessian ? "H/K" : "score") << ", map " << s.width << "x"
+                          << s.height << ", " << s.points << " points)";
+      const std::uint64_t took = cycles(p.model) - before;
+      const bool accepted = (p.model.read_register(reg::kStatus) & reg::kStatusError) == 0;
+      if (accepted) {
+        ASSERT_EQ(took, p.model.call_cycles(hessian, s.points)) << "seed " << seed;
+        ++calls;
+        hessian_calls += hessian;
+      } else {
+        ASSERT_EQ(took, 0u);
+        ++refused;
+      }
+      p.write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+      ASSERT_EQ(p.rtl.read_register(reg::kStatus), 0u);
+      ASSERT_FALSE(p.rtl.interrupt());
+    }
+  }
+  std::printf("%d calls (%d H/K), %d refused starts\n", calls, hessian_calls, refused);
+  EXPECT_GT(calls, 5000);
+  EXPECT_GT(refused, 10);
+}
+
+std::vector<std::string> configuration_names() {
+  std::vector<std::string> v;
+  for (const auto& c : rtl_configurations()) v.push_back(c.name);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator,
+                         ::testing::ValuesIn(configuration_names()),
+                         [](const auto& param_info) { return param_info.param; });
+
+}  // namespace
+}  // namespace nlocsm::rtlsim
