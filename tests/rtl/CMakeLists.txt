@@ -13,3 +13,6 @@ endfunction()
 
 nlocsm_rtl_test(rtl_accelerator_test)
 nlocsm_rtl_test(rtl_units_test)
+nlocsm_rtl_test(rtl_bus_protocol_test)
+nlocsm_rtl_test(rtl_engine_test)
+add_dependencies(rtl_engine_test nlocsm)

@@ -59,7 +59,7 @@ struct TimingConfig {
   /// fully pipelined unit with a banked map memory (four reads per clock).
   int initiation_interval = 0;
   // Assumptions (not in the paper):
-  int bus_access_cycles = 4;    ///< one AXI-Lite register read or write
+  int bus_access_cycles = 2;    ///< one AXI-Lite register read or write (RTL, no stalls)
   int dma_bytes_per_cycle = 4;  ///< 32-bit AXI-Stream
   int dma_setup_cycles = 32;    ///< per transfer
   int host_solve_cycles = 400;  ///< 3x3 solve + pose update per Gauss-Newton iteration

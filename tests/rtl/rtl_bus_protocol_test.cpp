@@ -1,0 +1,273 @@
+// The accelerator's bus behaviour in RTL: handshake timing, random valid/ready stalls on both
+// buses, the error bit (a map or scan larger than its memory, a start while busy, a write while
+// busy), done and interrupt clearing, byte strobes and responses.
+
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "nlocsm/accel/accelerator_model.hpp"
+#include "nlocsm/rtlsim/rtl_bus.hpp"
+#include "nlocsm/rtlsim/rtl_configurations.hpp"
+
+namespace nlocsm::rtlsim {
+namespace {
+
+namespace reg = accel::reg;
+using accel::AcceleratorBus;
+using accel::StreamChannel;
+
+std::vector<std::uint8_t> scan_bytes(const std::vector<std::pair<int, int>>& cells, int frac) {
+  std::vector<std::uint8_t> b;
+  for (const auto& [x, y] : cells) {
+    const std::int32_t xy[2] = {x * (1 << frac) + (1 << (frac - 1)),
+                                y * (1 << frac) + (1 << (frac - 1))};
+    const auto* p = reinterpret_cast<const std::uint8_t*>(xy);
+    b.insert(b.end(), p, p + 8);
+  }
+  return b;
+}
+
+// A small valid call: a 16 x 16 map, a few points, pose and target set.
+void load_call(AcceleratorBus& bus, const accel::AcceleratorConfig& c, int points = 5) {
+  std::vector<std::uint8_t> cells(256);
+  for (std::size_t k = 0; k < cells.size(); ++k) cells[k] = static_cast<std::uint8_t>(k * 7);
+  bus.stream(StreamChannel::kMap, cells);
+  bus.write_register(reg::kMapRowLen, 16);
+  bus.write_register(reg::kMapRows, 16);
+  std::vector<std::pair<int, int>> pts;
+  for (int k = 0; k < points; ++k) pts.emplace_back(2 + k, 3 + 2 * k % 11);
+  bus.stream(StreamChannel::kScan, scan_bytes(pts, c.datapath.coordinate_frac));
+  bus.write_register(reg::kPoints, static_cast<std::uint32_t>(points));
+  bus.write_register(reg::kPoseX, 3u << c.datapath.coordinate_frac);
+  bus.write_register(reg::kPoseY, 1u << c.datapath.coordinate_frac);
+  bus.write_register(reg::kPoseTheta, 12345);
+  bus.write_register(reg::kTarget, 1u << c.datapath.value_frac);
+}
+
+std::vector<std::uint32_t> results(AcceleratorBus& bus) {
+  std::vector<std::uint32_t> v{bus.read_register(reg::kScoreLo)};
+  for (std::uint32_t a = reg::kResults; a < reg::kResults + 80; a += 4) {
+    v.push_back(bus.read_register(a));
+  }
+  return v;
+}
+
+std::uint64_t cycles(AcceleratorBus& bus) {
+  return bus.read_register(reg::kCyclesLo) |
+         (std::uint64_t{bus.read_register(reg::kCyclesHi)} << 32);
+}
+
+class RtlBusProtocol : public ::testing::TestWithParam<std::string> {
+ protected:
+  const accel::AcceleratorConfig& config() const {
+    for (const auto& c : rtl_configurations()) {
+      if (c.name == GetParam()) return c.config;
+    }
+    throw std::logic_error("no configuration " + GetParam());
+  }
+};
+
+// With a master that raises valid and ready at once, a register write and a read each take two
+// clocks: the model's TimingConfig::bus_access_cycles is this figure.
+TEST_P(RtlBusProtocol, RegisterAccessesTakeTheModelsClocks) {
+  RtlBus bus(config());
+  bus.write_register(reg::kPoseX, 7);
+  EXPECT_EQ(bus.last_access_clocks(), static_cast<std::uint64_t>(config().timing.bus_access_cycles));
+  EXPECT_EQ(bus.read_register(reg::kPoseX), 7u);
+  EXPECT_EQ(bus.last_access_clocks(), static_cast<std::uint64_t>(config().timing.bus_access_cycles));
+  EXPECT_EQ(bus.last_response(), 0u);
+  // A stream takes one clock per 32-bit beat, after the DMA engine's set-up.
+  const std::vector<std::uint8_t> bytes(1001, 9);
+  EXPECT_EQ(bus.stream(StreamChannel::kMap, bytes),
+            config().timing.dma_setup_cycles + (bytes.size() + 3) / 4);
+}
+
+TEST_P(RtlBusProtocol, ResetStateReadsZero) {
+  RtlBus bus(config());
+  for (std::uint32_t a = 0; a <= reg::kCyclesHi; a += 4) {
+    if (a > reg::kScoreHi && a < reg::kResults) continue;
+    EXPECT_EQ(bus.read_register(a), 0u) << "register 0x" << std::hex << a;
+  }
+  EXPECT_FALSE(bus.interrupt());
+}
+
+// Random stalls on both buses change how long transfers take, never what is computed, nor the
+// clocks a call takes.
+TEST_P(RtlBusProtocol, RandomStallsChangeNothingButTransferTime) {
+  for (double p : {0.3, 0.7}) {
+    const std::uint64_t seed = 77 + static_cast<std::uint64_t>(p * 10);
+    std::printf("stall probability %.1f, seed %llu\n", p, static_cast<unsigned long long>(seed));
+    RtlBusOptions o;
+    o.stall_probability = p;
+    o.stall_seed = seed;
+    RtlBus rtl(config(), o);
+    accel::AcceleratorModel model(config());
+    // The stalls are real: accesses take longer than the two clocks of an eager master.
+    std::uint64_t access_clocks = 0;
+    for (int k = 0; k < 50; ++k) {
+      rtl.write_register(reg::kTarget, 1);
+      access_clocks += rtl.last_access_clocks();
+    }
+    EXPECT_GT(access_clocks, 50u * 2 + 25);
+    std::mt19937_64 rng(seed);
+    for (int call = 0; call < 40; ++call) {
+      std::vector<std::uint8_t> cells(static_cast<std::size_t>(20 * 13));
+      for (auto& c : cells) c = static_cast<std::uint8_t>(rng());
+      std::vector<std::pair<int, int>> pts;
+      const int n = 1 + static_cast<int>(rng() % 40);
+      for (int k = 0; k < n; ++k) pts.emplace_back(rng() % 24 - 2, rng() % 17 - 2);
+      const auto scan = scan_bytes(pts, config().datapath.coordinate_frac);
+      const std::uint32_t theta = static_cast<std::uint32_t>(rng() % 400000) - 200000;
+      const bool hessian = call % 3 != 0;
+      std::uint64_t took[2];
+      int side = 0;
+      for (AcceleratorBus* bus : {static_cast<AcceleratorBus*>(&model),
+                                  static_cast<AcceleratorBus*>(&rtl)}) {
+        bus->stream(StreamChannel::kMap, cells);
+        bus->write_register(reg::kMapRowLen, 20);
+        bus->write_register(reg::kMapRows, 13);
+        bus->stream(StreamChannel::kScan, scan);
+        bus->write_register(reg::kPoints, static_cast<std::uint32_t>(n));
+        bus->write_register(reg::kPoseTheta, theta);
+        bus->write_register(reg::kTarget, 200);
+        const std::uint64_t before = cycles(*bus);
+        bus->write_register(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0));
+        bus->wait_for_interrupt();
+        took[side++] = cycles(*bus) - before;
+        bus->write_register(reg::kStatus, reg::kStatusDone);
+      }
+      ASSERT_EQ(results(model), results(rtl)) << "stall probability " << p << ", seed " << seed
+                                              << ", call " << call;
+      ASSERT_EQ(took[0], took[1]) << "call " << call;
+    }
+  }
+}
+
+TEST_P(RtlBusProtocol, OversizeTransfersSetTheErrorBitAndRefuseTheStart) {
+  const accel::AcceleratorConfig& c = config();
+  RtlBus bus(c);
+  accel::AcceleratorModel model(c);
+  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+    load_call(*b, c);
+    b->write_register(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
+    b->wait_for_interrupt();
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusDone);
+    b->write_register(reg::kStatus, reg::kStatusDone);
+    // A map one beat larger than the memory.
+    b->stream(StreamChannel::kMap, std::vector<std::uint8_t>(c.memory.map_bytes + 4, 1));
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusError);
+    const std::uint64_t before = cycles(*b);
+    b->write_register(reg::kCtrl, reg::kCtrlStart);
+    b->wait_for_interrupt();
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusDone | reg::kStatusError);
+    EXPECT_EQ(cycles(*b), before);  // nothing ran
+    for (std::uint32_t v : results(*b)) EXPECT_EQ(v, 0u);
+    b->write_register(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+    EXPECT_EQ(b->read_register(reg::kStatus), 0u);
+    // A new map transfer clears the overflow; a scan larger than the memory sets it again.
+    load_call(*b, c);
+    std::vector<std::pair<int, int>> many(c.memory.scan_points + 1, {1, 1});
+    b->stream(StreamChannel::kScan, scan_bytes(many, c.datapath.coordinate_frac));
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusError);
+    b->write_register(reg::kCtrl, reg::kCtrlStart);
+    b->wait_for_interrupt();
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusDone | reg::kStatusError);
+    b->write_register(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+    // The full memory is fine.
+    many.pop_back();
+    b->stream(StreamChannel::kScan, scan_bytes(many, c.datapath.coordinate_frac));
+    b->write_register(reg::kPoints, c.memory.scan_points);
+    b->write_register(reg::kCtrl, reg::kCtrlStart);
+    b->wait_for_interrupt();
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusDone);
+  }
+}
+
+// A start while busy is refused (error bit) and the running call finishes undisturbed; a write
+// to a parameter register while busy is refused too.
+TEST_P(RtlBusProtocol, StartAndWritesWhileBusyAreRefused) {
+  const accel::AcceleratorConfig& c = config();
+  accel::AcceleratorModel model(c);
+  load_call(model, c, 60);
+  model.write_register(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
+  const auto want = results(model);
+
+  RtlBus bus(c);
+  load_call(bus, c, 60);
+  bus.start_without_waiting(true);
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusBusy);
+  bus.start_without_waiting(false);  // refused
+  bus.write_register(reg::kPoseX, 999);  // refused
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusBusy | reg::kStatusError);
+  EXPECT_FALSE(bus.interrupt());
+  bus.wait_for_interrupt();
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusDone | reg::kStatusError);
+  EXPECT_EQ(results(bus), want);
+  EXPECT_EQ(cycles(bus), cycles(model));  // one call's clocks
+  EXPECT_EQ(bus.read_register(reg::kPoseX), model.read_register(reg::kPoseX));
+  // The stream waits while busy: TREADY is low, the transfer completes after the call.
+  bus.start_without_waiting(true);
+  const std::uint64_t t0 = bus.clocks();
+  bus.stream(StreamChannel::kMap, std::vector<std::uint8_t>(256, 3));
+  EXPECT_GT(bus.clocks() - t0, model.call_cycles(true, 60) / 2);
+}
+
+TEST_P(RtlBusProtocol, DoneAndInterruptClearIndependentlyOfTheErrorBit) {
+  const accel::AcceleratorConfig& c = config();
+  RtlBus bus(c);
+  load_call(bus, c);
+  bus.write_register(reg::kCtrl, reg::kCtrlStart);
+  bus.wait_for_interrupt();
+  EXPECT_TRUE(bus.interrupt());
+  bus.idle(10);
+  EXPECT_TRUE(bus.interrupt());  // a level: it stays until cleared
+  bus.write_register(reg::kStatus, reg::kStatusError);  // the wrong bit: nothing changes
+  EXPECT_TRUE(bus.interrupt());
+  bus.write_register(reg::kStatus, reg::kStatusDone);
+  EXPECT_FALSE(bus.interrupt());
+  EXPECT_EQ(bus.read_register(reg::kStatus), 0u);
+  // The next start clears done while it runs.
+  bus.start_without_waiting(true);
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusBusy);
+  bus.wait_for_interrupt();
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusDone);
+}
+
+TEST_P(RtlBusProtocol, ByteStrobesAndResponses) {
+  const accel::AcceleratorConfig& c = config();
+  RtlBus bus(c);
+  EXPECT_EQ(bus.write_register_strobed(reg::kMapRowLen, 0x11223344, 0xF), 0u);
+  EXPECT_EQ(bus.write_register_strobed(reg::kMapRowLen, 0xAABBCCDD, 0x5), 0u);
+  EXPECT_EQ(bus.read_register(reg::kMapRowLen), 0x11BB33DDu);
+  // The pose registers keep the coordinate format's bits and read back sign-extended.
+  bus.write_register(reg::kPoseX, 0x7FFFFFFF);
+  const int bits = c.datapath.coordinate().bits;
+  EXPECT_EQ(bus.read_register(reg::kPoseX), 0xFFFFFFFFu);
+  bus.write_register(reg::kPoseX, 1u << (bits - 2));
+  EXPECT_EQ(bus.read_register(reg::kPoseX), 1u << (bits - 2));
+  // Unmapped and read-only addresses answer SLVERR; reads of unmapped ones return 0.
+  EXPECT_EQ(bus.write_register_strobed(0x30, 5, 0xF), 2u);
+  EXPECT_EQ(bus.write_register_strobed(reg::kScoreLo, 5, 0xF), 2u);
+  EXPECT_EQ(bus.read_register(0x30), 0u);
+  EXPECT_EQ(bus.last_response(), 2u);
+  EXPECT_EQ(bus.read_register(reg::kResults + 2), 0u);  // unaligned
+  EXPECT_EQ(bus.last_response(), 2u);
+  EXPECT_THROW(bus.read_register(0x1000), std::out_of_range);
+}
+
+std::vector<std::string> configuration_names() {
+  std::vector<std::string> v;
+  for (const auto& c : rtl_configurations()) v.push_back(c.name);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol,
+                         ::testing::ValuesIn(configuration_names()),
+                         [](const auto& param_info) { return param_info.param; });
+
+}  // namespace
+}  // namespace nlocsm::rtlsim

@@ -1,0 +1,143 @@
+// NLO-CSM end to end on the RTL: the ScanMatcher with the accelerator driver on the Verilated
+// top gives exactly the poses and the cycle ledger of the driver on the C++ model, and the
+// command line's --engine rtl writes the same results as --engine fixed.
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "nlocsm/accel/fixed_point_engine.hpp"
+#include "nlocsm/io/map_io.hpp"
+#include "nlocsm/rtlsim/rtl_bus.hpp"
+#include "nlocsm/rtlsim/rtl_configurations.hpp"
+#include "nlocsm/scan_matcher.hpp"
+#include "nlocsm/sim/scenes.hpp"
+#include "test_support.hpp"
+
+namespace nlocsm::rtlsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RtlEngine : public ::testing::TestWithParam<std::string> {
+ protected:
+  const accel::AcceleratorConfig& config() const {
+    for (const auto& c : rtl_configurations()) {
+      if (c.name == GetParam()) return c.config;
+    }
+    throw std::logic_error("no configuration " + GetParam());
+  }
+};
+
+TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
+  const sim::Scene scene = sim::indoor_scene();
+  for (const char* profile : {"default", "paper"}) {
+    auto model_engine = std::make_unique<accel::FixedPointEngine>(config());
+    auto rtl_engine = std::make_unique<accel::FixedPointEngine>(
+        std::make_unique<RtlBus>(config()), config());
+    accel::FixedPointEngine* fm = model_engine.get();
+    accel::FixedPointEngine* fr = rtl_engine.get();
+    MatchConfig mc = *profile_by_name(profile);
+    ScanMatcher on_model(scene.grid, mc, std::move(model_engine));
+    ScanMatcher on_rtl(scene.grid, mc, std::move(rtl_engine));
+    std::mt19937_64 rng(31);
+    for (int t = 0; t < 3; ++t) {
+      const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+      const PointScan scan = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
+      const Pose2D initial{truth.x + 0.12, truth.y - 0.08, truth.theta + 0.05};
+      fm->driver().reset_ledger();
+      fr->driver().reset_ledger();
+      const MatchResult a = on_model.match(scan, initial);
+      const MatchResult b = on_rtl.match(scan, initial);
+      EXPECT_EQ(a.status, b.status);
+      EXPECT_EQ(a.pose.x, b.pose.x) << profile << " scan " << t;
+      EXPECT_EQ(a.pose.y, b.pose.y) << profile << " scan " << t;
+      EXPECT_EQ(a.pose.theta, b.pose.theta) << profile << " scan " << t;
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(fm->driver().ledger().total(), fr->driver().ledger().total());
+      EXPECT_EQ(fm->driver().ledger().hessian_cycles, fr->driver().ledger().hessian_cycles);
+      EXPECT_EQ(fm->driver().ledger().map_transfer_cycles, fr->driver().ledger().map_transfer_cycles);
+      // The default profile recovers the synthetic pose (the paper profile's fixed 50 steps need
+      // not: README, "Profiles").
+      if (std::string(profile) == "default") {
+        EXPECT_LT(testing::translation_error(b.pose, truth), 2e-3) << "scan " << t;
+      }
+    }
+  }
+}
+
+std::vector<std::string> configuration_names() {
+  std::vector<std::string> v;
+  for (const auto& c : rtl_configurations()) v.push_back(c.name);
+  return v;
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine, ::testing::ValuesIn(configuration_names()),
+                         [](const auto& param_info) { return param_info.param; });
+
+int run(const std::string& args) {
+  const int status = std::system((std::string(NLOCSM_CLI) + " " + args).c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The command line on a case written here (and on the shared synthetic cases when present).
+TEST(RtlCommandLine, EngineRtlWritesWhatEngineFixedWrites) {
+  const fs::path dir = fs::temp_directory_path() / "nlocsm_rtl_cli";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "case");
+  const sim::Scene scene = sim::corner_room();
+  io::save_map(scene.grid, dir / "case" / "map.yaml");
+  std::ofstream(dir / "case" / "case.json") << R"({"max_points": 90})";
+  {
+    std::ofstream scans(dir / "case" / "scans.jsonl");
+    std::mt19937_64 rng(8);
+    for (int k = 0; k < 3; ++k) {
+      const Pose2D t = sim::corner_truth();
+      nlohmann::json j;
+      std::string id = "c";  // appended: GCC 12 warns falsely on "c" + std::string
+      id += std::to_string(k);
+      j["id"] = id;
+      for (const auto& p : scene.world.simulate_scan(t, sim::LaserModel{}, &rng))
+        j["points"].push_back({p.x(), p.y()});
+      j["initial"] = {t.x - 0.09 + 0.02 * k, t.y + 0.07, t.theta + 0.01};
+      scans << j.dump() << "\n";
+    }
+  }
+  std::vector<fs::path> cases = {dir / "case"};
+  for (const char* name : {"synth-corner"}) {
+    if (fs::exists(testing::shared_cases_dir() / name / "scans.jsonl"))
+      cases.push_back(testing::shared_cases_dir() / name);
+  }
+  for (const fs::path& c : cases) {
+    const fs::path fixed = dir / "fixed.jsonl", rtl = dir / "rtl.jsonl";
+    ASSERT_EQ(run("match " + c.string() + " --engine fixed -q -o " + fixed.string()), 0);
+    ASSERT_EQ(run("match " + c.string() + " --engine rtl -q -o " + rtl.string()), 0);
+    std::ifstream a(fixed), b(rtl);
+    int lines = 0;
+    for (std::string la, lb; std::getline(a, la) && std::getline(b, lb); ++lines) {
+      nlohmann::json ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+      ja.erase("time_us");
+      jb.erase("time_us");
+      EXPECT_EQ(ja, jb) << c;
+    }
+    EXPECT_GE(lines, 3) << c;
+  }
+  // Parameters no RTL build implements: a clear error, exit status 1.
+  EXPECT_EQ(run("match " + (dir / "case").string() + " --engine rtl --frac-bits 7 -q -o " +
+                (dir / "x.jsonl").string() + " 2>" + (dir / "err.txt").string()),
+            1);
+  std::ifstream err(dir / "err.txt");
+  const std::string message((std::istreambuf_iterator<char>(err)), {});
+  EXPECT_NE(message.find("no RTL build"), std::string::npos) << message;
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace nlocsm::rtlsim
