@@ -30,6 +30,7 @@ struct AccelOptions {
   bool json_only = false;
   int poses = 200;
   unsigned seed = 7;
+  accel::WidthsOptions widths;  // nlocsm accel widths only
 };
 
 void write_report(const AccelOptions& o, const std::string& name, const json& j) {
@@ -282,11 +283,253 @@ int run_timing_cmd(const AccelOptions& o) {
   return 0;
 }
 
+json datapath_json(const accel::DatapathConfig& d) {
+  return {{"sincos_bits", d.sincos_bits},     {"cordic_iterations", d.cordic_iterations},
+          {"angle_frac", d.angle_bits()},     {"coordinate_frac", d.coordinate_frac},
+          {"weight_frac", d.weight_frac},     {"value_frac", d.value_frac},
+          {"gradient_frac", d.gradient_frac}, {"residual_frac", d.residual_frac},
+          {"jacobian_frac", d.jacobian_frac}, {"accumulator_frac", d.accumulator_frac}};
+}
+
+bool same_widths(const accel::DatapathConfig& a, const accel::DatapathConfig& b) {
+  return datapath_json(a) == datapath_json(b) && a.coordinate_int == b.coordinate_int &&
+         a.value_int == b.value_int && a.jacobian_int == b.jacobian_int &&
+         a.accumulator_int == b.accumulator_int;
+}
+
+json summary_json(const accel::NrmseSummary& s) {
+  return {{"poses", s.poses},      {"failing", s.fail}, {"h_failing", s.h_fail},
+          {"k_failing", s.k_fail}, {"h_max", s.h_max},  {"k_max", s.k_max}};
+}
+
+std::string widths_line(const accel::DatapathConfig& d) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf,
+                "sin/cos %d, CORDIC %d, angle %d | coord %d weight %d value %d grad %d f %d J %d "
+                "acc %d",
+                d.sincos_bits, d.cordic_iterations, d.angle_bits(), d.coordinate_frac,
+                d.weight_frac, d.value_frac, d.gradient_frac, d.residual_frac, d.jacobian_frac,
+                d.accumulator_frac);
+  return buf;
+}
+
+int run_widths_cmd(const AccelOptions& o) {
+  accel::WidthsOptions wo = o.widths;
+  wo.poses = o.poses;
+  wo.seed = o.seed;
+  wo.worst_of = o.config.datapath;
+  std::vector<std::pair<std::string, accel::DatapathConfig>> cands = {
+      {"paper", accel::paper_datapath()},
+      {"precise", accel::precise_datapath()},
+      {"widest", accel::widest_datapath()},
+      {"lean", accel::lean_datapath()}};
+  bool given_is_known = false;
+  for (const auto& c : cands)
+    given_is_known = given_is_known || same_widths(c.second, o.config.datapath);
+  if (!given_is_known) cands.emplace_back("options", o.config.datapath);
+  const accel::WidthsRun r = accel::run_widths(wo, cands);
+
+  json j = {{"experiment", "widths"},
+            {"scene", "corner room 10 m x 16 m, 5 cm, 90-point scan"},
+            {"poses", o.poses},
+            {"seed", o.seed},
+            {"check_seeds", {{"first", wo.first_check_seed}, {"count", wo.check_seeds}}},
+            {"bounds", {{"nrmse_h_below", 0.05}, {"nrmse_k_below", 0.04}}},
+            {"cost_proxy",
+             "multiplier_area: sum over multipliers of operand bits x operand bits; register_bits: "
+             "each named signal once; rom_bits: CORDIC arctangent table"},
+            {"floor_exact_arithmetic", summary_json(r.floor)},
+            {"worst_poses_of", datapath_json(wo.worst_of)}};
+  for (const auto& a : r.attribution) {
+    j["attribution"].push_back(
+        {{"signal", a.signal},
+         {"paper_width", a.paper_width},
+         {"wide_width", a.wide_width},
+         {"paper_with_this_wide", summary_json(a.widened)},
+         {"wide_with_this_at_paper", summary_json(a.narrowed)},
+         {"cordic_iterations_used", {a.widened_iterations, a.narrowed_iterations}}});
+  }
+  for (const auto& w : r.worst) {
+    j["worst_poses"].push_back({{"pose", w.index},
+                                {"offset", {w.offset.x, w.offset.y, w.offset.theta}},
+                                {"nrmse_h", w.h},
+                                {"nrmse_k", w.k},
+                                {"k_range", w.k_range},
+                                {"k_float_norm", w.k_norm},
+                                {"k_error_norm", w.k_error},
+                                {"floor_nrmse_h", w.floor_h},
+                                {"floor_nrmse_k", w.floor_k},
+                                {"jumped_points", w.jumped_points},
+                                {"top_point", w.top_point},
+                                {"top_point_share_of_k_error", w.top_share},
+                                {"top_point_line_distance_cells", w.top_line_distance}});
+  }
+  for (const auto& f : r.floors) {
+    j["floor_checks"].push_back({{"scene", f.scene},
+                                 {"seeds", f.seeds},
+                                 {"poses", f.poses},
+                                 {"failing_with_exact_arithmetic", f.exact_fail},
+                                 {"map_format_alone", f.map_format_fail},
+                                 {"float_reference_rounding", f.reference_fail}});
+  }
+  for (const auto& c : r.candidates) {
+    json cj = {{"name", c.name},
+               {"datapath", datapath_json(c.datapath)},
+               {"cost",
+                {{"multiplier_area", c.cost.multiplier_area},
+                 {"register_bits", c.cost.register_bits},
+                 {"rom_bits", c.cost.rom_bits},
+                 {"total", c.cost.total()},
+                 {"cordic_latency_cycles", c.cost.cordic_latency}}},
+               {"nrmse", summary_json(c.summary)},
+               {"meets_bounds_on_every_pose", c.summary.fail == 0},
+               {"per_pose", {{"h", c.h}, {"k", c.k}}}};
+    for (const auto& ch : c.checks) {
+      cj["checks"].push_back({{"scene", ch.scene},
+                              {"seeds", ch.seeds},
+                              {"nrmse", summary_json(ch.summary)},
+                              {"failing_also_with_exact_arithmetic", ch.floor_fail}});
+    }
+    j["candidates"].push_back(cj);
+  }
+  for (const auto& k : r.knees) {
+    j["knees"].push_back({{"signal", k.signal}, {"widths", k.widths}, {"failing", k.failing}});
+  }
+  write_report(o, "widths", j);
+
+  if (!o.json_only) {
+    std::printf(
+        "nlocsm accel widths: %d poses around the corner truth (seed %u); bounds H < 0.05, "
+        "K < 0.04\n",
+        o.poses, o.seed);
+    std::printf("  attribution: failing poses, NRMSE(H) max / NRMSE(K) max\n");
+    std::printf("  %-40s paper wide | paper, this one wide     | widest, this one at paper\n",
+                "signal");
+    const int paper_it = accel::paper_datapath().cordic_iterations;
+    const int wide_it = accel::widest_datapath().cordic_iterations;
+    bool any_capped = false;
+    for (const auto& a : r.attribution) {
+      // * : the CORDIC ran fewer iterations than the column's, the most the angle bits allow.
+      const bool wc = a.widened_iterations != paper_it && a.widened_iterations != wide_it;
+      const bool nc = a.narrowed_iterations != paper_it && a.narrowed_iterations != wide_it;
+      any_capped = any_capped || wc || nc;
+      std::printf("  %-40s %5d %4d | %3d  %8.4f / %8.4f%s| %3d  %8.4f / %8.4f%s\n",
+                  a.signal.c_str(), a.paper_width, a.wide_width, a.widened.fail, a.widened.h_max,
+                  a.widened.k_max, wc ? "*" : " ", a.narrowed.fail, a.narrowed.h_max,
+                  a.narrowed.k_max, nc ? "*" : "");
+    }
+    if (any_capped) {
+      std::printf(
+          "  * CORDIC iterations capped at the angle bits + 1 (the model's limit): see the "
+          "JSON's cordic_iterations_used\n");
+    }
+    std::printf(
+        "  floor, exact arithmetic on the map memory's cells (c/256) against the float engine "
+        "(c/255): %d failing, H max %.4f, K max %.4f\n",
+        r.floor.fail, r.floor.h_max, r.floor.k_max);
+    std::printf(
+        "  worst poses of %s (offset from the truth; floor K = exact arithmetic; jumped = points "
+        "across a cell line)\n",
+        widths_line(wo.worst_of).c_str());
+    std::printf(
+        "   pose   dx cm   dy cm  dth deg  NRMSE H  NRMSE K  K range  |K|float  |dK|  floor K  "
+        "jumped  top point share  line dist\n");
+    for (const auto& w : r.worst) {
+      std::printf(
+          "   %4d %7.2f %7.2f %8.3f %8.4f %8.4f %8.2f %9.2f %6.2f %8.4f %7d %9d %5.2f %10.1e\n",
+          w.index, w.offset.x * 100, w.offset.y * 100, w.offset.theta * kDeg, w.h, w.k, w.k_range,
+          w.k_norm, w.k_error, w.floor_k, w.jumped_points, w.top_point, w.top_share,
+          w.top_line_distance);
+    }
+    for (const auto& f : r.floors) {
+      std::printf(
+          "  floor, %s, seeds %d-%d: %d of %d poses fail with exact arithmetic on c/256 cells; the "
+          "map format alone (exact c/256 vs exact c/255) %d, the float engine's rounding (float vs "
+          "exact c/255) %d\n",
+          f.scene.c_str(), wo.first_check_seed, wo.first_check_seed + f.seeds - 1, f.exact_fail,
+          f.poses, f.map_format_fail, f.reference_fail);
+    }
+    std::printf("  candidates (cost = multiplier area + register bits + ROM bits)\n");
+    for (const auto& c : r.candidates) {
+      std::printf("  %-8s %s\n", c.name.c_str(), widths_line(c.datapath).c_str());
+      std::printf(
+          "           cost %d = %d + %d + %d; these %d poses: %d failing, H max %.4f, K max "
+          "%.4f%s\n",
+          c.cost.total(), c.cost.multiplier_area, c.cost.register_bits, c.cost.rom_bits,
+          c.summary.poses, c.summary.fail, c.summary.h_max, c.summary.k_max,
+          c.summary.fail == 0 ? " (every pose meets the bounds)" : "");
+      for (const auto& ch : c.checks) {
+        std::printf(
+            "           %s, seeds %d-%d: %d of %d poses failing (%.2f %%), %d of them also with "
+            "exact arithmetic\n",
+            ch.scene.c_str(), wo.first_check_seed, wo.first_check_seed + ch.seeds - 1,
+            ch.summary.fail, ch.summary.poses,
+            100.0 * ch.summary.fail / std::max(1, ch.summary.poses), ch.floor_fail);
+      }
+    }
+    for (const auto& k : r.knees) {
+      std::printf("  knee %-18s", k.signal.c_str());
+      for (std::size_t q = 0; q < k.widths.size(); ++q)
+        std::printf(" %d:%d", k.widths[q], k.failing[q]);
+      std::printf("\n");
+    }
+  }
+
+  io::LinePlot plot;
+  plot.title = "NRMSE(K) per pose, fixed point against float (eq. 12)";
+  plot.x_label = "pose";
+  plot.y_label = "NRMSE(K)";
+  plot.log_y = true;
+  const io::Rgb colors[5] = {
+      {255, 127, 14}, {31, 119, 180}, {44, 160, 44}, {148, 103, 189}, {214, 39, 40}};
+  for (std::size_t q = 0; q < r.candidates.size(); ++q) {
+    const auto& c = r.candidates[q];
+    if (c.name == "lean") continue;  // keeps the plot readable; its numbers are in the JSON
+    io::Series s{c.name, {}, {}, colors[q % 5], false};
+    for (std::size_t p = 0; p < c.k.size(); ++p) {
+      s.x.push_back(static_cast<double>(p));
+      s.y.push_back(std::max(c.k[p], 1e-5));
+    }
+    plot.series.push_back(s);
+  }
+  plot.hlines = {{0.04, "paper: K < 0.04"}};
+  save(o, "widths-poses.png", io::render(plot));
+  if (!r.knees.empty()) {
+    io::LinePlot kp;
+    kp.title = "Failing poses as one width narrows from the widest datapath";
+    kp.x_label = "bits (sin/cos: total; CORDIC: iterations; others: fractional)";
+    kp.y_label = "failing poses over the check seeds";
+    kp.log_y = true;
+    const io::Rgb palette[10] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},   {214, 39, 40},
+                                 {148, 103, 189}, {140, 86, 75},  {227, 119, 194}, {127, 127, 127},
+                                 {188, 189, 34},  {23, 190, 207}};
+    for (std::size_t q = 0; q < r.knees.size(); ++q) {
+      const auto& k = r.knees[q];
+      io::Series s{k.signal, {}, {}, palette[q % 10]};
+      for (std::size_t w = 0; w < k.widths.size(); ++w) {
+        s.x.push_back(k.widths[w]);
+        s.y.push_back(std::max(k.failing[w], 1));
+      }
+      kp.series.push_back(s);
+    }
+    save(o, "widths-knees.png", io::render(kp));
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
-  // CLI11 runs option callbacks in the order they are defined: --frac-bits sets every signal,
-  // then a per-signal option overrides its own.
+  // CLI11 runs option callbacks in the order they are defined: --datapath picks the base,
+  // --frac-bits sets every signal, then a per-signal option overrides its own.
+  cmd.add_option_function<std::string>(
+         "--datapath",
+         [&c](const std::string& name) {
+           c.datapath = name == "precise" ? accel::precise_datapath() : accel::paper_datapath();
+         },
+         "Accelerator widths to start from: paper (default) or precise (docs/precision.md); the "
+         "options below change them")
+      ->check(CLI::IsMember({"paper", "precise"}));
   cmd.add_option_function<int>(
          "--frac-bits", [&c](int f) { c.datapath.set_frac_bits(f); },
          "Accelerator: fractional bits of every signal, coordinates .. H/K (paper 8)")
@@ -308,8 +551,12 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
   cmd.add_option("--sincos-bits", c.datapath.sincos_bits, "Accelerator: sin/cos bits (paper 15)")
       ->check(CLI::Range(4, 24));
   cmd.add_option("--cordic-iterations", c.datapath.cordic_iterations,
-                 "Accelerator: CORDIC micro-rotations")
+                 "Accelerator: CORDIC micro-rotations, at most the angle bits + 1")
       ->check(CLI::Range(1, 30));
+  // 29 keeps the angle register (3 integer bits) within the 32-bit POSE_THETA register.
+  cmd.add_option("--angle-frac", c.datapath.angle_frac,
+                 "Accelerator: fractional bits of the pose angle register (0: sin/cos bits + 2)")
+      ->check(CLI::Range(0, 29));
   cmd.add_option("--initiation-interval", c.timing.initiation_interval,
                  "Accelerator: clocks per point, 0 = longest stage (paper: 6), 1 = fully pipelined")
       ->check(CLI::Range(0, 64));
@@ -332,10 +579,25 @@ void add_accel_command(CLI::App& app, int& exit_code) {
     CLI::App* cmd = accel->add_subcommand(name, help);
     cmd->add_option("--out,-o", opts->out, "Folder for the JSON report and PNGs");
     cmd->add_flag("--json", opts->json_only, "Print the JSON report instead of the summary");
-    cmd->add_option("--poses", opts->poses, "Initial poses (nrmse, sweep)")
+    cmd->add_option("--poses", opts->poses, "Initial poses (nrmse, sweep, widths)")
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", opts->seed, "Seed of the scan noise and the poses");
     if (std::string(name) != "sweep") add_accelerator_options(*cmd, opts->config);
+    if (std::string(name) == "widths") {
+      accel::WidthsOptions& w = opts->widths;
+      cmd->add_option("--check-seeds", w.check_seeds,
+                      "Other seeds on which the candidates are checked (0: none)")
+          ->check(CLI::Range(0, 10000));
+      cmd->add_option("--first-check-seed", w.first_check_seed, "First of those seeds")
+          ->check(CLI::Range(0, 1000000));
+      cmd->add_flag("!--no-indoor", w.indoor, "Skip the check on the indoor scene");
+      cmd->add_flag("--knees", w.knees,
+                    "Also narrow each width alone from the widest datapath over the check seeds");
+      cmd->add_option("--worst", w.worst,
+                      "Worst poses (by K, then by H) to take apart, of the widths the options "
+                      "above set (default the paper's)")
+          ->check(CLI::Range(0, 100));
+    }
     cmd->callback([opts, fn, &exit_code] { exit_code = fn(*opts); });
   };
   add("nrmse", "NRMSE of H and K, fixed against float, over initial poses (eqs. 11-12, Fig. 13)",
@@ -344,6 +606,10 @@ void add_accel_command(CLI::App& app, int& exit_code) {
   add("sweep", "Fractional bits and CORDIC bits against NRMSE and pose error", &run_sweep_cmd);
   add("timing", "Cycle breakdown per frame, frame time, energy, the 8.98 ms window, Figure 11",
       &run_timing_cmd);
+  add("widths",
+      "Which signal's width limits NRMSE(H)/NRMSE(K), the worst poses, and the paper, precise "
+      "and widest widths on these and other seeds (docs/precision.md)",
+      &run_widths_cmd);
 }
 
 }  // namespace nlocsm::app

@@ -72,19 +72,20 @@ module nlocsm_accel #(
   localparam int SCORE_W = 8 + PW;
   localparam int PH_W = INITIATION_INTERVAL > 1 ? $clog2(INITIATION_INTERVAL) : 1;
 
-  // Configurations the design implements (an unsupported one fails to elaborate).
+  // Configurations the design implements. An unsupported one fails to elaborate, naming the
+  // problem as a missing module (the one message both Verilator and Yosys 0.23 give).
   generate
     if (!(INITIATION_INTERVAL == 1 || INITIATION_INTERVAL >= 6)) begin : g_bad_interval
-      initial $error("INITIATION_INTERVAL must be 1 or at least 6");
+      ERROR_initiation_interval_must_be_1_or_at_least_6 u_error ();
     end
     if (MAP_BYTES % 4 != 0 || MAP_BYTES < 16) begin : g_bad_map
-      initial $error("MAP_BYTES must be a multiple of 4, at least 16");
+      ERROR_map_bytes_must_be_a_multiple_of_4_and_at_least_16 u_error ();
     end
     if (SCAN_POINTS < 2 || COORD_W > 31 || ANGLE_W > 32 || RES_W > JAC_W) begin : g_bad_widths
-      initial $error("unsupported widths");
+      ERROR_unsupported_widths u_error ();
     end
     if (CORDIC_ITERATIONS > ANGLE_FRAC + 1) begin : g_bad_cordic
-      initial $error("CORDIC_ITERATIONS must not exceed ANGLE_FRAC + 1");
+      ERROR_cordic_iterations_must_not_exceed_angle_frac_plus_1 u_error ();
     end
   endgenerate
 

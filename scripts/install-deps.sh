@@ -12,6 +12,9 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   python3-numpy        # ../shared/tools/eval_matches.py
+  verilator zlib1g-dev # RTL simulation of rtl/ (its FST waveforms need zlib)
+  yosys                # RTL synthesis (scripts/synth.sh) and the second RTL parser in CI
+  nextpnr-ice40 fpga-icestorm  # iCE40 place and route, timing (scripts/synth-ice40.sh)
 )
 
 missing=()

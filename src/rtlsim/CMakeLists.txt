@@ -8,7 +8,11 @@ set(NLOCSM_RTL_DIR ${PROJECT_SOURCE_DIR}/rtl)
 # compiled once for all of them.
 add_library(nlocsm_rtl_models STATIC)
 # Generated code: its headers are system headers for our targets, so our warnings stay ours.
-set_target_properties(nlocsm_rtl_models PROPERTIES SYSTEM ON POSITION_INDEPENDENT_CODE ON)
+set_target_properties(nlocsm_rtl_models PROPERTIES SYSTEM ON)
+# The generated models are compiled without sanitizers and debug information even in the
+# sanitizer build (they would take most of its time, and they are Verilator's code, not ours);
+# the bus and the tests that drive them keep both.
+target_compile_options(nlocsm_rtl_models PRIVATE -fno-sanitize=all -g0)
 
 function(nlocsm_verilate prefix top)
   verilate(nlocsm_rtl_models
@@ -25,7 +29,9 @@ endfunction()
 # accel::AcceleratorConfig; a configuration is chosen by matching them.
 set(NLOCSM_RTL_CONFIGURATIONS
   "paper|"
-  "pipelined|INITIATION_INTERVAL=1")
+  "pipelined|INITIATION_INTERVAL=1"
+  # accel::precise_datapath() (docs/precision.md)
+  "precise|SINCOS_BITS=24,CORDIC_ITERATIONS=22,ANGLE_FRAC=22,COORD_FRAC=14,WEIGHT_FRAC=11,VALUE_FRAC=11,RESIDUAL_FRAC=10")
 set(model_includes "")
 set(model_table "")
 foreach(entry ${NLOCSM_RTL_CONFIGURATIONS})

@@ -50,6 +50,30 @@ struct DatapathConfig {
   }
 };
 
+/// The paper's widths: every fractional width 8, sin/cos 15 bits, 14 CORDIC iterations.
+inline DatapathConfig paper_datapath() {
+  return {};
+}
+
+/// Widths that keep NRMSE(H) < 0.05 and NRMSE(K) < 0.04 on every pose of the nrmse experiment
+/// (docs/precision.md): the coordinate path (sin/cos, CORDIC, angle, coordinates) and the
+/// interpolation (weights, values, f) widened, each to where narrowing it starts to cost
+/// accuracy; gradient, J and the accumulators keep the paper's 8.
+inline DatapathConfig precise_datapath() {
+  DatapathConfig d;
+  d.sincos_bits = 24;
+  d.cordic_iterations = 22;
+  d.angle_frac = 22;
+  d.coordinate_frac = 14;
+  d.weight_frac = 11;
+  d.value_frac = 11;
+  d.gradient_frac = 8;
+  d.residual_frac = 10;
+  d.jacobian_frac = 8;
+  d.accumulator_frac = 8;
+  return d;
+}
+
 struct TimingConfig {
   /// Clocks of the five subtasks (paper, Figure 11): coordinates 3, map read 6, gradient 5,
   /// matrix multiplier 3, matrix MAC 6.

@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Lints rtl/ as both tools read it: `verilator --lint-only -Wall` on the top of every
+# configuration, then Yosys 0.23's parser and hierarchy check on the same files. Any warning fails.
+#   scripts/lint-rtl.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+command -v verilator >/dev/null || { echo "lint-rtl: verilator not found (scripts/install-deps.sh)" >&2; exit 1; }
+command -v yosys >/dev/null || { echo "lint-rtl: yosys not found (scripts/install-deps.sh)" >&2; exit 1; }
+
+# The configurations of src/rtlsim/CMakeLists.txt and scripts/synth.sh.
+configs=(
+  "paper:"
+  "pipelined:INITIATION_INTERVAL=1"
+  "precise:SINCOS_BITS=24 CORDIC_ITERATIONS=22 ANGLE_FRAC=22 COORD_FRAC=14 WEIGHT_FRAC=11 VALUE_FRAC=11 RESIDUAL_FRAC=10"
+)
+status=0
+for entry in "${configs[@]}"; do
+  name=${entry%%:*}
+  params=${entry#*:}
+  gflags=()
+  chparams=""
+  for p in $params; do
+    gflags+=("-G$p")
+    chparams+=" -set ${p%%=*} ${p#*=}"
+  done
+  if out=$(verilator --lint-only -Wall -Irtl --top-module nlocsm_accel rtl/nlocsm_accel.sv "${gflags[@]}" 2>&1) && [ -z "$out" ]; then
+    echo "lint-rtl: verilator -Wall, $name: clean"
+  else
+    echo "$out"
+    echo "lint-rtl: verilator -Wall, $name: FAILED" >&2
+    status=1
+  fi
+  ys="read_verilog -sv -Irtl $(ls rtl/*.sv | tr '\n' ' ');"
+  [ -n "$chparams" ] && ys+=" chparam$chparams nlocsm_accel;"
+  ys+=" hierarchy -check -top nlocsm_accel; proc;"
+  if out=$(yosys -q -p "$ys" 2>&1) && ! grep -qi "warning\|error" <<<"$out"; then
+    echo "lint-rtl: yosys read_verilog -sv + hierarchy -check, $name: clean"
+  else
+    echo "$out"
+    echo "lint-rtl: yosys, $name: FAILED" >&2
+    status=1
+  fi
+done
+exit $status
