@@ -16,6 +16,9 @@
 #include "nlocsm/accel/experiments.hpp"
 #include "nlocsm/accel/pipeline_timing.hpp"
 #include "nlocsm/io/plot.hpp"
+#ifdef NLOCSM_HAVE_RTL
+#include "nlocsm/rtlsim/rtl_bus.hpp"
+#endif
 
 namespace nlocsm::app {
 namespace {
@@ -31,7 +34,22 @@ struct AccelOptions {
   int poses = 200;
   unsigned seed = 7;
   accel::WidthsOptions widths;  // nlocsm accel widths only
+  std::string engine = "model";  // nlocsm accel timing only
 };
+
+// The engine a timed frame runs on: the C++ model, or the RTL simulation behind the same driver.
+accel::EngineFactory engine_factory(const std::string& engine) {
+  if (engine == "model") return {};
+#ifdef NLOCSM_HAVE_RTL
+  return [](const accel::AcceleratorConfig& c) {
+    return std::make_unique<accel::FixedPointEngine>(std::make_unique<rtlsim::RtlBus>(c), c);
+  };
+#else
+  throw std::runtime_error(
+      "--engine rtl: this build has no RTL simulation (verilator was not found when it was "
+      "configured; scripts/install-deps.sh installs it)");
+#endif
+}
 
 void write_report(const AccelOptions& o, const std::string& name, const json& j) {
   if (o.json_only) {
@@ -54,6 +72,7 @@ json ledger_json(const accel::CycleLedger& l) {
           {"scan_transfers", l.scan_transfers},
           {"scan_transfer_cycles", l.scan_transfer_cycles},
           {"score_calls", l.score_calls},
+          {"score_poses", l.score_poses},
           {"score_cycles", l.score_cycles},
           {"hessian_calls", l.hessian_calls},
           {"hessian_cycles", l.hessian_cycles},
@@ -181,46 +200,86 @@ int run_sweep_cmd(const AccelOptions& o) {
 int run_timing_cmd(const AccelOptions& o) {
   json j = {
       {"experiment", "timing"},
-      {"assumptions",
+      {"engine", o.engine},
+      {"measured_on_rtl",
        {{"bus_access_cycles", accel::TimingConfig{}.bus_access_cycles},
-        {"dma_bytes_per_cycle", accel::TimingConfig{}.dma_bytes_per_cycle},
-        {"dma_setup_cycles", accel::TimingConfig{}.dma_setup_cycles},
+        {"stream_bytes_per_clock", accel::kStreamBeatBytes}}},
+      {"assumptions",
+       {{"dma_setup_cycles", accel::TimingConfig{}.dma_setup_cycles},
         {"host_solve_cycles", accel::TimingConfig{}.host_solve_cycles},
         {"interrupt_cycles", accel::TimingConfig{}.interrupt_cycles}}},
       {"power_source",
        "the paper's figures (0.79 W at 100 MHz FPGA, 11.2 mW at 116 MHz ASIC), not measurements"}};
+  const accel::EngineFactory make = engine_factory(o.engine);
+  // paper: 6 clocks per point; fast: one point per clock; both as the options set them (search
+  // mode unless --host-search). paper_host: the paper configuration driven as the paper
+  // describes its host, one score call per candidate pose.
   accel::AcceleratorConfig paper = o.config;
   accel::AcceleratorConfig fast = paper;
   fast.timing.initiation_interval = 1;
-  // The cases' window, then the windows that bring the paper configuration to 8.98 ms.
-  const accel::FrameTiming base = accel::time_frame("cases window", paper, 0.25, 0.12);
-  // Clocks per extra coarse pose, from a second frame with a wider window (the rest of the
-  // frame does not change with the window).
-  const accel::FrameTiming wider = accel::time_frame("wider", paper, 0.25, 0.24);
+  accel::AcceleratorConfig paper_host = paper;
+  paper_host.driver.hardware_search = false;
+  accel::AcceleratorConfig asic = paper;
+  asic.power = accel::asic_power();
+  auto label = [](const char* window, const accel::AcceleratorConfig& c) {
+    std::string s = window;
+    s += c.timing.initiation_interval == 1 ? ", 1 point / clock" : ", 6 clocks / point";
+    s += c.driver.hardware_search ? ", search mode" : ", host loop";
+    if (c.power.clock_hz != 100e6) s += ", 65 nm at 116 MHz";
+    return s;
+  };
+  // The window behind the paper's 8.98 ms: clocks per extra coarse pose of the host loop, from a
+  // second frame with a wider window (the rest of the frame does not change with the window).
+  const accel::FrameTiming base =
+      accel::time_frame(label("cases window", paper_host), paper_host, 0.25, 0.12, 0.0175, make);
+  const accel::FrameTiming wider =
+      accel::time_frame("wider", paper_host, 0.25, 0.24, 0.0175, make);
   const double per_pose = static_cast<double>(wider.ledger.total() - base.ledger.total()) /
                           static_cast<double>(wider.coarse_poses - base.coarse_poses);
   const double target_cycles = 8.98e-3 * paper.power.clock_hz;
   const double poses_needed =
       base.coarse_poses + (target_cycles - static_cast<double>(base.ledger.total())) / per_pose;
-  std::vector<accel::FrameTiming> runs = {base};
-  // Windows at 20 cm and 1 deg steps with about poses_needed candidates.
+  std::vector<accel::FrameTiming> runs;
+  for (const auto* c : {&paper, &fast, &asic}) {
+    runs.push_back(accel::time_frame(label("cases window", *c), *c, 0.25, 0.12, 0.0175, make));
+  }
+  runs.push_back(base);
+  // Windows at 20 cm and 1 deg steps with about poses_needed candidates; on the first, every
+  // configuration.
+  bool first = true;
+  double paper_frame_fps = 0.0, fast_frame_fps = 0.0;
   for (int n : {2, 3, 4}) {
     const int side = 2 * n + 1;
     const int na = static_cast<int>(std::lround((poses_needed / (side * side) - 1) / 2));
     if (na < 1) continue;
-    runs.push_back(accel::time_frame("8.98 ms window", paper, 0.2 * n, na * 0.0175));
+    runs.push_back(accel::time_frame(label("8.98 ms window", paper_host), paper_host, 0.2 * n,
+                                     na * 0.0175, 0.0175, make));
+    if (!first) continue;
+    first = false;
+    paper_frame_fps = runs.back().fps;
+    for (const auto* c : {&paper, &fast}) {
+      runs.push_back(
+          accel::time_frame(label("8.98 ms window", *c), *c, 0.2 * n, na * 0.0175, 0.0175, make));
+    }
+    fast_frame_fps = runs.back().fps;
   }
-  runs.push_back(accel::time_frame("cases window, 1 point / clock", fast, 0.25, 0.12));
-  accel::AcceleratorConfig asic = paper;
-  asic.power = accel::asic_power();
-  runs.push_back(accel::time_frame("cases window, 65 nm ASIC at 116 MHz", asic, 0.25, 0.12));
+  j["paper_frame"] = {{"paper_fps", 111.29},
+                      {"host_loop_fps", paper_frame_fps},
+                      {"one_point_per_clock_fps", fast_frame_fps},
+                      {"one_point_per_clock_over_paper", fast_frame_fps / 111.29}};
   if (!o.json_only) {
     std::printf(
         "nlocsm accel timing: one frame, paper profile (n = 90, SR = 4, lambda = 50), "
-        "corner scene\n");
+        "corner scene, %s engine\n",
+        o.engine.c_str());
     std::printf(
-        "  per coarse pose %.0f clocks (incl. register traffic); %.0f poses land at 8.98 ms\n",
+        "  host loop: %.0f clocks per coarse pose (incl. register traffic); %.0f poses land at "
+        "8.98 ms\n",
         per_pose, poses_needed);
+    std::printf(
+        "  on that frame, one point per clock with the search mode: %.1f fps = %.2f x the "
+        "paper's 111.29 fps\n",
+        fast_frame_fps, fast_frame_fps / 111.29);
   }
   for (const auto& t : runs) {
     json r = {{"name", t.name},
@@ -237,7 +296,7 @@ int run_timing_cmd(const AccelOptions& o) {
     if (!o.json_only) {
       const auto& l = t.ledger;
       std::printf(
-          "  %-38s +-%.2f m +-%.3f rad: %5d poses, %7llu clocks = %6.3f ms, %6.1f fps, %.3f mJ\n",
+          "  %-56s +-%.2f m +-%.3f rad: %5d poses, %7llu clocks = %6.3f ms, %6.1f fps, %.3f mJ\n",
           t.name.c_str(), t.linear_window_m, t.angular_window_rad, t.coarse_poses,
           static_cast<unsigned long long>(l.total()), t.frame_ms, t.fps, t.energy_mj);
       std::printf(
@@ -560,6 +619,10 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
   cmd.add_option("--initiation-interval", c.timing.initiation_interval,
                  "Accelerator: clocks per point, 0 = longest stage (paper: 6), 1 = fully pipelined")
       ->check(CLI::Range(0, 64));
+  cmd.add_flag_callback(
+      "--host-search", [&c] { c.driver.hardware_search = false; },
+      "Accelerator driver: the coarse search as one score call per pose (the paper's host loop) "
+      "instead of the search mode");
   cmd.add_option_function<double>(
          "--clock-mhz", [&c](double mhz) { c.power.clock_hz = mhz * 1e6; },
          "Accelerator clock for frame times (paper: 100)")
@@ -583,6 +646,12 @@ void add_accel_command(CLI::App& app, int& exit_code) {
         ->check(CLI::Range(1, 100000));
     cmd->add_option("--seed", opts->seed, "Seed of the scan noise and the poses");
     if (std::string(name) != "sweep") add_accelerator_options(*cmd, opts->config);
+    if (std::string(name) == "timing") {
+      cmd->add_option("--engine", opts->engine,
+                      "model (the C++ cycle model) or rtl (the Verilator simulation: the clocks "
+                      "are the RTL's own)")
+          ->check(CLI::IsMember({"model", "rtl"}));
+    }
     if (std::string(name) == "widths") {
       accel::WidthsOptions& w = opts->widths;
       cmd->add_option("--check-seeds", w.check_seeds,

@@ -1,6 +1,8 @@
 // Subtask 5, the matrix MAC unit (Figure 12e, eq. 10): H += j^T j, K += j^T f, and sum f^2 (the
 // cost of the default profile's step control), in three register groups: the H diagonal, the H
-// off-diagonal, and K with sum f^2. In coarse mode the same unit sums the cells: the score.
+// off-diagonal, and K with sum f^2. In coarse mode the same unit sums the cells of each candidate
+// pose and keeps the best: the highest score, ties to the smaller q^2 + r^2, then the earlier
+// (the host's rule, BestCandidate). A score call is one candidate with (q, r) = (0, 0).
 // Every product rounds into the accumulator format and every sum saturates
 // (accel::FixedPointDatapath::matrix_mac).
 //
@@ -17,11 +19,17 @@ module matrix_mac #(
     parameter int ACC_W = 50,
     parameter int ACCUMULATOR_FRAC = 8,
     parameter int SCORE_W = 18,
-    parameter int PH_W = 3
+    parameter int SEARCH_W = 5,
+    parameter int PH_W = 3,
+    localparam int QW = SEARCH_W + 1
 ) (
     input  logic                     clk,
     input  logic [         PH_W-1:0] ph,
-    input  logic                     clear,     // start of a call: all sums to zero
+    input  logic                     clear,     // a start was written: all results to zero
+    input  logic                     start,     // the call's first clock
+    input  logic                     search,    // (fixed while busy)
+    input  logic [     SEARCH_W-1:0] search_steps,
+    input  logic                     candidate_end,  // with score_en: the candidate's last point
     input  logic                     mac_en,    // fine mode: this point counts
     input  logic                     score_en,  // coarse mode: this cell counts
     input  logic signed [  JAC_W-1:0] j1,
@@ -39,7 +47,9 @@ module matrix_mac #(
     output logic signed [  ACC_W-1:0] k2,
     output logic signed [  ACC_W-1:0] k3,
     output logic signed [  ACC_W-1:0] e,
-    output logic [        SCORE_W-1:0] score
+    output logic [        SCORE_W-1:0] score,      // the best candidate's
+    output logic signed [      QW-1:0] best_q,
+    output logic signed [      QW-1:0] best_r
 );
   localparam int JJ_W = 2 * JAC_W;
   localparam int JF_W = JAC_W + RES_W;
@@ -52,6 +62,9 @@ module matrix_mac #(
     if (sum[ACC_W] != sum[ACC_W-1]) accumulate = {sum[ACC_W], {(ACC_W - 1) {~sum[ACC_W]}}};
     else accumulate = sum[ACC_W-1:0];
   endfunction
+
+  logic score_step;  // a cell of a candidate is summed this clock
+  logic [7:0] score_in;
 
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
@@ -88,10 +101,11 @@ module matrix_mac #(
         {q11, q22, q33, q12, q13, q23} <= {r11, r22, r33, r12, r13, r23};
         {q1f, q2f, q3f, qff} <= {r1f, r2f, r3f, rff};
       end
+      assign score_step = score_en;
+      assign score_in = cell_d;
       always_ff @(posedge clk) begin
         if (clear) begin
           {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
-          score <= '0;
         end else begin
           if (mac_en) begin
             h11 <= accumulate(h11, q11);
@@ -105,7 +119,6 @@ module matrix_mac #(
             k3 <= accumulate(k3, q3f);
             e <= accumulate(e, qff);
           end
-          if (score_en) score <= score + SCORE_W'(cell_d);
         end
       end
       logic unused;
@@ -141,19 +154,69 @@ module matrix_mac #(
       logic three_group, four_group;
       assign three_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(3);
       assign four_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(4);
+      assign score_step = score_en && ph == PH_W'(0);
+      assign score_in = score_cell;
       always_ff @(posedge clk) begin
         if (clear) begin
           {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
-          score <= '0;
         end else begin
           if (three_group) begin
             {h11, h22, h33} <= {h22, h33, accumulate(h11, r_diag)};
             {h12, h13, h23} <= {h13, h23, accumulate(h12, r_off)};
           end
           if (four_group) {k1, k2, k3, e} <= {k2, k3, e, accumulate(k1, f_squared ? r_ff : r_jf)};
-          if (score_en && ph == PH_W'(0)) score <= score + SCORE_W'(score_cell);
         end
       end
     end
   endgenerate
+
+  // Coarse mode: the sum of the current candidate, its offset (q, r), and the best so far. The
+  // best starts as (0, (0, 0)): equivalent to taking the first candidate, since a candidate only
+  // wins with a higher score or, at equal score, a smaller q^2 + r^2.
+  function automatic logic [2*SEARCH_W:0] square(input logic signed [QW-1:0] v);
+    square = '0;
+    for (int k = 0; k < (1 << SEARCH_W); k++) begin
+      if (v == QW'(k) || v == -QW'(k)) square = (2 * SEARCH_W + 1)'(k * k);
+    end
+  endfunction
+  logic [SCORE_W-1:0] candidate_sum, sum_next;
+  logic signed [QW-1:0] q, r, n;
+  logic [2*SEARCH_W+1:0] rank, best_rank;
+  logic better;
+  assign n = search ? $signed({1'b0, search_steps}) : '0;
+  assign sum_next = candidate_sum + SCORE_W'(score_in);
+  assign rank = {1'b0, square(q)} + {1'b0, square(r)};
+  assign better = sum_next > score || (sum_next == score && rank < best_rank);
+  always_ff @(posedge clk) begin
+    if (clear) begin
+      score <= '0;
+      best_q <= '0;
+      best_r <= '0;
+      best_rank <= '0;
+    end else if (score_step && candidate_end && better) begin
+      score <= sum_next;
+      best_q <= q;
+      best_r <= r;
+      best_rank <= rank;
+    end
+  end
+  always_ff @(posedge clk) begin
+    if (start) begin
+      candidate_sum <= '0;
+      q <= -n;
+      r <= -n;
+    end else if (score_step) begin
+      if (!candidate_end) begin
+        candidate_sum <= sum_next;
+      end else begin
+        candidate_sum <= '0;
+        if (q == n) begin
+          q <= -n;
+          r <= r + 1'b1;
+        end else begin
+          q <= q + 1'b1;
+        end
+      end
+    end
+  end
 endmodule

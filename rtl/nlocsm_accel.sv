@@ -71,6 +71,7 @@ module nlocsm_accel #(
   localparam int PA = $clog2(SCAN_POINTS);
   localparam int SCORE_W = 8 + PW;
   localparam int PH_W = INITIATION_INTERVAL > 1 ? $clog2(INITIATION_INTERVAL) : 1;
+  localparam int SEARCH_W = 5;  // search steps n <= 31 (accel::kSearchStepsMax)
 
   // Configurations the design implements. An unsupported one fails to elaborate, naming the
   // problem as a missing module (the one message both Verilator and Yosys 0.23 give).
@@ -107,7 +108,9 @@ module nlocsm_accel #(
   logic [MAP_AW:0] map_bytes;
   logic map_overflow, scan_overflow, overflow_event;
   logic [PW-1:0] scan_points, points;
-  logic start, clear, hessian, done, busy;
+  logic start, clear, hessian, search, done, busy;
+  logic [SEARCH_W-1:0] search_steps;
+  logic signed [SEARCH_W:0] best_q, best_r;
   logic [31:0] map_row_len, map_rows;
   logic signed [COORD_W-1:0] pose_x, pose_y;
   logic signed [ANGLE_W-1:0] pose_theta;
@@ -116,17 +119,18 @@ module nlocsm_accel #(
   logic [SCORE_W-1:0] score;
   register_file #(
       .ADDR_W(AXIL_ADDR_W), .MAP_AW(MAP_AW), .PW(PW), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W),
-      .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W)
+      .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W)
   ) u_registers (
       .clk, .rst,
       .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data), .wr_strb(reg_wr_strb),
       .wr_ok(reg_wr_ok), .rd_addr(reg_rd_addr), .rd_data(reg_rd_data), .rd_ok(reg_rd_ok),
       .map_bytes, .map_overflow, .scan_points, .scan_overflow, .overflow_event,
-      .start, .clear, .hessian, .done, .busy, .map_row_len, .map_rows, .points,
+      .start, .clear, .hessian, .search, .search_steps, .done, .busy, .map_row_len, .map_rows,
+      .points,
       .pose_x, .pose_y, .pose_theta, .target,
       .result_h11(h11), .result_h22(h22), .result_h33(h33), .result_h12(h12), .result_h13(h13),
       .result_h23(h23), .result_k1(k1), .result_k2(k2), .result_k3(k3), .result_e(e),
-      .score, .irq);
+      .score, .best_q, .best_r, .irq);
 
   // Local memories' write side.
   logic map_wr_en, point_wr_en;
@@ -153,15 +157,17 @@ module nlocsm_accel #(
                 .finishing(cordic_finishing));
 
   // Pipeline control and the scan memory's read side.
-  logic point_rd_en, slot_end, mac_en, score_en;
+  logic point_rd_en, slot_end, mac_en, score_en, candidate_end;
   logic [PA-1:0] point_rd_addr;
   logic [PH_W-1:0] ph;
+  logic signed [COORD_W-1:0] point_pose_x, point_pose_y;
   pipeline_control #(
       .INITIATION_INTERVAL(INITIATION_INTERVAL), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
-      .PH_W(PH_W)
+      .PH_W(PH_W), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC), .SEARCH_W(SEARCH_W)
   ) u_control (
-      .clk, .rst, .start, .hessian, .points, .cordic_finishing, .point_rd_en, .point_rd_addr,
-      .ph, .slot_end, .mac_en, .score_en, .done);
+      .clk, .rst, .start, .hessian, .search, .search_steps, .points, .pose_x, .pose_y,
+      .cordic_finishing, .point_rd_en, .point_rd_addr, .point_pose_x, .point_pose_y, .ph,
+      .slot_end, .mac_en, .score_en, .candidate_end, .done);
   logic [2*COORD_W-1:0] point;
   point_memory #(.SCAN_POINTS(SCAN_POINTS), .COORD_W(COORD_W), .PA(PA)) u_points (
       .clk, .wr_en(point_wr_en), .wr_addr(point_wr_addr), .wr_point(point_wr_data),
@@ -173,7 +179,7 @@ module nlocsm_accel #(
       .INITIATION_INTERVAL(INITIATION_INTERVAL), .SINCOS_BITS(SINCOS_BITS), .COORD_W(COORD_W),
       .COORD_FRAC(COORD_FRAC), .PH_W(PH_W)
   ) u_coordinate (
-      .clk, .ph, .slot_end, .sin_theta, .cos_theta, .pose_x, .pose_y,
+      .clk, .ph, .slot_end, .sin_theta, .cos_theta, .pose_x(point_pose_x), .pose_y(point_pose_y),
       .px(point[2*COORD_W-1:COORD_W]), .py(point[COORD_W-1:0]),
       .sx, .sy, .dsx(dsx1), .dsy(dsy1));
 
@@ -216,8 +222,9 @@ module nlocsm_accel #(
   matrix_mac #(
       .INITIATION_INTERVAL(INITIATION_INTERVAL), .JAC_W(JAC_W), .JACOBIAN_FRAC(JACOBIAN_FRAC),
       .RES_W(RES_W), .RESIDUAL_FRAC(RESIDUAL_FRAC), .ACC_W(ACC_W),
-      .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .PH_W(PH_W)
+      .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W), .PH_W(PH_W)
   ) u_mac (
-      .clk, .ph, .clear, .mac_en, .score_en, .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
-      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .e, .score);
+      .clk, .ph, .clear, .start, .search, .search_steps, .candidate_end, .mac_en, .score_en,
+      .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
+      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .e, .score, .best_q, .best_r);
 endmodule

@@ -1,5 +1,6 @@
 // The register file of docs/accelerator.md (32-bit registers, byte strobes honoured): control,
-// status, map and scan sizes, pose, residual target, the results and the busy-clock counter.
+// status, map and scan sizes, pose, residual target, search steps, the results and the
+// busy-clock counter.
 // Registers keep only their hardware widths (the pose in the coordinate format, the angle in
 // [-4, 4) rad, the target in the value format) and read back sign-extended. A start is accepted
 // when idle and when the memories hold what MAP_ROW_LEN x MAP_ROWS and POINTS describe; else it
@@ -13,7 +14,8 @@ module register_file #(
     parameter int ANGLE_W = 20,
     parameter int VALUE_W = 11,
     parameter int ACC_W = 50,
-    parameter int SCORE_W = 18
+    parameter int SCORE_W = 18,
+    parameter int SEARCH_W = 5
 ) (
     input  logic              clk,
     input  logic              rst,
@@ -36,6 +38,8 @@ module register_file #(
     output logic              start,          // accepted start, the call's first clock
     output logic              clear,          // results to zero, one clock
     output logic              hessian,
+    output logic              search,
+    output logic [SEARCH_W-1:0] search_steps,
     input  logic              done,           // from the pipeline control
     output logic              busy,
     output logic [      31:0] map_row_len,
@@ -56,11 +60,14 @@ module register_file #(
     input  logic [ACC_W-1:0]  result_k3,
     input  logic [ACC_W-1:0]  result_e,
     input  logic [SCORE_W-1:0] score,
+    input  logic [SEARCH_W:0] best_q,     // signed
+    input  logic [SEARCH_W:0] best_r,
     output logic              irq
 );
   localparam logic [ADDR_W-1:0] CTRL = 'h00, STATUS = 'h04, MAP_ROW_LEN = 'h08, MAP_ROWS = 'h0C,
       POINTS = 'h10, POSE_X = 'h14, POSE_Y = 'h18, POSE_THETA = 'h1C, TARGET = 'h20,
-      SCORE_LO = 'h24, SCORE_HI = 'h28, RESULTS = 'h40, CYCLES_LO = 'h90, CYCLES_HI = 'h94;
+      SCORE_LO = 'h24, SCORE_HI = 'h28, SEARCH_STEPS = 'h2C, BEST_OFFSET = 'h30, RESULTS = 'h40,
+      CYCLES_LO = 'h90, CYCLES_HI = 'h94;
   localparam int DIM_W = MAP_AW + 1;  // sizes beyond the memory cannot match it
 
   logic done_bit, error_bit;
@@ -96,16 +103,21 @@ module register_file #(
   logic mapped_write, parameter_write, start_write, status_write;
   assign mapped_write = wr_addr == CTRL || wr_addr == STATUS || wr_addr == MAP_ROW_LEN ||
                         wr_addr == MAP_ROWS || wr_addr == POINTS || wr_addr == POSE_X ||
-                        wr_addr == POSE_Y || wr_addr == POSE_THETA || wr_addr == TARGET;
+                        wr_addr == POSE_Y || wr_addr == POSE_THETA || wr_addr == TARGET ||
+                        wr_addr == SEARCH_STEPS;
   assign wr_ok = mapped_write;
   assign parameter_write = wr_en && mapped_write && wr_addr != STATUS && wr_addr != CTRL;
   assign start_write = wr_en && wr_addr == CTRL && wr_strb[0] && wr_data[0];
   assign status_write = wr_en && wr_addr == STATUS && wr_strb[0];
+  // CTRL[2:1]: 0 score, 1 H/K, 2 search; 3 is refused.
+  logic mode_valid, accept;
+  assign mode_valid = wr_data[2:1] != 2'b11;
+  assign accept = consistent && mode_valid;
   // The datapath starts in the clock after the accepted write: the first of the call's clocks.
   assign clear = start_write && !busy;
   always_ff @(posedge clk) begin
     if (rst) start <= 1'b0;
-    else start <= start_write && !busy && consistent;
+    else start <= start_write && !busy && accept;
   end
 
   always_ff @(posedge clk) begin
@@ -114,6 +126,7 @@ module register_file #(
       done_bit <= 1'b0;
       error_bit <= 1'b0;
       hessian <= 1'b0;
+      search <= 1'b0;
     end else begin
       if (status_write) begin
         if (wr_data[1]) done_bit <= 1'b0;
@@ -124,10 +137,11 @@ module register_file #(
         done_bit <= 1'b1;
       end
       if (start_write && !busy) begin
-        hessian <= wr_data[1] && wr_strb[0];
-        busy <= consistent;
-        done_bit <= !consistent;
-        if (!consistent) error_bit <= 1'b1;
+        hessian <= wr_data[2:1] == 2'b01;
+        search <= wr_data[2:1] == 2'b10;
+        busy <= accept;
+        done_bit <= !accept;
+        if (!accept) error_bit <= 1'b1;
       end
       if (overflow_event || (busy && (parameter_write || start_write))) error_bit <= 1'b1;
     end
@@ -142,6 +156,7 @@ module register_file #(
       pose_y <= '0;
       pose_theta <= '0;
       target <= '0;
+      search_steps <= '0;
     end else if (parameter_write && !busy) begin
       case (wr_addr)
         MAP_ROW_LEN: map_row_len <= merge(map_row_len, wr_data, wr_strb);
@@ -151,6 +166,7 @@ module register_file #(
         POSE_Y: pose_y <= COORD_W'(merge(widen(32'(pose_y)), wr_data, wr_strb));
         POSE_THETA: pose_theta <= ANGLE_W'(merge(widen(32'(pose_theta)), wr_data, wr_strb));
         TARGET: target <= VALUE_W'(merge(widen(32'(target)), wr_data, wr_strb));
+        SEARCH_STEPS: search_steps <= SEARCH_W'(merge(32'(search_steps), wr_data, wr_strb));
         default: ;
       endcase
     end
@@ -195,6 +211,8 @@ module register_file #(
         TARGET: rd_data = 32'(target);
         SCORE_LO: rd_data = 32'(score);
         SCORE_HI: rd_data = '0;
+        SEARCH_STEPS: rd_data = 32'(search_steps);
+        BEST_OFFSET: rd_data = {16'(signed'(best_r)), 16'(signed'(best_q))};
         CYCLES_LO: rd_data = cycles[31:0];
         CYCLES_HI: rd_data = cycles[63:32];
         default: rd_ok = 1'b0;

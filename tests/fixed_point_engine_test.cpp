@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -92,6 +93,44 @@ TEST(MatchingEngine, HostSearchLoopEqualsTheVectorisedSearch) {
     same += testing::translation_error(a.pose, b.pose) < 1e-9;
   }
   EXPECT_GE(same, 9);
+}
+
+// The accelerator's search mode (one call per angle) against the host loop of one score call
+// per pose: the same choice. The two may round a candidate's position differently (whole-cell
+// offsets added in the coordinate format against quantising each candidate pose), so a score
+// may differ by a cell now and then; the chosen pose and score must agree almost always.
+TEST(FixedPointEngine, HardwareSearchPicksWhatTheHostLoopPicks) {
+  const sim::Scene scene = sim::indoor_scene();
+  const GridPyramid pyramid(scene.grid, 4);
+  AcceleratorConfig hw, host;
+  host.driver.hardware_search = false;
+  FixedPointEngine a(hw), b(host);
+  std::mt19937_64 rng(21);
+  const SearchWindow window{0.45, 0.12, 0.0175};  // +-2 cells of 20 cm, +-7 angles
+  int same = 0;
+  const int trials = 40;
+  for (int t = 0; t < trials; ++t) {
+    const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+    PointBuffer buf;
+    buf.assign(scene.world.simulate_scan(truth, sim::LaserModel{}, &rng));
+    const Pose2D init{truth.x + 0.12, truth.y - 0.1, truth.theta + 0.05};
+    for (FixedPointEngine* e : {&a, &b}) {
+      e->set_scan(buf);
+      e->set_map(pyramid.coarsest());
+      e->driver().reset_ledger();
+    }
+    const auto ra = a.search(init, window), rb = b.search(init, window);
+    same += ra.raw_score == rb.raw_score && testing::translation_error(ra.pose, rb.pose) < 1e-9 &&
+            ra.pose.theta == rb.pose.theta;
+    EXPECT_NEAR(static_cast<double>(ra.raw_score), static_cast<double>(rb.raw_score), 3 * 255.0);
+    EXPECT_EQ(ra.candidates, rb.candidates);
+    EXPECT_EQ(a.driver().ledger().score_calls, 15u);  // one per angle
+    EXPECT_EQ(b.driver().ledger().score_calls, 25u * 15u);
+    EXPECT_EQ(a.driver().ledger().score_poses, b.driver().ledger().score_poses);
+    EXPECT_LT(a.driver().ledger().total(), b.driver().ledger().total());
+  }
+  std::printf("same choice in %d of %d searches\n", same, trials);
+  EXPECT_GE(same, trials - 2);
 }
 
 // H and K of the fixed engine against the float engine, within bounds derived from the bit

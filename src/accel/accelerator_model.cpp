@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "nlocsm/correlative_search.hpp"
+
 namespace nlocsm::accel {
 namespace {
 
@@ -28,7 +30,7 @@ void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value
   const DatapathConfig& d = config_.datapath;
   switch (address) {
     case reg::kCtrl:
-      if (value & reg::kCtrlStart) start((value & reg::kCtrlModeHessian) != 0);
+      if (value & reg::kCtrlStart) start(value);
       break;
     case reg::kStatus:
       status_ &= ~(value & (reg::kStatusDone | reg::kStatusError));
@@ -53,6 +55,9 @@ void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value
       break;
     case reg::kTarget:
       target_ = wrap(from_word(value), d.value());
+      break;
+    case reg::kSearchSteps:
+      search_steps_ = value & static_cast<std::uint32_t>(kSearchStepsMax);
       break;
     default:
       break;  // read-only or unmapped: ignored
@@ -89,6 +94,11 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
       return lo(result_.score);
     case reg::kScoreHi:
       return hi(result_.score);
+    case reg::kSearchSteps:
+      return search_steps_;
+    case reg::kBestOffset:
+      return (static_cast<std::uint32_t>(best_r_) << 16) |
+             (static_cast<std::uint32_t>(best_q_) & 0xFFFFu);
     case reg::kCyclesLo:
       return lo(cycles_);
     case reg::kCyclesHi:
@@ -124,7 +134,7 @@ std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const st
   // null beat), after the DMA engine's set-up (an assumption about the DMA engine outside the
   // accelerator).
   const std::size_t beats =
-      std::max<std::size_t>(1, (bytes.size() + t.dma_bytes_per_cycle - 1) / t.dma_bytes_per_cycle);
+      std::max<std::size_t>(1, (bytes.size() + kStreamBeatBytes - 1) / kStreamBeatBytes);
   return t.dma_setup_cycles + beats;
 }
 
@@ -134,17 +144,21 @@ bool AcceleratorModel::inputs_consistent() const {
          points_ <= scan_.size();
 }
 
-std::uint64_t AcceleratorModel::call_cycles(bool hessian, std::uint32_t points) const {
-  const EngineMode mode = hessian ? EngineMode::kHessian : EngineMode::kScore;
+std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
+                                            int search_steps) const {
+  const int side = mode == CallMode::kSearch ? 2 * search_steps + 1 : 1;
+  const EngineMode engine_mode = mode == CallMode::kHessian ? EngineMode::kHessian : EngineMode::kScore;
   return static_cast<std::uint64_t>(datapath_.cordic().latency_cycles()) +
-         static_cast<std::uint64_t>(
-             pipeline_cycles(config_.timing, mode, static_cast<int>(points)));
+         static_cast<std::uint64_t>(pipeline_cycles(
+             config_.timing, engine_mode, static_cast<int>(points) * side * side));
 }
 
-void AcceleratorModel::start(bool hessian) {
+void AcceleratorModel::start(std::uint32_t ctrl) {
   result_ = {};
+  best_q_ = best_r_ = 0;
   status_ &= ~reg::kStatusDone;
-  if (!inputs_consistent()) {
+  const auto mode = static_cast<CallMode>((ctrl & reg::kCtrlModeMask) >> 1);
+  if (!inputs_consistent() || (ctrl & reg::kCtrlModeMask) == reg::kCtrlModeMask) {
     // Refused: nothing runs, done and error at once.
     status_ |= reg::kStatusError | reg::kStatusDone;
     return;
@@ -152,13 +166,29 @@ void AcceleratorModel::start(bool hessian) {
   map_.row_len = map_row_len_;
   map_.rows = map_rows_;
   const std::vector<PointRegister> points(scan_.begin(), scan_.begin() + points_);
-  const PoseRegisters pose{pose_x_, pose_y_, datapath_.cordic().compute(pose_theta_)};
-  if (hessian) {
-    result_ = datapath_.hessian_derivs(points, pose, map_, target_);
+  const SinCos trig = datapath_.cordic().compute(pose_theta_);
+  if (mode == CallMode::kHessian) {
+    result_ = datapath_.hessian_derivs(points, {pose_x_, pose_y_, trig}, map_, target_);
   } else {
-    result_.score = datapath_.score(points, pose, map_);
+    // Candidates row by row (r), in each column by column (q); the pose moves by whole cells,
+    // saturating in the coordinate format. The host's rule picks the best (BestCandidate).
+    const int n = mode == CallMode::kSearch ? static_cast<int>(search_steps_) : 0;
+    const FixedFormat cf = config_.datapath.coordinate();
+    const std::int64_t cell = std::int64_t{1} << cf.frac;
+    BestCandidate best;
+    for (int r = -n; r <= n; ++r) {
+      for (int q = -n; q <= n; ++q) {
+        const PoseRegisters pose{saturate(pose_x_ + q * cell, cf), saturate(pose_y_ + r * cell, cf),
+                                 trig};
+        if (best.offer(datapath_.score(points, pose, map_), q * q + r * r)) {
+          best_q_ = q;
+          best_r_ = r;
+        }
+      }
+    }
+    result_.score = best.raw;
   }
-  cycles_ += call_cycles(hessian, points_);
+  cycles_ += call_cycles(mode, points_, static_cast<int>(search_steps_));
   status_ |= reg::kStatusDone;
 }
 

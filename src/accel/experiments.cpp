@@ -189,13 +189,14 @@ std::vector<SweepPoint> run_sweep(const std::vector<int>& frac_bits,
 }
 
 FrameTiming time_frame(const std::string& name, const AcceleratorConfig& config,
-                       double linear_window_m, double angular_window_rad, double angular_step_rad) {
+                       double linear_window_m, double angular_window_rad, double angular_step_rad,
+                       const EngineFactory& make_engine) {
   const sim::Scene scene = sim::corner_room();
   std::mt19937_64 rng(1);
   const PointScan scan = scene.world.simulate_scan(sim::corner_truth(), sim::LaserModel{}, &rng);
   MatchConfig mc = paper_profile();
   mc.window = {linear_window_m, angular_window_rad, angular_step_rad};
-  auto engine = std::make_unique<FixedPointEngine>(config);
+  auto engine = make_engine ? make_engine(config) : std::make_unique<FixedPointEngine>(config);
   FixedPointEngine* fx = engine.get();
   ScanMatcher matcher(scene.grid, mc, std::move(engine));
   const MatchResult r = matcher.match(scan, sim::corner_initial());
@@ -204,7 +205,7 @@ FrameTiming time_frame(const std::string& name, const AcceleratorConfig& config,
   t.linear_window_m = linear_window_m;
   t.angular_window_rad = angular_window_rad;
   t.ledger = fx->driver().ledger();
-  t.coarse_poses = static_cast<int>(t.ledger.score_calls);
+  t.coarse_poses = static_cast<int>(t.ledger.score_poses);
   t.iterations = r.iterations;
   t.clock_hz = config.power.clock_hz;
   const double seconds = static_cast<double>(t.ledger.total()) / t.clock_hz;

@@ -129,12 +129,13 @@ std::uint64_t AcceleratorDriver::device_cycles() {
          bus_.read_register(reg::kCyclesLo);
 }
 
-void AcceleratorDriver::start_and_wait(bool hessian) {
+void AcceleratorDriver::start_and_wait(CallMode mode) {
   const std::uint64_t before = device_cycles();
-  write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
+  write(reg::kCtrl, reg::kCtrlStart | (static_cast<std::uint32_t>(mode) << 1));
   bus_.wait_for_interrupt();
   ledger_.bus_cycles += config_.timing.interrupt_cycles;
-  (hessian ? ledger_.hessian_cycles : ledger_.score_cycles) += device_cycles() - before;
+  (mode == CallMode::kHessian ? ledger_.hessian_cycles : ledger_.score_cycles) +=
+      device_cycles() - before;
   write(reg::kStatus, reg::kStatusDone);
 }
 
@@ -142,9 +143,45 @@ std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
   upload_map_around(pose);
   upload_scan_if_needed();
   write_pose(pose, 0.0);  // coarse mode reads the cell containing the point
-  start_and_wait(false);
+  start_and_wait(CallMode::kScore);
   ++ledger_.score_calls;
+  ++ledger_.score_poses;
   return read64(reg::kScoreLo);
+}
+
+CorrelativeSearchResult AcceleratorDriver::search(const Pose2D& center, const SearchWindow& w) {
+  const int n = search_half_steps(w.linear_window_m, level_->cell_size());
+  if (!config_.driver.hardware_search || n > kSearchStepsMax) {
+    return MatchingEngine::search(center, w);
+  }
+  const int na = search_half_steps(w.angular_window_rad, w.angular_step_rad);
+  upload_map_around(center);
+  upload_scan_if_needed();
+  write(reg::kSearchSteps, static_cast<std::uint32_t>(n));
+  CorrelativeSearchResult best;
+  best.pose = center;
+  BestCandidate choice;
+  // Angles in the host loop's order; within one, the accelerator applies the same rule with
+  // q^2 + r^2, which orders its candidates as q^2 + r^2 + a^2 does.
+  for (int a = -na; a <= na; ++a) {
+    const double theta = normalize_angle(center.theta + a * w.angular_step_rad);
+    write_pose({center.x, center.y, theta}, 0.0);
+    start_and_wait(CallMode::kSearch);
+    ++ledger_.score_calls;
+    ledger_.score_poses += static_cast<std::uint64_t>(2 * n + 1) * (2 * n + 1);
+    const std::uint64_t raw = read64(reg::kScoreLo);
+    const std::uint32_t offset = bus_.read_register(reg::kBestOffset);
+    ledger_.bus_cycles += config_.timing.bus_access_cycles;
+    const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
+    const int r = static_cast<std::int16_t>(offset >> 16);
+    if (choice.offer(raw, static_cast<long>(q * q + r * r + a * a))) {
+      const double cell = level_->cell_size();
+      best.pose = {center.x + q * cell, center.y + r * cell, theta};
+    }
+  }
+  best.raw_score = choice.raw;
+  best.candidates = window_candidates(n, na);
+  return best;
 }
 
 HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, float target) {
@@ -153,7 +190,7 @@ HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, flo
   write_pose(pose, 0.5);  // fine mode interpolates between cell centres
   const DatapathConfig& d = config_.datapath;
   write(reg::kTarget, as_register(quantize(target, d.value())));
-  start_and_wait(true);
+  start_and_wait(CallMode::kHessian);
   ++ledger_.hessian_calls;
   double v[10];
   const FixedFormat acc = d.accumulator();

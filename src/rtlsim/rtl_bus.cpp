@@ -124,15 +124,16 @@ std::uint32_t RtlBus::read_register(std::uint32_t address) {
 std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
   RtlPins& p = top_->pins;
   // Four cells or one coordinate word per beat; an empty transfer is one null beat.
-  const std::size_t beats = std::max<std::size_t>(1, (bytes.size() + 3) / 4);
+  constexpr std::size_t kBeat = accel::kStreamBeatBytes;
+  const std::size_t beats = std::max<std::size_t>(1, (bytes.size() + kBeat - 1) / kBeat);
   const std::uint64_t begin = clocks_;
   std::size_t sent = 0;
   while (sent < beats) {
     if (!p.tvalid && !stall()) {
       std::uint32_t word = 0;
       std::uint8_t keep = 0;
-      for (std::size_t k = 0; k < 4 && 4 * sent + k < bytes.size(); ++k) {
-        word |= std::uint32_t{bytes[4 * sent + k]} << (8 * k);
+      for (std::size_t k = 0; k < kBeat && kBeat * sent + k < bytes.size(); ++k) {
+        word |= std::uint32_t{bytes[kBeat * sent + k]} << (8 * k);
         keep |= static_cast<std::uint8_t>(1u << k);
       }
       p.tvalid = true;

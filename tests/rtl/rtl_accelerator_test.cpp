@@ -4,6 +4,7 @@
 // both modes, on every configuration this build simulates. Score, H, K, sum f^2, STATUS and the
 // CYCLES register must be equal after every call; CYCLES must also equal the cycle model's count.
 
+#include <cmath>
 #include <cstdio>
 #include <random>
 #include <string>
@@ -44,7 +45,8 @@ std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus
       {"STATUS", reg::kStatus},     {"MAP_ROW_LEN", reg::kMapRowLen}, {"MAP_ROWS", reg::kMapRows},
       {"POINTS", reg::kPoints},     {"POSE_X", reg::kPoseX},         {"POSE_Y", reg::kPoseY},
       {"POSE_THETA", reg::kPoseTheta}, {"TARGET", reg::kTarget},     {"SCORE_LO", reg::kScoreLo},
-      {"SCORE_HI", reg::kScoreHi},  {"CTRL", reg::kCtrl}};
+      {"SCORE_HI", reg::kScoreHi},  {"CTRL", reg::kCtrl},             {"SEARCH_STEPS", reg::kSearchSteps},
+      {"BEST_OFFSET", reg::kBestOffset}};
   for (const auto& [name, a] : named) v.emplace_back(name, bus.read_register(a));
   const char* results[10] = {"H00", "H11", "H22", "H01", "H02", "H12", "K0", "K1", "K2", "SUM_F2"};
   for (int q = 0; q < 10; ++q) {
@@ -154,7 +156,7 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
   const long coord_max = (1L << (d.coordinate().bits - 1)) - 1;
   const long angle_max = (1L << (d.angle().bits - 1)) - 1;
   const long value_max = (1L << (d.value().bits - 1)) - 1;
-  int calls = 0, refused = 0, hessian_calls = 0;
+  int calls = 0, refused = 0, hessian_calls = 0, search_calls = 0;
   for (int scenario = 0; scenario < 2500 && !HasFailure(); ++scenario) {
     const Scenario s = random_scenario(config, rng);
     p.stream(StreamChannel::kMap, s.cells);
@@ -177,20 +179,37 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
                                                                : uni(-angle_max - 1, angle_max)));
       p.write(reg::kTarget, static_cast<std::uint32_t>(uni(0, 3) == 0 ? uni(-value_max - 1, value_max)
                                                                       : uni(0, 1L << d.value_frac)));
-      const bool hessian = uni(0, 2) != 0;
+      // Modes: H/K, score, search over a small window (a wide one with few points), and now and
+      // then the invalid mode 3.
+      const long m = uni(0, 19);
+      const accel::CallMode mode = m < 10 ? accel::CallMode::kHessian
+                                   : m < 14 ? accel::CallMode::kScore
+                                            : accel::CallMode::kSearch;
+      const bool hessian = mode == accel::CallMode::kHessian;
+      // Windows up to about 1500 point evaluations (+-19 with a single point).
+      const long widest = std::min<long>(
+          accel::kSearchStepsMax,
+          std::lround((std::sqrt(1500.0 / std::max<std::uint32_t>(s.points, 1)) - 1) / 2));
+      const long steps = uni(0, widest);
+      // Bits above the register's five are dropped.
+      p.write(reg::kSearchSteps, static_cast<std::uint32_t>(steps | (uni(0, 9) == 0 ? uni(1, 99) << 5 : 0)));
+      const std::uint32_t ctrl = m == 19 ? 3u << 1 : static_cast<std::uint32_t>(mode) << 1;
       const std::uint64_t before = cycles(p.model);
-      p.write(reg::kCtrl, reg::kCtrlStart | (hessian ? reg::kCtrlModeHessian : 0u));
+      p.write(reg::kCtrl, reg::kCtrlStart | ctrl);
       p.rtl.wait_for_interrupt();
       const std::string diff = compare(p);
-      ASSERT_EQ(diff, "") << "seed " << seed << ", scenario " << scenario << ", call " << q << " ("
-                          << (hessian ? "H/K" : "score") << ", map " << s.width << "x"
-                          << s.height << ", " << s.points << " points)";
+      ASSERT_EQ(diff, "") << "seed " << seed << ", scenario " << scenario << ", call " << q
+                          << " (mode " << (ctrl >> 1) << ", map " << s.width << "x" << s.height
+                          << ", " << s.points << " points)";
       const std::uint64_t took = cycles(p.model) - before;
       const bool accepted = (p.model.read_register(reg::kStatus) & reg::kStatusError) == 0;
       if (accepted) {
-        ASSERT_EQ(took, p.model.call_cycles(hessian, s.points)) << "seed " << seed;
+        ASSERT_EQ(took, p.model.call_cycles(mode, s.points,
+                                            static_cast<int>(p.model.read_register(reg::kSearchSteps))))
+            << "seed " << seed;
         ++calls;
         hessian_calls += hessian;
+        search_calls += mode == accel::CallMode::kSearch;
       } else {
         ASSERT_EQ(took, 0u);
         ++refused;
@@ -200,7 +219,10 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
       ASSERT_FALSE(p.rtl.interrupt());
     }
   }
-  std::printf("%d calls (%d H/K), %d refused starts\n", calls, hessian_calls, refused);
+  std::printf("%d calls (%d H/K, %d search), %d refused starts, %llu RTL clocks\n", calls,
+              hessian_calls, search_calls, refused,
+              static_cast<unsigned long long>(p.rtl.clocks()));
+  EXPECT_GT(search_calls, 1000);
   EXPECT_GT(calls, 5000);
   EXPECT_GT(refused, 10);
 }

@@ -213,7 +213,7 @@ TEST_P(RtlBusProtocol, StartAndWritesWhileBusyAreRefused) {
   bus.start_without_waiting(true);
   const std::uint64_t t0 = bus.clocks();
   bus.stream(StreamChannel::kMap, std::vector<std::uint8_t>(256, 3));
-  EXPECT_GT(bus.clocks() - t0, model.call_cycles(true, 60) / 2);
+  EXPECT_GT(bus.clocks() - t0, model.call_cycles(accel::CallMode::kHessian, 60) / 2);
 }
 
 TEST_P(RtlBusProtocol, DoneAndInterruptClearIndependentlyOfTheErrorBit) {
@@ -250,9 +250,10 @@ TEST_P(RtlBusProtocol, ByteStrobesAndResponses) {
   bus.write_register(reg::kPoseX, 1u << (bits - 2));
   EXPECT_EQ(bus.read_register(reg::kPoseX), 1u << (bits - 2));
   // Unmapped and read-only addresses answer SLVERR; reads of unmapped ones return 0.
-  EXPECT_EQ(bus.write_register_strobed(0x30, 5, 0xF), 2u);
+  EXPECT_EQ(bus.write_register_strobed(0x38, 5, 0xF), 2u);
   EXPECT_EQ(bus.write_register_strobed(reg::kScoreLo, 5, 0xF), 2u);
-  EXPECT_EQ(bus.read_register(0x30), 0u);
+  EXPECT_EQ(bus.write_register_strobed(reg::kBestOffset, 5, 0xF), 2u);
+  EXPECT_EQ(bus.read_register(0x38), 0u);
   EXPECT_EQ(bus.last_response(), 2u);
   EXPECT_EQ(bus.read_register(reg::kResults + 2), 0u);  // unaligned
   EXPECT_EQ(bus.last_response(), 2u);

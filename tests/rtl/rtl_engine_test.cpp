@@ -82,6 +82,25 @@ std::vector<std::string> configuration_names() {
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine, ::testing::ValuesIn(configuration_names()),
                          [](const auto& param_info) { return param_info.param; });
 
+// The named datapaths of accelerator_config.hpp each have an RTL build, in both pipelines for the
+// paper's widths.
+TEST(RtlConfigurations, NamedDatapathsAreBuilt) {
+  accel::AcceleratorConfig c;
+  c.datapath = accel::paper_datapath();
+  EXPECT_NE(find_rtl_configuration(c), nullptr);
+  c.timing.initiation_interval = 1;
+  EXPECT_NE(find_rtl_configuration(c), nullptr);
+  c.timing.initiation_interval = 0;
+  c.datapath = accel::precise_datapath();
+  EXPECT_NE(find_rtl_configuration(c), nullptr) << describe_rtl_configurations();
+  // Not implementable: an interval between 1 and 6, or other stage clocks.
+  c.timing.initiation_interval = 3;
+  EXPECT_FALSE(rtl_parameters(c).has_value());
+  c.timing.initiation_interval = 0;
+  c.timing.stage_cycles[2] = 4;
+  EXPECT_FALSE(rtl_parameters(c).has_value());
+}
+
 int run(const std::string& args) {
   const int status = std::system((std::string(NLOCSM_CLI) + " " + args).c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -332,18 +332,23 @@ void run_mac(bool pipelined, const char* name) {
       in.cell = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(0, 255)(rng));
       in.counts = std::uniform_int_distribution<int>(0, 9)(rng) != 0;
     }
+    ins.back().counts = true;  // a score ends with its candidate's last point
     Accumulators want;
     for (const In& in : ins) {
       if (!in.counts) continue;
       if (hessian) dp.matrix_mac(in.j, in.f, want);
       else want.score += in.cell;
     }
-    // Clear, then the points.
+    // Clear and start (one candidate: no search), then the points.
     u.m->clear = 1;
+    u.m->start = 1;
+    u.m->search = 0;
     u.m->mac_en = 0;
     u.m->score_en = 0;
+    u.m->candidate_end = 0;
     pipelined ? u.tick() : u.slot();
     u.m->clear = 0;
+    u.m->start = 0;
     for (std::size_t k = 0; k < ins.size() + delay; ++k) {
       if (k < ins.size()) {
         u.m->j1 = static_cast<std::uint32_t>(bits_of(ins[k].j.j[0], jf.bits));
@@ -356,6 +361,7 @@ void run_mac(bool pipelined, const char* name) {
       const bool counts = at >= 0 && ins[static_cast<std::size_t>(at)].counts;
       u.m->mac_en = hessian && counts;
       u.m->score_en = !hessian && counts;
+      u.m->candidate_end = at == static_cast<long>(ins.size()) - 1;
       pipelined ? u.tick() : u.slot();
     }
     const std::int64_t got[10] = {sext(u.m->h11, af.bits), sext(u.m->h22, af.bits),

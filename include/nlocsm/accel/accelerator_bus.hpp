@@ -4,13 +4,14 @@
 // driver talks only to this interface, so a register-level RTL simulation can replace the C++
 // model behind it.
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 
 namespace nlocsm::accel {
 
 namespace reg {
-inline constexpr std::uint32_t kCtrl = 0x00;  ///< bit 0 start, bit 1 mode (1 = H/K)
+inline constexpr std::uint32_t kCtrl = 0x00;  ///< bit 0 start, bits 2:1 mode (0 score, 1 H/K, 2 search)
 inline constexpr std::uint32_t kStatus =
     0x04;  ///< bit 0 busy, bit 1 done (write 1 clears), bit 2 error
 inline constexpr std::uint32_t kMapRowLen = 0x08;  ///< map width in cells (row_len of eqs. 5-8)
@@ -22,17 +23,31 @@ inline constexpr std::uint32_t kPoseTheta = 0x1C;  ///< angle register, radians
 inline constexpr std::uint32_t kTarget = 0x20;     ///< residual target, value format
 inline constexpr std::uint32_t kScoreLo = 0x24;
 inline constexpr std::uint32_t kScoreHi = 0x28;
+/// Search mode: candidate translations -n .. n cells in x and in y (n <= kSearchStepsMax).
+inline constexpr std::uint32_t kSearchSteps = 0x2C;
+/// Search mode result: the best candidate's offset, bits 15:0 q (x), 31:16 r (y), signed.
+inline constexpr std::uint32_t kBestOffset = 0x30;
 /// H diagonal 0..2, H off-diagonal (01, 02, 12), K 0..2, sum f^2: ten 64-bit (lo, hi) pairs.
 inline constexpr std::uint32_t kResults = 0x40;
-inline constexpr std::uint32_t kCyclesLo = 0x90;  ///< accelerator clocks since reset
+inline constexpr std::uint32_t kCyclesLo = 0x90;  ///< clocks spent busy since reset
 inline constexpr std::uint32_t kCyclesHi = 0x94;
 
 inline constexpr std::uint32_t kCtrlStart = 1u << 0;
 inline constexpr std::uint32_t kCtrlModeHessian = 1u << 1;
+inline constexpr std::uint32_t kCtrlModeSearch = 2u << 1;
+inline constexpr std::uint32_t kCtrlModeMask = 3u << 1;  ///< 3 << 1 is refused
 inline constexpr std::uint32_t kStatusBusy = 1u << 0;
 inline constexpr std::uint32_t kStatusDone = 1u << 1;
 inline constexpr std::uint32_t kStatusError = 1u << 2;
 }  // namespace reg
+
+/// What a call computes (CTRL bits 2:1).
+enum class CallMode { kScore = 0, kHessian = 1, kSearch = 2 };
+
+/// Bytes per AXI4-Stream beat; the accelerator takes one beat per clock.
+inline constexpr std::size_t kStreamBeatBytes = 4;
+/// Largest SEARCH_STEPS (a 5-bit register): +-31 cells of the resident map.
+inline constexpr int kSearchStepsMax = 31;
 
 enum class StreamChannel {
   kMap,   ///< cells, row-major from row 0 (bottom); resets the map write pointer

@@ -82,12 +82,14 @@ struct TimingConfig {
   /// synchronous pipeline whose five stages advance together, latency 5 x 6 = 30). 1 models a
   /// fully pipelined unit with a banked map memory (four reads per clock).
   int initiation_interval = 0;
-  // Assumptions (not in the paper):
-  int bus_access_cycles = 2;    ///< one AXI-Lite register read or write (RTL, no stalls)
-  int dma_bytes_per_cycle = 4;  ///< 32-bit AXI-Stream
-  int dma_setup_cycles = 32;    ///< per transfer
+  /// One AXI-Lite register write or read: measured on the RTL with a master that does not stall
+  /// (address and data in the first clock, the response in the second; tests/rtl). The stream
+  /// sink takes one 32-bit beat per clock (kStreamBeatBytes).
+  int bus_access_cycles = 2;
+  // Assumptions about what lies outside the accelerator (not in the paper):
+  int dma_setup_cycles = 32;    ///< the DMA engine's set-up per transfer
   int host_solve_cycles = 400;  ///< 3x3 solve + pose update per Gauss-Newton iteration
-  int interrupt_cycles = 20;    ///< completion interrupt to the host reading results
+  int interrupt_cycles = 20;    ///< from the irq output to the host reading results
 };
 
 struct MemoryConfig {
@@ -104,11 +106,19 @@ struct PowerConfig {
   double power_w = 0.79;    ///< paper: 0.79 W at 100 MHz (FPGA); 65 nm ASIC: 11.2 mW at 116 MHz
 };
 
+/// How the host drives the accelerator.
+struct DriverConfig {
+  /// The coarse search by the accelerator's search mode (one call per angle); false: one score
+  /// call per candidate pose, the host loop of Algorithm 1.
+  bool hardware_search = true;
+};
+
 struct AcceleratorConfig {
   DatapathConfig datapath;
   TimingConfig timing;
   MemoryConfig memory;
   PowerConfig power;
+  DriverConfig driver;
 };
 
 /// The paper's 65 nm ASIC operating point.

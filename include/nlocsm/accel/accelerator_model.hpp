@@ -27,11 +27,12 @@ class AcceleratorModel final : public AcceleratorBus {
   /// The CYCLES register: clocks spent computing since reset.
   std::uint64_t cycles() const { return cycles_; }
   const FixedPointDatapath& datapath() const { return datapath_; }
-  /// Clocks one call takes: CORDIC, then the pipeline for `points` points.
-  std::uint64_t call_cycles(bool hessian, std::uint32_t points) const;
+  /// Clocks one call takes: CORDIC, then the pipeline for `points` points per candidate
+  /// ((2 steps + 1)^2 candidates in search mode, one otherwise).
+  std::uint64_t call_cycles(CallMode mode, std::uint32_t points, int search_steps = 0) const;
 
  private:
-  void start(bool hessian);
+  void start(std::uint32_t ctrl);
   /// Whether the memories hold what MAP_ROW_LEN, MAP_ROWS and POINTS describe.
   bool inputs_consistent() const;
 
@@ -45,6 +46,8 @@ class AcceleratorModel final : public AcceleratorBus {
   std::uint32_t map_row_len_ = 0, map_rows_ = 0, points_ = 0;
   // As the registers hold them: the hardware widths, sign-extended.
   std::int64_t pose_x_ = 0, pose_y_ = 0, pose_theta_ = 0, target_ = 0;
+  std::uint32_t search_steps_ = 0;
+  std::int32_t best_q_ = 0, best_r_ = 0;  // search result
   Accumulators result_;
   std::uint64_t cycles_ = 0;
 };

@@ -4,6 +4,8 @@
 // fractional and CORDIC bits, the frame timing behind the 8.98 ms at 100 MHz, and the precision
 // of each signal's width against its cost (docs/precision.md).
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -75,11 +77,15 @@ struct FrameTiming {
   double fps = 0;
 };
 
+/// The accelerator engine a frame runs on: the C++ model by default; the command line passes one
+/// that drives the RTL simulation.
+using EngineFactory = std::function<std::unique_ptr<FixedPointEngine>(const AcceleratorConfig&)>;
+
 /// One frame of the paper's configuration (n = 90, SR = 4, lambda = 50, paper profile) on the
-/// corner scene with the given window, on the model with `config`.
+/// corner scene with the given window, on the engine `make_engine` builds for `config`.
 FrameTiming time_frame(const std::string& name, const AcceleratorConfig& config,
                        double linear_window_m, double angular_window_rad,
-                       double angular_step_rad = 0.0175);
+                       double angular_step_rad = 0.0175, const EngineFactory& make_engine = {});
 
 /// A cost proxy of a datapath's widths. Area: sum over the model's multipliers of the product of
 /// their operand widths (4 sin/cos x coordinate, 10 weight x value, 2 gradient x coordinate,

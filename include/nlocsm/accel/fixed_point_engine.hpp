@@ -20,6 +20,7 @@ struct CycleLedger {
   std::uint64_t map_transfers = 0, map_transfer_cycles = 0, map_bytes = 0;
   std::uint64_t scan_transfers = 0, scan_transfer_cycles = 0;
   std::uint64_t score_calls = 0, score_cycles = 0;      ///< accelerator work, coarse mode
+  std::uint64_t score_poses = 0;                        ///< candidate poses scored
   std::uint64_t hessian_calls = 0, hessian_cycles = 0;  ///< accelerator work, fine mode
   std::uint64_t bus_cycles = 0;                         ///< register accesses and interrupts
   std::uint64_t host_solve_cycles = 0;                  ///< 3x3 solve and pose update per iteration
@@ -38,6 +39,10 @@ class AcceleratorDriver final : public MatchingEngine {
   void set_scan(const PointBuffer& points) override;
   std::uint64_t score(const Pose2D& pose) override;
   HessianDerivs hessian_derivs(const Pose2D& pose, float target) override;
+  /// The correlative search with the accelerator's search mode: one call per angle scores all
+  /// translations of the window; the host keeps the best over the angles by the same rule
+  /// (BestCandidate). Windows wider than kSearchStepsMax cells run the host loop of score().
+  CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window) override;
   /// H and K exactly as the accelerator returns them: cells and radians (no host scaling).
   HessianDerivs hessian_derivs_in_cells(const Pose2D& pose, float target);
 
@@ -60,7 +65,7 @@ class AcceleratorDriver final : public MatchingEngine {
   std::uint64_t read64(std::uint32_t address);
   std::uint64_t device_cycles();
   void write(std::uint32_t address, std::uint32_t value);
-  void start_and_wait(bool hessian);
+  void start_and_wait(CallMode mode);
 
   AcceleratorBus& bus_;
   AcceleratorConfig config_;
