@@ -158,6 +158,16 @@ module cordic #(
   assign x_shifted = x >>> step;
   assign y_shifted = y >>> step;
   assign finishing = active && step == SW'(ITERATIONS);
+  // This step's table entry, chosen by comparing (a variable part-select would multiply the
+  // index by the entry width, which Yosys 0.23 packs into a DSP48E1 together with the step
+  // counter, losing the counter).
+  logic signed [ZW-1:0] atan_step;
+  always_comb begin
+    atan_step = '0;
+    for (int k = 0; k < ITERATIONS; k++) begin
+      if (step == SW'(k)) atan_step = atan_rom[k*ZW+:ZW];
+    end
+  end
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -183,11 +193,11 @@ module cordic #(
       if (!z[ZW-1]) begin
         x <= x - y_shifted;
         y <= y + x_shifted;
-        z <= z - $signed(atan_rom[step*ZW+:ZW]);
+        z <= z - atan_step;
       end else begin
         x <= x + y_shifted;
         y <= y - x_shifted;
-        z <= z + $signed(atan_rom[step*ZW+:ZW]);
+        z <= z + atan_step;
       end
     end
   end

@@ -148,6 +148,15 @@ TEST(RtlCommandLine, EngineRtlWritesWhatEngineFixedWrites) {
     }
     EXPECT_GE(lines, 3) << c;
   }
+  // A waveform of every clock, for debugging.
+  const fs::path fst = dir / "run.fst";
+  ASSERT_EQ(run("match " + (dir / "case").string() + " --engine rtl --trace " + fst.string() +
+                " -q -o " + (dir / "t.jsonl").string()),
+            0);
+  EXPECT_GT(fs::file_size(fst), 10000u);
+  EXPECT_NE(run("match " + (dir / "case").string() + " --trace " + fst.string() + " -q -o " +
+                (dir / "t.jsonl").string() + " 2>/dev/null"),
+            0);  // --trace without --engine rtl
   // Parameters no RTL build implements: a clear error, exit status 1.
   EXPECT_EQ(run("match " + (dir / "case").string() + " --engine rtl --frac-bits 7 -q -o " +
                 (dir / "x.jsonl").string() + " 2>" + (dir / "err.txt").string()),

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# CI's synthesis step: scripts/synth.sh on each configuration, the paper configuration held to
+# the paper's Table 3 (4142 LUT, 3193 FF, 19 DSP, 297 KB BRAM), then the iCE40 UP5K build
+# (scripts/synth-ice40.sh), which must fit and route. Prints one line per configuration.
+#   scripts/check-synth.sh [--no-ice40]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mkdir -p out/synth
+status=0
+for config in paper pipelined precise; do
+  scripts/synth.sh --config "$config" --json >"out/synth/$config.json"
+  /usr/bin/python3 - "$config" "out/synth/$config.json" <<'PY' || status=1
+import json, sys
+name, path = sys.argv[1], sys.argv[2]
+r = json.load(open(path))
+print(f"check-synth: {name}: {r['lut']} LUT, {r['ff']} FF, {r['dsp']} DSP48E1, "
+      f"{r['bram_kb']} KB BRAM, {r['logic_levels']} LUT levels, {r['seconds']:.0f} s")
+if name == "paper":
+    table3 = {"lut": 4142, "ff": 3193, "dsp": 19, "bram_kb": 297}
+    over = [f"{k} {r[k]} > {v}" for k, v in table3.items() if r[k] > v]
+    if over:
+        print("check-synth: the paper configuration exceeds Table 3: " + ", ".join(over))
+        sys.exit(1)
+PY
+done
+if [ "${1:-}" != "--no-ice40" ]; then
+  if scripts/synth-ice40.sh --json >out/synth/ice40.json; then
+    /usr/bin/python3 -c 'import json, sys
+r = json.load(open(sys.argv[1]))
+print("check-synth: iCE40 UP5K: fits, routes, Fmax %s MHz" % r.get("fmax_mhz"))' out/synth/ice40.json
+  else
+    echo "check-synth: the iCE40 UP5K build does not fit or route" >&2
+    status=1
+  fi
+fi
+exit $status
