@@ -33,7 +33,7 @@ struct AccelOptions {
   bool json_only = false;
   int poses = 200;
   unsigned seed = 7;
-  accel::WidthsOptions widths;  // nlocsm accel widths only
+  accel::WidthsOptions widths;   // nlocsm accel widths only
   std::string engine = "model";  // nlocsm accel timing only
 };
 
@@ -232,8 +232,7 @@ int run_timing_cmd(const AccelOptions& o) {
   // second frame with a wider window (the rest of the frame does not change with the window).
   const accel::FrameTiming base =
       accel::time_frame(label("cases window", paper_host), paper_host, 0.25, 0.12, 0.0175, make);
-  const accel::FrameTiming wider =
-      accel::time_frame("wider", paper_host, 0.25, 0.24, 0.0175, make);
+  const accel::FrameTiming wider = accel::time_frame("wider", paper_host, 0.25, 0.24, 0.0175, make);
   const double per_pose = static_cast<double>(wider.ledger.total() - base.ledger.total()) /
                           static_cast<double>(wider.coarse_poses - base.coarse_poses);
   const double target_cycles = 8.98e-3 * paper.power.clock_hz;
@@ -277,9 +276,10 @@ int run_timing_cmd(const AccelOptions& o) {
         "8.98 ms\n",
         per_pose, poses_needed);
     std::printf(
-        "  on that frame, one point per clock with the search mode: %.1f fps = %.2f x the "
+        "  on that frame, one point per clock with the %s: %.1f fps = %.2f x the "
         "paper's 111.29 fps\n",
-        fast_frame_fps, fast_frame_fps / 111.29);
+        fast.driver.hardware_search ? "search mode" : "host loop", fast_frame_fps,
+        fast_frame_fps / 111.29);
   }
   for (const auto& t : runs) {
     json r = {{"name", t.name},

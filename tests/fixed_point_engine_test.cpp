@@ -214,7 +214,8 @@ TEST(FixedPointEngine, CornerMatchAgreesWithFloat) {
     const Pose2D& fx = run.matches[q + 1].pose;
     const bool paper = run.matches[q].profile == "paper";
     EXPECT_EQ(run.matches[q + 1].status, "ok");
-    EXPECT_LT(std::hypot(fx.x - fl.x, fx.y - fl.y), paper ? 6.8e-4 : 1e-3) << run.matches[q].profile;
+    EXPECT_LT(std::hypot(fx.x - fl.x, fx.y - fl.y), paper ? 6.8e-4 : 1e-3)
+        << run.matches[q].profile;
     EXPECT_LT(std::abs(normalize_angle(fx.theta - fl.theta)), (paper ? 0.0022 : 0.005) * deg);
   }
   const auto& ledger = run.matches[1].ledger;

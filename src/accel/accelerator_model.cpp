@@ -140,17 +140,17 @@ std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const st
 
 bool AcceleratorModel::inputs_consistent() const {
   const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
-  return !map_overflow_ && !scan_overflow_ && cells == map_.cells.size() &&
-         points_ <= scan_.size();
+  return !map_overflow_ && !scan_overflow_ && cells == map_.cells.size() && points_ <= scan_.size();
 }
 
 std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
                                             int search_steps) const {
   const int side = mode == CallMode::kSearch ? 2 * search_steps + 1 : 1;
-  const EngineMode engine_mode = mode == CallMode::kHessian ? EngineMode::kHessian : EngineMode::kScore;
+  const EngineMode engine_mode =
+      mode == CallMode::kHessian ? EngineMode::kHessian : EngineMode::kScore;
   return static_cast<std::uint64_t>(datapath_.cordic().latency_cycles()) +
-         static_cast<std::uint64_t>(pipeline_cycles(
-             config_.timing, engine_mode, static_cast<int>(points) * side * side));
+         static_cast<std::uint64_t>(
+             pipeline_cycles(config_.timing, engine_mode, static_cast<int>(points) * side * side));
 }
 
 void AcceleratorModel::start(std::uint32_t ctrl) {

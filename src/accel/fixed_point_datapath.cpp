@@ -70,7 +70,8 @@ GradientOutput FixedPointDatapath::gradient_unit(const CoordinateOutput& c, cons
     return multiply(w, wf, v, vf, out, &sat_);
   };
   // Eq. (3): the x interpolation of the top and bottom rows, then y.
-  const std::int64_t top = saturate(mul(ax, m11, value_) + mul(one - ax, m01, value_), value_, &sat_);
+  const std::int64_t top =
+      saturate(mul(ax, m11, value_) + mul(one - ax, m01, value_), value_, &sat_);
   const std::int64_t bottom =
       saturate(mul(ax, m10, value_) + mul(one - ax, m00, value_), value_, &sat_);
   GradientOutput g;

@@ -114,10 +114,10 @@ void AcceleratorDriver::upload_scan_if_needed() {
 void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
   const FixedFormat f = config_.datapath.coordinate();
   const double ic = level_->inv_cell_size();
-  write(reg::kPoseX, as_register(quantize(
-                         (pose.x - level_->origin().x()) * ic - window_x_ - centre_offset, f)));
-  write(reg::kPoseY, as_register(quantize(
-                         (pose.y - level_->origin().y()) * ic - window_y_ - centre_offset, f)));
+  write(reg::kPoseX,
+        as_register(quantize((pose.x - level_->origin().x()) * ic - window_x_ - centre_offset, f)));
+  write(reg::kPoseY,
+        as_register(quantize((pose.y - level_->origin().y()) * ic - window_y_ - centre_offset, f)));
   const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
   write(reg::kPoseTheta,
         as_register(std::llround(std::ldexp(theta, config_.datapath.angle_bits()))));

@@ -56,33 +56,32 @@ std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& conf
   // The model's 0 is the longest stage: 6.
   const int interval = t.initiation_interval == 0 ? 6 : t.initiation_interval;
   if (interval != 1 && interval < 6) return std::nullopt;
-  return RtlParameters{
-      {"SINCOS_BITS", d.sincos_bits},
-      {"CORDIC_ITERATIONS", d.cordic_iterations},
-      {"ANGLE_FRAC", d.angle_bits()},
-      {"COORD_INT", d.coordinate_int},
-      {"COORD_FRAC", d.coordinate_frac},
-      {"VALUE_INT", d.value_int},
-      {"WEIGHT_FRAC", d.weight_frac},
-      {"VALUE_FRAC", d.value_frac},
-      {"GRADIENT_FRAC", d.gradient_frac},
-      {"RESIDUAL_FRAC", d.residual_frac},
-      {"JACOBIAN_INT", d.jacobian_int},
-      {"JACOBIAN_FRAC", d.jacobian_frac},
-      {"ACCUMULATOR_INT", d.accumulator_int},
-      {"ACCUMULATOR_FRAC", d.accumulator_frac},
-      {"MAP_BYTES", static_cast<long>(config.memory.map_bytes)},
-      {"SCAN_POINTS", static_cast<long>(config.memory.scan_points)},
-      {"INITIATION_INTERVAL", interval}};
+  return RtlParameters{{"SINCOS_BITS", d.sincos_bits},
+                       {"CORDIC_ITERATIONS", d.cordic_iterations},
+                       {"ANGLE_FRAC", d.angle_bits()},
+                       {"COORD_INT", d.coordinate_int},
+                       {"COORD_FRAC", d.coordinate_frac},
+                       {"VALUE_INT", d.value_int},
+                       {"WEIGHT_FRAC", d.weight_frac},
+                       {"VALUE_FRAC", d.value_frac},
+                       {"GRADIENT_FRAC", d.gradient_frac},
+                       {"RESIDUAL_FRAC", d.residual_frac},
+                       {"JACOBIAN_INT", d.jacobian_int},
+                       {"JACOBIAN_FRAC", d.jacobian_frac},
+                       {"ACCUMULATOR_INT", d.accumulator_int},
+                       {"ACCUMULATOR_FRAC", d.accumulator_frac},
+                       {"MAP_BYTES", static_cast<long>(config.memory.map_bytes)},
+                       {"SCAN_POINTS", static_cast<long>(config.memory.scan_points)},
+                       {"INITIATION_INTERVAL", interval}};
 }
 
 const std::vector<RtlConfiguration>& rtl_configurations() {
   static const std::vector<RtlConfiguration> all = [] {
     std::vector<RtlConfiguration> v;
-#define NLOCSM_ADD_CONFIGURATION(name, overrides)  \
-  {                                                \
+#define NLOCSM_ADD_CONFIGURATION(name, overrides)       \
+  {                                                     \
     const RtlParameters p = parse_overrides(overrides); \
-    v.push_back({#name, p, config_of(p)});         \
+    v.push_back({#name, p, config_of(p)});              \
   }
     NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
 #undef NLOCSM_ADD_CONFIGURATION

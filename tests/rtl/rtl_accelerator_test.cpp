@@ -41,12 +41,19 @@ struct Pair {
 // Every readable register, named, from one side.
 std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus) {
   std::vector<std::pair<std::string, std::uint32_t>> v;
-  const std::pair<const char*, std::uint32_t> named[] = {
-      {"STATUS", reg::kStatus},     {"MAP_ROW_LEN", reg::kMapRowLen}, {"MAP_ROWS", reg::kMapRows},
-      {"POINTS", reg::kPoints},     {"POSE_X", reg::kPoseX},         {"POSE_Y", reg::kPoseY},
-      {"POSE_THETA", reg::kPoseTheta}, {"TARGET", reg::kTarget},     {"SCORE_LO", reg::kScoreLo},
-      {"SCORE_HI", reg::kScoreHi},  {"CTRL", reg::kCtrl},             {"SEARCH_STEPS", reg::kSearchSteps},
-      {"BEST_OFFSET", reg::kBestOffset}};
+  const std::pair<const char*, std::uint32_t> named[] = {{"STATUS", reg::kStatus},
+                                                         {"MAP_ROW_LEN", reg::kMapRowLen},
+                                                         {"MAP_ROWS", reg::kMapRows},
+                                                         {"POINTS", reg::kPoints},
+                                                         {"POSE_X", reg::kPoseX},
+                                                         {"POSE_Y", reg::kPoseY},
+                                                         {"POSE_THETA", reg::kPoseTheta},
+                                                         {"TARGET", reg::kTarget},
+                                                         {"SCORE_LO", reg::kScoreLo},
+                                                         {"SCORE_HI", reg::kScoreHi},
+                                                         {"CTRL", reg::kCtrl},
+                                                         {"SEARCH_STEPS", reg::kSearchSteps},
+                                                         {"BEST_OFFSET", reg::kBestOffset}};
   for (const auto& [name, a] : named) v.emplace_back(name, bus.read_register(a));
   const char* results[10] = {"H00", "H11", "H22", "H01", "H02", "H12", "K0", "K1", "K2", "SUM_F2"};
   for (int q = 0; q < 10; ++q) {
@@ -103,7 +110,9 @@ Scenario random_scenario(const accel::AcceleratorConfig& c, std::mt19937_64& rng
   for (auto& cell : s.cells) {
     const long r = uni(0, 99);
     cell = style == 0 ? static_cast<std::uint8_t>(uni(0, 255))
-                      : static_cast<std::uint8_t>(r < 60 ? 0 : r < 80 ? 255 : uni(0, 255));
+                      : static_cast<std::uint8_t>(r < 60   ? 0
+                                                  : r < 80 ? 255
+                                                           : uni(0, 255));
   }
   s.row_len = static_cast<std::uint32_t>(s.width);
   s.rows = static_cast<std::uint32_t>(s.height);
@@ -147,7 +156,8 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
   }
   ASSERT_NE(conf, nullptr);
   const accel::AcceleratorConfig& config = conf->config;
-  const unsigned seed = 20261216u + static_cast<unsigned>(std::hash<std::string>{}(GetParam()) % 1000);
+  const unsigned seed =
+      20261216u + static_cast<unsigned>(std::hash<std::string>{}(GetParam()) % 1000);
   std::printf("seed %u (configuration %s)\n", seed, conf->name.c_str());
   std::mt19937_64 rng(seed);
   auto uni = [&](long lo, long hi) { return std::uniform_int_distribution<long>(lo, hi)(rng); };
@@ -174,15 +184,16 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
       };
       p.write(reg::kPoseX, static_cast<std::uint32_t>(pose(s.width)));
       p.write(reg::kPoseY, static_cast<std::uint32_t>(pose(s.height)));
-      p.write(reg::kPoseTheta, static_cast<std::uint32_t>(uni(0, 9) == 0
-                                                               ? uni(INT32_MIN, INT32_MAX)
-                                                               : uni(-angle_max - 1, angle_max)));
-      p.write(reg::kTarget, static_cast<std::uint32_t>(uni(0, 3) == 0 ? uni(-value_max - 1, value_max)
-                                                                      : uni(0, 1L << d.value_frac)));
+      p.write(reg::kPoseTheta,
+              static_cast<std::uint32_t>(uni(0, 9) == 0 ? uni(INT32_MIN, INT32_MAX)
+                                                        : uni(-angle_max - 1, angle_max)));
+      p.write(reg::kTarget,
+              static_cast<std::uint32_t>(uni(0, 3) == 0 ? uni(-value_max - 1, value_max)
+                                                        : uni(0, 1L << d.value_frac)));
       // Modes: H/K, score, search over a small window (a wide one with few points), and now and
       // then the invalid mode 3.
       const long m = uni(0, 19);
-      const accel::CallMode mode = m < 10 ? accel::CallMode::kHessian
+      const accel::CallMode mode = m < 10   ? accel::CallMode::kHessian
                                    : m < 14 ? accel::CallMode::kScore
                                             : accel::CallMode::kSearch;
       const bool hessian = mode == accel::CallMode::kHessian;
@@ -192,7 +203,8 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
           std::lround((std::sqrt(1500.0 / std::max<std::uint32_t>(s.points, 1)) - 1) / 2));
       const long steps = uni(0, widest);
       // Bits above the register's five are dropped.
-      p.write(reg::kSearchSteps, static_cast<std::uint32_t>(steps | (uni(0, 9) == 0 ? uni(1, 99) << 5 : 0)));
+      p.write(reg::kSearchSteps,
+              static_cast<std::uint32_t>(steps | (uni(0, 9) == 0 ? uni(1, 99) << 5 : 0)));
       const std::uint32_t ctrl = m == 19 ? 3u << 1 : static_cast<std::uint32_t>(mode) << 1;
       const std::uint64_t before = cycles(p.model);
       p.write(reg::kCtrl, reg::kCtrlStart | ctrl);
@@ -204,8 +216,9 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
       const std::uint64_t took = cycles(p.model) - before;
       const bool accepted = (p.model.read_register(reg::kStatus) & reg::kStatusError) == 0;
       if (accepted) {
-        ASSERT_EQ(took, p.model.call_cycles(mode, s.points,
-                                            static_cast<int>(p.model.read_register(reg::kSearchSteps))))
+        ASSERT_EQ(took,
+                  p.model.call_cycles(mode, s.points,
+                                      static_cast<int>(p.model.read_register(reg::kSearchSteps))))
             << "seed " << seed;
         ++calls;
         hessian_calls += hessian;
@@ -233,8 +246,7 @@ std::vector<std::string> configuration_names() {
   return v;
 }
 
-INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator,
-                         ::testing::ValuesIn(configuration_names()),
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator, ::testing::ValuesIn(configuration_names()),
                          [](const auto& param_info) { return param_info.param; });
 
 }  // namespace

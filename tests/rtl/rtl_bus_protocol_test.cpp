@@ -76,9 +76,11 @@ class RtlBusProtocol : public ::testing::TestWithParam<std::string> {
 TEST_P(RtlBusProtocol, RegisterAccessesTakeTheModelsClocks) {
   RtlBus bus(config());
   bus.write_register(reg::kPoseX, 7);
-  EXPECT_EQ(bus.last_access_clocks(), static_cast<std::uint64_t>(config().timing.bus_access_cycles));
+  EXPECT_EQ(bus.last_access_clocks(),
+            static_cast<std::uint64_t>(config().timing.bus_access_cycles));
   EXPECT_EQ(bus.read_register(reg::kPoseX), 7u);
-  EXPECT_EQ(bus.last_access_clocks(), static_cast<std::uint64_t>(config().timing.bus_access_cycles));
+  EXPECT_EQ(bus.last_access_clocks(),
+            static_cast<std::uint64_t>(config().timing.bus_access_cycles));
   EXPECT_EQ(bus.last_response(), 0u);
   // A stream takes one clock per 32-bit beat, after the DMA engine's set-up.
   const std::vector<std::uint8_t> bytes(1001, 9);
@@ -125,8 +127,8 @@ TEST_P(RtlBusProtocol, RandomStallsChangeNothingButTransferTime) {
       const bool hessian = call % 3 != 0;
       std::uint64_t took[2];
       int side = 0;
-      for (AcceleratorBus* bus : {static_cast<AcceleratorBus*>(&model),
-                                  static_cast<AcceleratorBus*>(&rtl)}) {
+      for (AcceleratorBus* bus :
+           {static_cast<AcceleratorBus*>(&model), static_cast<AcceleratorBus*>(&rtl)}) {
         bus->stream(StreamChannel::kMap, cells);
         bus->write_register(reg::kMapRowLen, 20);
         bus->write_register(reg::kMapRows, 13);
@@ -140,8 +142,8 @@ TEST_P(RtlBusProtocol, RandomStallsChangeNothingButTransferTime) {
         took[side++] = cycles(*bus) - before;
         bus->write_register(reg::kStatus, reg::kStatusDone);
       }
-      ASSERT_EQ(results(model), results(rtl)) << "stall probability " << p << ", seed " << seed
-                                              << ", call " << call;
+      ASSERT_EQ(results(model), results(rtl))
+          << "stall probability " << p << ", seed " << seed << ", call " << call;
       ASSERT_EQ(took[0], took[1]) << "call " << call;
     }
   }
@@ -151,7 +153,8 @@ TEST_P(RtlBusProtocol, OversizeTransfersSetTheErrorBitAndRefuseTheStart) {
   const accel::AcceleratorConfig& c = config();
   RtlBus bus(c);
   accel::AcceleratorModel model(c);
-  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+  for (AcceleratorBus* b :
+       {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
     load_call(*b, c);
     b->write_register(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
     b->wait_for_interrupt();
@@ -200,7 +203,7 @@ TEST_P(RtlBusProtocol, StartAndWritesWhileBusyAreRefused) {
   load_call(bus, c, 60);
   bus.start_without_waiting(true);
   EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusBusy);
-  bus.start_without_waiting(false);  // refused
+  bus.start_without_waiting(false);      // refused
   bus.write_register(reg::kPoseX, 999);  // refused
   EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusBusy | reg::kStatusError);
   EXPECT_FALSE(bus.interrupt());
@@ -224,7 +227,7 @@ TEST_P(RtlBusProtocol, DoneAndInterruptClearIndependentlyOfTheErrorBit) {
   bus.wait_for_interrupt();
   EXPECT_TRUE(bus.interrupt());
   bus.idle(10);
-  EXPECT_TRUE(bus.interrupt());  // a level: it stays until cleared
+  EXPECT_TRUE(bus.interrupt());                         // a level: it stays until cleared
   bus.write_register(reg::kStatus, reg::kStatusError);  // the wrong bit: nothing changes
   EXPECT_TRUE(bus.interrupt());
   bus.write_register(reg::kStatus, reg::kStatusDone);
@@ -266,8 +269,7 @@ std::vector<std::string> configuration_names() {
   return v;
 }
 
-INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol,
-                         ::testing::ValuesIn(configuration_names()),
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol, ::testing::ValuesIn(configuration_names()),
                          [](const auto& param_info) { return param_info.param; });
 
 }  // namespace

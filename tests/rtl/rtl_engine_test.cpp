@@ -40,8 +40,8 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
   const sim::Scene scene = sim::indoor_scene();
   for (const char* profile : {"default", "paper"}) {
     auto model_engine = std::make_unique<accel::FixedPointEngine>(config());
-    auto rtl_engine = std::make_unique<accel::FixedPointEngine>(
-        std::make_unique<RtlBus>(config()), config());
+    auto rtl_engine =
+        std::make_unique<accel::FixedPointEngine>(std::make_unique<RtlBus>(config()), config());
     accel::FixedPointEngine* fm = model_engine.get();
     accel::FixedPointEngine* fr = rtl_engine.get();
     MatchConfig mc = *profile_by_name(profile);
@@ -63,7 +63,8 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
       EXPECT_EQ(a.iterations, b.iterations);
       EXPECT_EQ(fm->driver().ledger().total(), fr->driver().ledger().total());
       EXPECT_EQ(fm->driver().ledger().hessian_cycles, fr->driver().ledger().hessian_cycles);
-      EXPECT_EQ(fm->driver().ledger().map_transfer_cycles, fr->driver().ledger().map_transfer_cycles);
+      EXPECT_EQ(fm->driver().ledger().map_transfer_cycles,
+                fr->driver().ledger().map_transfer_cycles);
       // The default profile recovers the synthetic pose (the paper profile's fixed 50 steps need
       // not: README, "Profiles").
       if (std::string(profile) == "default") {

@@ -81,8 +81,8 @@ TEST(RtlCordic, EqualsTheModelOverTheAngleRegister) {
   u.m->rst = 0;
   std::vector<std::int64_t> angles;
   const double scale = std::ldexp(1.0, kPaper.angle_bits());
-  for (double edge : {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi,
-                      -std::numbers::pi}) {
+  for (double edge :
+       {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi, -std::numbers::pi}) {
     const auto raw = static_cast<std::int64_t>(std::llround(edge * scale));
     for (int d = -3; d <= 3; ++d) angles.push_back(raw + d);
   }
@@ -184,8 +184,8 @@ void run_gradient(bool pipelined, const char* name) {
   int compared = 0;
   for (int batch = 0; batch < 200; ++batch) {
     // The target is a register of the call; values outside [0, 1] make f saturate.
-    const std::int64_t target = batch % 3 == 0 ? random_raw(rng, vf)
-                                               : std::int64_t{1} << kPaper.value_frac;
+    const std::int64_t target =
+        batch % 3 == 0 ? random_raw(rng, vf) : std::int64_t{1} << kPaper.value_frac;
     u.m->target = static_cast<std::uint16_t>(bits_of(target, vf.bits));
     struct In {
       CoordinateOutput c;
@@ -336,8 +336,10 @@ void run_mac(bool pipelined, const char* name) {
     Accumulators want;
     for (const In& in : ins) {
       if (!in.counts) continue;
-      if (hessian) dp.matrix_mac(in.j, in.f, want);
-      else want.score += in.cell;
+      if (hessian)
+        dp.matrix_mac(in.j, in.f, want);
+      else
+        want.score += in.cell;
     }
     // Clear and start (one candidate: no search), then the points.
     u.m->clear = 1;

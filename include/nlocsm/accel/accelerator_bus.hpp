@@ -11,7 +11,8 @@
 namespace nlocsm::accel {
 
 namespace reg {
-inline constexpr std::uint32_t kCtrl = 0x00;  ///< bit 0 start, bits 2:1 mode (0 score, 1 H/K, 2 search)
+inline constexpr std::uint32_t kCtrl =
+    0x00;  ///< bit 0 start, bits 2:1 mode (0 score, 1 H/K, 2 search)
 inline constexpr std::uint32_t kStatus =
     0x04;  ///< bit 0 busy, bit 1 done (write 1 clears), bit 2 error
 inline constexpr std::uint32_t kMapRowLen = 0x08;  ///< map width in cells (row_len of eqs. 5-8)
