@@ -94,7 +94,8 @@ add_executable(nlocsm
   apps/nlocsm_main.cpp
   apps/match_command.cpp
   apps/demo_command.cpp
-  apps/accel_command.cpp)
+  apps/accel_command.cpp
+  apps/accelerator_engine.cpp)
 target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
                       nlocsm_sim nlocsm_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET nlocsm_rtlsim)

@@ -16,9 +16,6 @@
 #include "nlocsm/accel/experiments.hpp"
 #include "nlocsm/accel/pipeline_timing.hpp"
 #include "nlocsm/io/plot.hpp"
-#ifdef NLOCSM_HAVE_RTL
-#include "nlocsm/rtlsim/rtl_bus.hpp"
-#endif
 
 namespace nlocsm::app {
 namespace {
@@ -26,6 +23,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 constexpr double kDeg = 180.0 / std::numbers::pi;
+constexpr double kPaperFps = 111.29;  // the paper's Table 5: 8.98 ms per frame at 100 MHz
 
 struct AccelOptions {
   accel::AcceleratorConfig config;
@@ -34,21 +32,13 @@ struct AccelOptions {
   int poses = 200;
   unsigned seed = 7;
   accel::WidthsOptions widths;   // nlocsm accel widths only
-  std::string engine = "model";  // nlocsm accel timing only
+  std::string engine = "fixed";  // nlocsm accel timing only
 };
 
 // The engine a timed frame runs on: the C++ model, or the RTL simulation behind the same driver.
 accel::EngineFactory engine_factory(const std::string& engine) {
-  if (engine == "model") return {};
-#ifdef NLOCSM_HAVE_RTL
-  return [](const accel::AcceleratorConfig& c) {
-    return std::make_unique<accel::FixedPointEngine>(std::make_unique<rtlsim::RtlBus>(c), c);
-  };
-#else
-  throw std::runtime_error(
-      "--engine rtl: this build has no RTL simulation (verilator was not found when it was "
-      "configured; scripts/install-deps.sh installs it)");
-#endif
+  if (engine == "fixed") return {};
+  return [engine](const accel::AcceleratorConfig& c) { return make_accelerator_engine(engine, c); };
 }
 
 void write_report(const AccelOptions& o, const std::string& name, const json& j) {
@@ -211,19 +201,20 @@ int run_timing_cmd(const AccelOptions& o) {
       {"power_source",
        "the paper's figures (0.79 W at 100 MHz FPGA, 11.2 mW at 116 MHz ASIC), not measurements"}};
   const accel::EngineFactory make = engine_factory(o.engine);
-  // paper: 6 clocks per point; fast: one point per clock; both as the options set them (search
+  // paper: the options' interval (6 clocks per point by default); pipelined: one point per clock; both as the options set them (search
   // mode unless --host-search). paper_host: the paper configuration driven as the paper
   // describes its host, one score call per candidate pose.
   accel::AcceleratorConfig paper = o.config;
-  accel::AcceleratorConfig fast = paper;
-  fast.timing.initiation_interval = 1;
+  accel::AcceleratorConfig pipelined = paper;
+  pipelined.timing.initiation_interval = 1;
   accel::AcceleratorConfig paper_host = paper;
   paper_host.driver.hardware_search = false;
   accel::AcceleratorConfig asic = paper;
   asic.power = accel::asic_power();
   auto label = [](const char* window, const accel::AcceleratorConfig& c) {
     std::string s = window;
-    s += c.timing.initiation_interval == 1 ? ", 1 point / clock" : ", 6 clocks / point";
+    const int interval = c.timing.initiation_interval == 0 ? 6 : c.timing.initiation_interval;
+    s += interval == 1 ? ", 1 point / clock" : ", " + std::to_string(interval) + " clocks / point";
     s += c.driver.hardware_search ? ", search mode" : ", host loop";
     if (c.power.clock_hz != 100e6) s += ", 65 nm at 116 MHz";
     return s;
@@ -239,14 +230,14 @@ int run_timing_cmd(const AccelOptions& o) {
   const double poses_needed =
       base.coarse_poses + (target_cycles - static_cast<double>(base.ledger.total())) / per_pose;
   std::vector<accel::FrameTiming> runs;
-  for (const auto* c : {&paper, &fast, &asic}) {
+  for (const auto* c : {&paper, &pipelined, &asic}) {
     runs.push_back(accel::time_frame(label("cases window", *c), *c, 0.25, 0.12, 0.0175, make));
   }
   runs.push_back(base);
   // Windows at 20 cm and 1 deg steps with about poses_needed candidates; on the first, every
   // configuration.
   bool first = true;
-  double paper_frame_fps = 0.0, fast_frame_fps = 0.0;
+  double paper_frame_fps = 0.0, pipelined_frame_fps = 0.0;
   for (int n : {2, 3, 4}) {
     const int side = 2 * n + 1;
     const int na = static_cast<int>(std::lround((poses_needed / (side * side) - 1) / 2));
@@ -256,16 +247,16 @@ int run_timing_cmd(const AccelOptions& o) {
     if (!first) continue;
     first = false;
     paper_frame_fps = runs.back().fps;
-    for (const auto* c : {&paper, &fast}) {
+    for (const auto* c : {&paper, &pipelined}) {
       runs.push_back(
           accel::time_frame(label("8.98 ms window", *c), *c, 0.2 * n, na * 0.0175, 0.0175, make));
     }
-    fast_frame_fps = runs.back().fps;
+    pipelined_frame_fps = runs.back().fps;
   }
-  j["paper_frame"] = {{"paper_fps", 111.29},
+  j["paper_frame"] = {{"paper_fps", kPaperFps},
                       {"host_loop_fps", paper_frame_fps},
-                      {"one_point_per_clock_fps", fast_frame_fps},
-                      {"one_point_per_clock_over_paper", fast_frame_fps / 111.29}};
+                      {"one_point_per_clock_fps", pipelined_frame_fps},
+                      {"one_point_per_clock_over_paper", pipelined_frame_fps / kPaperFps}};
   if (!o.json_only) {
     std::printf(
         "nlocsm accel timing: one frame, paper profile (n = 90, SR = 4, lambda = 50), "
@@ -277,9 +268,9 @@ int run_timing_cmd(const AccelOptions& o) {
         per_pose, poses_needed);
     std::printf(
         "  on that frame, one point per clock with the %s: %.1f fps = %.2f x the "
-        "paper's 111.29 fps\n",
-        fast.driver.hardware_search ? "search mode" : "host loop", fast_frame_fps,
-        fast_frame_fps / 111.29);
+        "paper's %.2f fps\n",
+        pipelined.driver.hardware_search ? "search mode" : "host loop", pipelined_frame_fps,
+        pipelined_frame_fps / kPaperFps, kPaperFps);
   }
   for (const auto& t : runs) {
     json r = {{"name", t.name},
@@ -336,7 +327,7 @@ int run_timing_cmd(const AccelOptions& o) {
       {"latency", run.first_latency},
       {"cycles_90_points", accel::pipeline_cycles(paper.timing, accel::EngineMode::kHessian, 90)},
       {"cycles_90_points_one_per_clock",
-       accel::pipeline_cycles(fast.timing, accel::EngineMode::kHessian, 90)}};
+       accel::pipeline_cycles(pipelined.timing, accel::EngineMode::kHessian, 90)}};
   write_report(o, "timing", j);
   save(o, "pipeline-schedule.png", io::render(g));
   return 0;
@@ -607,6 +598,24 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
                                "docs/accelerator.md"))
         ->check(CLI::Range(2, 14));
   }
+  // Integer bits: operands stay within 31 bits (a multiplier's product within 62).
+  cmd.add_option("--coordinate-int", c.datapath.coordinate_int,
+                 "Accelerator: integer bits of coordinates (15: maps up to 32768 cells)")
+      ->check(CLI::Range(5, 16));
+  cmd.add_option("--value-int", c.datapath.value_int,
+                 "Accelerator: integer bits of weights, values, gradient, f (2)")
+      ->check(CLI::Range(1, 4));
+  cmd.add_option("--jacobian-int", c.datapath.jacobian_int, "Accelerator: integer bits of J (16)")
+      ->check(CLI::Range(2, 16));
+  cmd.add_option("--accumulator-int", c.datapath.accumulator_int,
+                 "Accelerator: integer bits of H, K, sum f^2 (41)")
+      ->check(CLI::Range(8, 49));
+  cmd.add_option("--map-bytes", c.memory.map_bytes,
+                 "Accelerator: map memory in bytes (262144; larger maps are windowed)")
+      ->check(CLI::Range(16, 1 << 28));
+  cmd.add_option("--host-solve-cycles", c.timing.host_solve_cycles,
+                 "Accelerator: assumed host clocks per Gauss-Newton iteration (400)")
+      ->check(CLI::Range(0, 1000000));
   cmd.add_option("--sincos-bits", c.datapath.sincos_bits, "Accelerator: sin/cos bits (paper 15)")
       ->check(CLI::Range(4, 24));
   cmd.add_option("--cordic-iterations", c.datapath.cordic_iterations,
@@ -648,9 +657,9 @@ void add_accel_command(CLI::App& app, int& exit_code) {
     if (std::string(name) != "sweep") add_accelerator_options(*cmd, opts->config);
     if (std::string(name) == "timing") {
       cmd->add_option("--engine", opts->engine,
-                      "model (the C++ cycle model) or rtl (the Verilator simulation: the clocks "
-                      "are the RTL's own)")
-          ->check(CLI::IsMember({"model", "rtl"}));
+                      "fixed (the C++ model) or rtl (the Verilator simulation: the calls' and the "
+                      "streams' clocks are the RTL's own)")
+          ->check(CLI::IsMember({"fixed", "rtl"}));
     }
     if (std::string(name) == "widths") {
       accel::WidthsOptions& w = opts->widths;

@@ -15,9 +15,6 @@
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/match_batch_io.hpp"
 #include "nlocsm/scan_matcher.hpp"
-#ifdef NLOCSM_HAVE_RTL
-#include "nlocsm/rtlsim/rtl_bus.hpp"
-#endif
 
 namespace nlocsm::app {
 namespace {
@@ -64,21 +61,7 @@ int run_match(const MatchOptions& o) {
   accel::FixedPointEngine* fixed = nullptr;
   std::unique_ptr<MatchingEngine> engine;
   if (o.engine == "fixed" || o.engine == "rtl") {
-    std::unique_ptr<accel::FixedPointEngine> e;
-    if (o.engine == "rtl") {
-#ifdef NLOCSM_HAVE_RTL
-      rtlsim::RtlBusOptions bus_options;
-      bus_options.trace_path = o.trace;
-      e = std::make_unique<accel::FixedPointEngine>(
-          std::make_unique<rtlsim::RtlBus>(o.accel_config, bus_options), o.accel_config);
-#else
-      throw std::runtime_error(
-          "--engine rtl: this build has no RTL simulation (verilator was not found when it was "
-          "configured; scripts/install-deps.sh installs it)");
-#endif
-    } else {
-      e = std::make_unique<accel::FixedPointEngine>(o.accel_config);
-    }
+    auto e = make_accelerator_engine(o.engine, o.accel_config, o.trace);
     fixed = e.get();
     engine = std::move(e);
   } else if (!o.trace.empty()) {

@@ -2,8 +2,10 @@
 // any valid/ready pattern of the master. Address and data of a write may come in either order or
 // together; each is held until both are there and the previous response has been taken. A read
 // is answered in the clock after its address, and the response is held until taken. With a
-// master that holds the ready signals high, a write and a read each take two clocks. (AWPROT
-// and ARPROT are not used and therefore not ports.)
+// master that holds the ready signals high, a write and a read each take two clocks. A write
+// is performed at most every other clock (never while its response waits), which the register
+// file relies on. (AWPROT and ARPROT are not used and therefore not ports; reads have no side
+// effects, so the register file needs no read strobe.)
 module axi_lite_slave #(
     parameter int ADDR_W = 12
 ) (
@@ -32,7 +34,6 @@ module axi_lite_slave #(
     output logic [      31:0] reg_wr_data,
     output logic [       3:0] reg_wr_strb,
     input  logic              reg_wr_ok,    // address mapped
-    output logic              reg_rd_en,
     output logic [ADDR_W-1:0] reg_rd_addr,
     input  logic [      31:0] reg_rd_data,
     input  logic              reg_rd_ok
@@ -82,15 +83,16 @@ module axi_lite_slave #(
   end
 
   // Read: one outstanding response.
+  logic ar_now;
   assign s_axil_arready = !s_axil_rvalid;
-  assign reg_rd_en = s_axil_arvalid && s_axil_arready;
+  assign ar_now = s_axil_arvalid && s_axil_arready;
   assign reg_rd_addr = s_axil_araddr;
   always_ff @(posedge clk) begin
     if (rst) begin
       s_axil_rvalid <= 1'b0;
       s_axil_rresp <= OKAY;
       s_axil_rdata <= '0;
-    end else if (reg_rd_en) begin
+    end else if (ar_now) begin
       s_axil_rvalid <= 1'b1;
       s_axil_rdata <= reg_rd_data;
       s_axil_rresp <= reg_rd_ok ? OKAY : SLVERR;

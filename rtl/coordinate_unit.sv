@@ -31,11 +31,11 @@ module coordinate_unit #(
   // The four adders of Figure 12a, on registered products.
   logic signed [COORD_W-1:0] s_px, c_py, c_px, s_py, rx, ry;
   logic signed [COORD_W-1:0] rx_next, ry_next, sx_next, sy_next, dsx_next;
-  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_rx (.in({c_px[COORD_W-1], c_px} - {s_py[COORD_W-1], s_py}), .out(rx_next));
-  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_ry (.in({s_px[COORD_W-1], s_px} + {c_py[COORD_W-1], c_py}), .out(ry_next));
-  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_sx (.in({rx[COORD_W-1], rx} + {pose_x[COORD_W-1], pose_x}), .out(sx_next));
-  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_sy (.in({ry[COORD_W-1], ry} + {pose_y[COORD_W-1], pose_y}), .out(sy_next));
-  fx_sat #(.IW(COORD_W + 1), .OW(COORD_W)) u_dsx (.in(-{ry[COORD_W-1], ry}), .out(dsx_next));
+  fx_add_sat #(.W(COORD_W), .SUBTRACT(1)) u_rx (.a(c_px), .b(s_py), .out(rx_next));
+  fx_add_sat #(.W(COORD_W)) u_ry (.a(s_px), .b(c_py), .out(ry_next));
+  fx_add_sat #(.W(COORD_W)) u_sx (.a(rx), .b(pose_x), .out(sx_next));
+  fx_add_sat #(.W(COORD_W)) u_sy (.a(ry), .b(pose_y), .out(sy_next));
+  fx_add_sat #(.W(COORD_W), .SUBTRACT(1)) u_dsx (.a('0), .b(ry), .out(dsx_next));
 
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
@@ -58,7 +58,7 @@ module coordinate_unit #(
         dsy <= rx;
       end
       logic unused;
-      assign unused = ^{ph, slot_end};
+      assign unused = ^{ph, slot_end};  // the pipelined datapath has no slots
     end else begin : g_shared
       // Clock 0: s.px and c.py; clock 1: c.px and s.py; clock 2: the rotated point.
       logic first;

@@ -94,13 +94,13 @@ module gradient_unit #(
       logic signed [VALUE_W-1:0] top_next, bottom_next, value_next;
       logic signed [GRAD_W-1:0] gx_next, gy_next;
       logic signed [GRAD_W-1:0] gx_l2, gy_l2;
-      fx_sat #(.IW(VALUE_W + 1), .OW(VALUE_W))
-          u_top (.in({r_ax11[VALUE_W-1], r_ax11} + {r_bx01[VALUE_W-1], r_bx01}), .out(top_next)),
-          u_bottom (.in({r_ax10[VALUE_W-1], r_ax10} + {r_bx00[VALUE_W-1], r_bx00}), .out(bottom_next)),
-          u_value (.in({r_top[VALUE_W-1], r_top} + {r_bottom[VALUE_W-1], r_bottom}), .out(value_next));
-      fx_sat #(.IW(GRAD_W + 1), .OW(GRAD_W))
-          u_gx (.in({r_gx_top[GRAD_W-1], r_gx_top} + {r_gx_bottom[GRAD_W-1], r_gx_bottom}), .out(gx_next)),
-          u_gy (.in({r_gy_right[GRAD_W-1], r_gy_right} + {r_gy_left[GRAD_W-1], r_gy_left}), .out(gy_next));
+      fx_add_sat #(.W(VALUE_W))
+          u_top (.a(r_ax11), .b(r_bx01), .out(top_next)),
+          u_bottom (.a(r_ax10), .b(r_bx00), .out(bottom_next)),
+          u_value (.a(r_top), .b(r_bottom), .out(value_next));
+      fx_add_sat #(.W(GRAD_W))
+          u_gx (.a(r_gx_top), .b(r_gx_bottom), .out(gx_next)),
+          u_gy (.a(r_gy_right), .b(r_gy_left), .out(gy_next));
       logic signed [VALUE_W-1:0] p_y_top, p_y_bottom;
       fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(VALUE_W), .BF(VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC))
           u_y0 (.a(ay_l1), .b(top), .out(p_y_top)),
@@ -132,11 +132,11 @@ module gradient_unit #(
       delay_line #(.WIDTH(2 * COORD_W), .DEPTH(5)) u_pass (
           .clk, .in({dsx, dsy}), .out({dsx_out, dsy_out}));
       logic unused;
-      assign unused = ^{ph, slot_end};
+      assign unused = ^{ph, slot_end};  // the pipelined datapath has no slots
     end else begin : g_shared
       // Clock: 0 ax.M11, bx.M01 | 1 ax.M10, bx.M00 | 2 the gx products | 3 ay.top, by.bottom |
       // 4 the gy products. Each pair of raw products is summed in the clock after.
-      localparam int PW = WEIGHT_W + OPND_W;
+      localparam int PROD_W = WEIGHT_W + OPND_W;
       logic signed [WEIGHT_W-1:0] wa, wb;
       logic signed [OPND_W-1:0] va, vb;
       logic signed [VALUE_W-1:0] top, bottom;
@@ -149,21 +149,17 @@ module gradient_unit #(
           default: {wa, va, wb, vb} = {ax, d_right_y, bx, d_left_y};
         endcase
       end
-      logic signed [PW-1:0] prod_a, prod_b;
+      logic signed [PROD_W-1:0] prod_a, prod_b;
       logic signed [VALUE_W-1:0] va_rounded, vb_rounded, sum_value;
       logic signed [GRAD_W-1:0] ga_rounded, gb_rounded, sum_gradient;
-      fx_rescale #(.IW(PW), .IF(WEIGHT_FRAC + VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC))
+      fx_rescale #(.IW(PROD_W), .IF(WEIGHT_FRAC + VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC))
           u_ra (.in(prod_a), .out(va_rounded)),
           u_rb (.in(prod_b), .out(vb_rounded));
-      fx_rescale #(.IW(PW), .IF(WEIGHT_FRAC + VALUE_FRAC), .OW(GRAD_W), .OF(GRADIENT_FRAC))
+      fx_rescale #(.IW(PROD_W), .IF(WEIGHT_FRAC + VALUE_FRAC), .OW(GRAD_W), .OF(GRADIENT_FRAC))
           u_ga (.in(prod_a), .out(ga_rounded)),
           u_gb (.in(prod_b), .out(gb_rounded));
-      fx_sat #(.IW(VALUE_W + 1), .OW(VALUE_W)) u_sum_value (
-          .in({va_rounded[VALUE_W-1], va_rounded} + {vb_rounded[VALUE_W-1], vb_rounded}),
-          .out(sum_value));
-      fx_sat #(.IW(GRAD_W + 1), .OW(GRAD_W)) u_sum_gradient (
-          .in({ga_rounded[GRAD_W-1], ga_rounded} + {gb_rounded[GRAD_W-1], gb_rounded}),
-          .out(sum_gradient));
+      fx_add_sat #(.W(VALUE_W)) u_sum_value (.a(va_rounded), .b(vb_rounded), .out(sum_value));
+      fx_add_sat #(.W(GRAD_W)) u_sum_gradient (.a(ga_rounded), .b(gb_rounded), .out(sum_gradient));
       logic signed [GRAD_W-1:0] gx_sum;
       always_ff @(posedge clk) begin
         if (ph < PH_W'(5)) begin

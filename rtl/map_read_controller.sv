@@ -106,7 +106,7 @@ module map_read_controller #(
           .clk, .in({sx[COORD_FRAC-1:0], sy[COORD_FRAC-1:0], dsx, dsy}),
           .out({frac_x, frac_y, dsx_out, dsy_out}));
       logic unused;
-      assign unused = ^{ph, slot_end};
+      assign unused = ^{ph, slot_end};  // the pipelined datapath has no slots
     end else begin : g_shared
       // Clock 0: A00 and the masks; clocks 1-4 read A00, A10, A01, A11 through the one port;
       // each cell arrives a clock after its read. From clock 4 on the address stays at A11, so

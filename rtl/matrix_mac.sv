@@ -24,6 +24,7 @@ module matrix_mac #(
     localparam int QW = SEARCH_W + 1
 ) (
     input  logic                     clk,
+    input  logic                     rst,
     input  logic [         PH_W-1:0] ph,
     input  logic                     clear,     // a start was written: all results to zero
     input  logic                     start,     // the call's first clock
@@ -46,47 +47,52 @@ module matrix_mac #(
     output logic signed [  ACC_W-1:0] k1,
     output logic signed [  ACC_W-1:0] k2,
     output logic signed [  ACC_W-1:0] k3,
-    output logic signed [  ACC_W-1:0] e,
+    output logic signed [  ACC_W-1:0] sum_f2,
     output logic [        SCORE_W-1:0] score,      // the best candidate's
     output logic signed [      QW-1:0] best_q,
     output logic signed [      QW-1:0] best_r
 );
   localparam int JJ_W = 2 * JAC_W;
   localparam int JF_W = JAC_W + RES_W;
-
-  // reg <- sat(reg + product)
-  function automatic logic signed [ACC_W-1:0] accumulate(input logic signed [ACC_W-1:0] acc,
-                                                         input logic signed [ACC_W-1:0] p);
-    logic signed [ACC_W:0] sum;
-    sum = {acc[ACC_W-1], acc} + {p[ACC_W-1], p};
-    if (sum[ACC_W] != sum[ACC_W-1]) accumulate = {sum[ACC_W], {(ACC_W - 1) {~sum[ACC_W]}}};
-    else accumulate = sum[ACC_W-1:0];
-  endfunction
+  // The results read 0 after reset and after every start.
+  logic zero;
+  assign zero = rst || clear;
 
   logic score_step;  // a cell of a candidate is summed this clock
   logic [7:0] score_in;
 
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
-      // Operands wait three clocks, the cell five (coarse mode reads it four levels earlier).
+      // Operands wait three clocks, the cell five (it comes straight from subtask 2).
       logic signed [JAC_W-1:0] j1_d, j2_d, j3_d;
       logic signed [RES_W-1:0] f_d;
       logic [7:0] cell_d;
       delay_line #(.WIDTH(3 * JAC_W + RES_W), .DEPTH(3)) u_operands (
           .clk, .in({j1, j2, j3, f}), .out({j1_d, j2_d, j3_d, f_d}));
       delay_line #(.WIDTH(8), .DEPTH(5)) u_cell (.clk, .in(score_cell), .out(cell_d));
+      // Ten products (H diagonal, H off-diagonal, K, f^2), rounded a clock later, summed in
+      // the clock after.
       logic signed [JJ_W-1:0] p11, p22, p33, p12, p13, p23;
       logic signed [JF_W-1:0] p1f, p2f, p3f;
       logic signed [2*RES_W-1:0] pff;
-      logic signed [ACC_W-1:0] r11, r22, r33, r12, r13, r23, r1f, r2f, r3f, rff;
-      logic signed [ACC_W-1:0] q11, q22, q33, q12, q13, q23, q1f, q2f, q3f, qff;
+      logic signed [10*ACC_W-1:0] rounded, rounded_q, sums, sums_next;
       fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_r11 (.in(p11), .out(r11)), u_r22 (.in(p22), .out(r22)), u_r33 (.in(p33), .out(r33)),
-          u_r12 (.in(p12), .out(r12)), u_r13 (.in(p13), .out(r13)), u_r23 (.in(p23), .out(r23));
+          u_r11 (.in(p11), .out(rounded[0*ACC_W+:ACC_W])),
+          u_r22 (.in(p22), .out(rounded[1*ACC_W+:ACC_W])),
+          u_r33 (.in(p33), .out(rounded[2*ACC_W+:ACC_W])),
+          u_r12 (.in(p12), .out(rounded[3*ACC_W+:ACC_W])),
+          u_r13 (.in(p13), .out(rounded[4*ACC_W+:ACC_W])),
+          u_r23 (.in(p23), .out(rounded[5*ACC_W+:ACC_W]));
       fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_r1f (.in(p1f), .out(r1f)), u_r2f (.in(p2f), .out(r2f)), u_r3f (.in(p3f), .out(r3f));
+          u_r1f (.in(p1f), .out(rounded[6*ACC_W+:ACC_W])),
+          u_r2f (.in(p2f), .out(rounded[7*ACC_W+:ACC_W])),
+          u_r3f (.in(p3f), .out(rounded[8*ACC_W+:ACC_W]));
       fx_rescale #(.IW(2 * RES_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_rff (.in(pff), .out(rff));
+          u_rff (.in(pff), .out(rounded[9*ACC_W+:ACC_W]));
+      for (genvar q = 0; q < 10; q++) begin : g_sum
+        fx_add_sat #(.W(ACC_W)) u_add (
+            .a(sums[q*ACC_W+:ACC_W]), .b(rounded_q[q*ACC_W+:ACC_W]), .out(sums_next[q*ACC_W+:ACC_W]));
+      end
       always_ff @(posedge clk) begin
         p11 <= j1_d * j1_d;
         p22 <= j2_d * j2_d;
@@ -98,31 +104,17 @@ module matrix_mac #(
         p2f <= j2_d * f_d;
         p3f <= j3_d * f_d;
         pff <= f_d * f_d;
-        {q11, q22, q33, q12, q13, q23} <= {r11, r22, r33, r12, r13, r23};
-        {q1f, q2f, q3f, qff} <= {r1f, r2f, r3f, rff};
+        rounded_q <= rounded;
       end
+      always_ff @(posedge clk) begin
+        if (zero) sums <= '0;
+        else if (mac_en) sums <= sums_next;
+      end
+      assign {sum_f2, k3, k2, k1, h23, h13, h12, h33, h22, h11} = sums;
       assign score_step = score_en;
       assign score_in = cell_d;
-      always_ff @(posedge clk) begin
-        if (clear) begin
-          {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
-        end else begin
-          if (mac_en) begin
-            h11 <= accumulate(h11, q11);
-            h22 <= accumulate(h22, q22);
-            h33 <= accumulate(h33, q33);
-            h12 <= accumulate(h12, q12);
-            h13 <= accumulate(h13, q13);
-            h23 <= accumulate(h23, q23);
-            k1 <= accumulate(k1, q1f);
-            k2 <= accumulate(k2, q2f);
-            k3 <= accumulate(k3, q3f);
-            e <= accumulate(e, qff);
-          end
-        end
-      end
       logic unused;
-      assign unused = ^ph;
+      assign unused = ^ph;  // no clock phases in the pipelined datapath
     end else begin : g_shared
       // Clock 0: j1j1, j1j2, j1f | 1: j2j2, j1j3, j2f | 2: j3j3, j2j3, j3f | 3: -, -, ff. Each
       // group adds the product of the clock before to its first register and rotates.
@@ -138,13 +130,16 @@ module matrix_mac #(
       logic signed [JJ_W-1:0] p_diag, p_off;
       logic signed [JF_W-1:0] p_kf;
       logic f_squared;  // p_kf holds f.f, with the residual's fractional bits twice
-      logic signed [ACC_W-1:0] r_diag, r_off, r_jf, r_ff;
+      logic signed [ACC_W-1:0] r_diag, r_off, r_jf, r_ff, diag_next, off_next, kf_next;
       fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
           u_rd (.in(p_diag), .out(r_diag)), u_ro (.in(p_off), .out(r_off));
       fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
           u_rjf (.in(p_kf), .out(r_jf));
       fx_rescale #(.IW(JF_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
           u_rff (.in(p_kf), .out(r_ff));
+      fx_add_sat #(.W(ACC_W)) u_diag (.a(h11), .b(r_diag), .out(diag_next));
+      fx_add_sat #(.W(ACC_W)) u_off (.a(h12), .b(r_off), .out(off_next));
+      fx_add_sat #(.W(ACC_W)) u_kf (.a(k1), .b(f_squared ? r_ff : r_jf), .out(kf_next));
       always_ff @(posedge clk) begin
         p_diag <= diag_a * diag_a;
         p_off <= off_a * off_b;
@@ -154,19 +149,19 @@ module matrix_mac #(
       logic three_group, four_group;
       assign three_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(3);
       assign four_group = mac_en && ph >= PH_W'(1) && ph <= PH_W'(4);
-      assign score_step = score_en && ph == PH_W'(0);
-      assign score_in = score_cell;
       always_ff @(posedge clk) begin
-        if (clear) begin
-          {h11, h22, h33, h12, h13, h23, k1, k2, k3, e} <= '0;
+        if (zero) begin
+          {h11, h22, h33, h12, h13, h23, k1, k2, k3, sum_f2} <= '0;
         end else begin
           if (three_group) begin
-            {h11, h22, h33} <= {h22, h33, accumulate(h11, r_diag)};
-            {h12, h13, h23} <= {h13, h23, accumulate(h12, r_off)};
+            {h11, h22, h33} <= {h22, h33, diag_next};
+            {h12, h13, h23} <= {h13, h23, off_next};
           end
-          if (four_group) {k1, k2, k3, e} <= {k2, k3, e, accumulate(k1, f_squared ? r_ff : r_jf)};
+          if (four_group) {k1, k2, k3, sum_f2} <= {k2, k3, sum_f2, kf_next};
         end
       end
+      assign score_step = score_en && ph == PH_W'(0);
+      assign score_in = score_cell;
     end
   endgenerate
 
@@ -179,16 +174,21 @@ module matrix_mac #(
       if (v == QW'(k) || v == -QW'(k)) square = (2 * SEARCH_W + 1)'(k * k);
     end
   endfunction
+  // The candidate counters step as the control's do (from -n at the start, at each candidate's
+  // last point); carrying the offsets in every point's tag instead would cost 12 bits per tag.
   logic [SCORE_W-1:0] candidate_sum, sum_next;
-  logic signed [QW-1:0] q, r, n;
+  logic signed [QW-1:0] q, r, n, q_next, r_next;
+  // q^2 + r^2 of the current candidate, registered when the candidate starts, so that the
+  // squares stay off the comparison's path.
   logic [2*SEARCH_W+1:0] rank, best_rank;
   logic better;
   assign n = search ? $signed({1'b0, search_steps}) : '0;
   assign sum_next = candidate_sum + SCORE_W'(score_in);
-  assign rank = {1'b0, square(q)} + {1'b0, square(r)};
   assign better = sum_next > score || (sum_next == score && rank < best_rank);
+  assign q_next = start || q == n ? -n : q + 1'b1;
+  assign r_next = start ? -n : q == n ? r + 1'b1 : r;
   always_ff @(posedge clk) begin
-    if (clear) begin
+    if (zero) begin
       score <= '0;
       best_q <= '0;
       best_r <= '0;
@@ -201,22 +201,13 @@ module matrix_mac #(
     end
   end
   always_ff @(posedge clk) begin
-    if (start) begin
+    if (start || (score_step && candidate_end)) begin
       candidate_sum <= '0;
-      q <= -n;
-      r <= -n;
+      q <= q_next;
+      r <= r_next;
+      rank <= {1'b0, square(q_next)} + {1'b0, square(r_next)};
     end else if (score_step) begin
-      if (!candidate_end) begin
-        candidate_sum <= sum_next;
-      end else begin
-        candidate_sum <= '0;
-        if (q == n) begin
-          q <= -n;
-          r <= r + 1'b1;
-        end else begin
-          q <= q + 1'b1;
-        end
-      end
+      candidate_sum <= sum_next;
     end
   end
 endmodule

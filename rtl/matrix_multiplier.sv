@@ -32,8 +32,7 @@ module matrix_multiplier #(
   fx_rescale #(.IW(GRAD_W), .IF(GRADIENT_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC))
       u_j1 (.in(gx), .out(j1_next)),
       u_j2 (.in(gy), .out(j2_next));
-  fx_sat #(.IW(JAC_W + 1), .OW(JAC_W)) u_j3 (
-      .in({p_x[JAC_W-1], p_x} + {p_y[JAC_W-1], p_y}), .out(j3_next));
+  fx_add_sat #(.W(JAC_W)) u_j3 (.a(p_x), .b(p_y), .out(j3_next));
 
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
@@ -53,7 +52,7 @@ module matrix_multiplier #(
           .clk, .in({j1_l1, j2_l1}), .out({j1, j2}));
       delay_line #(.WIDTH(RES_W), .DEPTH(3)) u_pass (.clk, .in(f), .out(f_out));
       logic unused;
-      assign unused = ^{ph, slot_end};
+      assign unused = ^{ph, slot_end};  // the pipelined datapath has no slots
     end else begin : g_shared
       // Clock 0: gx.dSx/dtheta; clock 1: gy.dSy/dtheta.
       logic signed [JAC_W-1:0] m;

@@ -82,7 +82,11 @@ module nlocsm_accel #(
     if (MAP_BYTES % 4 != 0 || MAP_BYTES < 16) begin : g_bad_map
       ERROR_map_bytes_must_be_a_multiple_of_4_and_at_least_16 u_error ();
     end
-    if (SCAN_POINTS < 2 || COORD_W > 31 || ANGLE_W > 32 || RES_W > JAC_W) begin : g_bad_widths
+    // Operands within 31 bits (the model's limit), the angle and the accumulators readable in
+    // 32 and 64 bits, search offsets of +-31 cells inside the coordinate format, the register
+    // map's 0x94 inside the address window.
+    if (SCAN_POINTS < 2 || COORD_W > 31 || ANGLE_W > 32 || RES_W > JAC_W || ACC_W > 64 ||
+        COORD_INT < SEARCH_W || AXIL_ADDR_W < 8) begin : g_bad_widths
       ERROR_unsupported_widths u_error ();
     end
     if (CORDIC_ITERATIONS > ANGLE_FRAC + 1) begin : g_bad_cordic
@@ -95,7 +99,6 @@ module nlocsm_accel #(
   logic [AXIL_ADDR_W-1:0] reg_wr_addr, reg_rd_addr;
   logic [31:0] reg_wr_data, reg_rd_data;
   logic [3:0] reg_wr_strb;
-  logic reg_rd_en_unused;
   axi_lite_slave #(.ADDR_W(AXIL_ADDR_W)) u_axil (
       .clk, .rst,
       .s_axil_awaddr, .s_axil_awvalid, .s_axil_awready, .s_axil_wdata, .s_axil_wstrb,
@@ -103,7 +106,7 @@ module nlocsm_accel #(
       .s_axil_araddr, .s_axil_arvalid, .s_axil_arready, .s_axil_rdata, .s_axil_rresp,
       .s_axil_rvalid, .s_axil_rready,
       .reg_wr_en, .reg_wr_addr, .reg_wr_data, .reg_wr_strb, .reg_wr_ok,
-      .reg_rd_en(reg_rd_en_unused), .reg_rd_addr, .reg_rd_data, .reg_rd_ok);
+      .reg_rd_addr, .reg_rd_data, .reg_rd_ok);
 
   logic [MAP_AW:0] map_bytes;
   logic map_overflow, scan_overflow, overflow_event;
@@ -115,7 +118,7 @@ module nlocsm_accel #(
   logic signed [COORD_W-1:0] pose_x, pose_y;
   logic signed [ANGLE_W-1:0] pose_theta;
   logic signed [VALUE_W-1:0] target;
-  logic signed [ACC_W-1:0] h11, h22, h33, h12, h13, h23, k1, k2, k3, e;
+  logic signed [ACC_W-1:0] h11, h22, h33, h12, h13, h23, k1, k2, k3, sum_f2;
   logic [SCORE_W-1:0] score;
   register_file #(
       .ADDR_W(AXIL_ADDR_W), .MAP_AW(MAP_AW), .PW(PW), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W),
@@ -129,7 +132,7 @@ module nlocsm_accel #(
       .points,
       .pose_x, .pose_y, .pose_theta, .target,
       .result_h11(h11), .result_h22(h22), .result_h33(h33), .result_h12(h12), .result_h13(h13),
-      .result_h23(h23), .result_k1(k1), .result_k2(k2), .result_k3(k3), .result_e(e),
+      .result_h23(h23), .result_k1(k1), .result_k2(k2), .result_k3(k3), .result_sum_f2(sum_f2),
       .score, .best_q, .best_r, .irq);
 
   // Local memories' write side.
@@ -224,7 +227,7 @@ module nlocsm_accel #(
       .RES_W(RES_W), .RESIDUAL_FRAC(RESIDUAL_FRAC), .ACC_W(ACC_W),
       .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W), .PH_W(PH_W)
   ) u_mac (
-      .clk, .ph, .clear, .start, .search, .search_steps, .candidate_end, .mac_en, .score_en,
+      .clk, .rst, .ph, .clear, .start, .search, .search_steps, .candidate_end, .mac_en, .score_en,
       .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
-      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .e, .score, .best_q, .best_r);
+      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .sum_f2, .score, .best_q, .best_r);
 endmodule

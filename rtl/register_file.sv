@@ -58,7 +58,7 @@ module register_file #(
     input  logic [ACC_W-1:0]  result_k1,
     input  logic [ACC_W-1:0]  result_k2,
     input  logic [ACC_W-1:0]  result_k3,
-    input  logic [ACC_W-1:0]  result_e,
+    input  logic [ACC_W-1:0]  result_sum_f2,
     input  logic [SCORE_W-1:0] score,
     input  logic [SEARCH_W:0] best_q,     // signed
     input  logic [SEARCH_W:0] best_r,
@@ -81,12 +81,10 @@ module register_file #(
                                         input logic [3:0] strb);
     for (int k = 0; k < 4; k++) merge[8*k+:8] = strb[k] ? data[8*k+:8] : old[8*k+:8];
   endfunction
-  function automatic logic [31:0] widen(input logic signed [31:0] v);
-    widen = v;
-  endfunction
 
-  // Whether the memories hold what the size registers describe: the product of the sizes is
-  // registered (the sizes change at least two clocks before a start can follow).
+  // Whether the memories hold what the size registers describe. The product of the sizes is
+  // registered: the AXI-Lite slave performs a write at most every other clock, so a start is
+  // never checked against a size written in the clock before.
   logic [2*DIM_W-1:0] cells;
   logic sizes_small, size_zero;
   always_ff @(posedge clk) begin
@@ -162,10 +160,10 @@ module register_file #(
         MAP_ROW_LEN: map_row_len <= merge(map_row_len, wr_data, wr_strb);
         MAP_ROWS: map_rows <= merge(map_rows, wr_data, wr_strb);
         POINTS: points_reg <= merge(points_reg, wr_data, wr_strb);
-        POSE_X: pose_x <= COORD_W'(merge(widen(32'(pose_x)), wr_data, wr_strb));
-        POSE_Y: pose_y <= COORD_W'(merge(widen(32'(pose_y)), wr_data, wr_strb));
-        POSE_THETA: pose_theta <= ANGLE_W'(merge(widen(32'(pose_theta)), wr_data, wr_strb));
-        TARGET: target <= VALUE_W'(merge(widen(32'(target)), wr_data, wr_strb));
+        POSE_X: pose_x <= COORD_W'(merge(32'(pose_x), wr_data, wr_strb));
+        POSE_Y: pose_y <= COORD_W'(merge(32'(pose_y), wr_data, wr_strb));
+        POSE_THETA: pose_theta <= ANGLE_W'(merge(32'(pose_theta), wr_data, wr_strb));
+        TARGET: target <= VALUE_W'(merge(32'(target), wr_data, wr_strb));
         SEARCH_STEPS: search_steps <= SEARCH_W'(merge(32'(search_steps), wr_data, wr_strb));
         default: ;
       endcase
@@ -190,7 +188,7 @@ module register_file #(
       4'he: result_word = 64'(signed'(result_k1));
       4'hf: result_word = 64'(signed'(result_k2));
       4'h0: result_word = 64'(signed'(result_k3));
-      default: result_word = 64'(signed'(result_e));
+      default: result_word = 64'(signed'(result_sum_f2));
     endcase
   end
   always_comb begin

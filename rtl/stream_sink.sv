@@ -1,11 +1,14 @@
 // The AXI4-Stream sink that fills the local memories (the DMA path of Figure 15). TDEST selects
-// the memory: 0 the map (four cells per beat, TKEEP marks the cells present, row-major from the
-// bottom row), 1 the scan (two beats per point: x, then y, each a 32-bit word of which the
-// memory keeps the coordinate format's low bits). TLAST ends a transfer; the next beat on that
-// channel starts a new one at address 0. Byte k of beat j of a map transfer is cell 4j + k; the
-// map size is one past the last cell written. A point is stored when both of its beats are
-// whole. Beats past a memory's end are dropped and flag an overflow, which clears with the next
-// transfer into that memory. TREADY is low while the datapath is busy (it reads the memories).
+// the memory: 0 the map (four cells per beat, row-major from the bottom row), 1 the scan (two
+// beats per point: x, then y, each a 32-bit word of which the memory keeps the coordinate
+// format's low bits). TLAST ends a transfer; the next beat on that channel starts a new one at
+// address 0. TKEEP is all ones but in a transfer's last data beat, where it marks the cells
+// present (the low ones, as a DMA engine sends them); byte k of data beat j of a map transfer is
+// cell 4j + k, and the map size is one past the last cell written. A null beat (TKEEP 0) carries
+// nothing: it only ends a transfer with TLAST, and alone it is an empty transfer (size 0). A
+// point is stored when both of its beats are whole. Beats past a memory's end are dropped and
+// flag an overflow, which clears with the next transfer into that memory. TREADY is low while
+// the datapath is busy (it reads the memories).
 module stream_sink #(
     parameter int MAP_BYTES = 262144,
     parameter int AW = $clog2(MAP_BYTES),
@@ -42,10 +45,13 @@ module stream_sink #(
   localparam int WW = AW - 1;  // word index width: 0 .. WORDS
 
   assign s_axis_tready = !busy;
-  logic beat, map_beat, scan_beat;
+  logic beat, null_beat, map_beat, scan_beat, map_null, scan_null;
   assign beat = s_axis_tvalid && s_axis_tready;
-  assign map_beat = beat && !s_axis_tdest;
-  assign scan_beat = beat && s_axis_tdest;
+  assign null_beat = s_axis_tkeep == 4'b0;
+  assign map_beat = beat && !s_axis_tdest && !null_beat;
+  assign scan_beat = beat && s_axis_tdest && !null_beat;
+  assign map_null = beat && !s_axis_tdest && null_beat;
+  assign scan_null = beat && s_axis_tdest && null_beat;
 
   // Map channel.
   logic map_fresh;  // the next map beat starts a transfer
@@ -78,22 +84,25 @@ module stream_sink #(
       map_fresh <= s_axis_tlast;
       map_next_word <= word_fits ? word + 1'b1 : word;
       map_overflow <= (!map_fresh && map_overflow) || !word_fits;
-      if (word_fits && s_axis_tkeep != 4'b0) map_bytes <= {word, last_kept} + 1'b1;
-      else if (map_fresh) map_bytes <= '0;
+      if (word_fits) map_bytes <= {word, last_kept} + 1'b1;
+    end else if (map_null && s_axis_tlast) begin
+      map_fresh <= 1'b1;
+      if (map_fresh) begin  // an empty transfer
+        map_bytes <= '0;
+        map_overflow <= 1'b0;
+      end
     end
   end
 
   // Scan channel.
   logic scan_fresh, y_next, x_whole;
   logic [COORD_W-1:0] x_held;
-  logic [PW-1:0] point_index;
   logic point_fits, y_beat;
   assign y_beat = scan_beat && !scan_fresh && y_next;
   assign point_fits = scan_points < PW'(SCAN_POINTS);
   assign point_wr_en = y_beat && x_whole && s_axis_tkeep == 4'hf && point_fits;
   assign point_wr_addr = scan_points[PA-1:0];
   assign point_wr_data = {x_held, s_axis_tdata[COORD_W-1:0]};
-  assign point_index = scan_points;
 
   always_ff @(posedge clk) begin
     if (rst) begin
@@ -114,14 +123,22 @@ module stream_sink #(
         end
       end else begin
         y_next <= 1'b0;
-        if (point_wr_en) scan_points <= point_index + 1'b1;
+        if (point_wr_en) scan_points <= scan_points + 1'b1;
         if (x_whole && s_axis_tkeep == 4'hf && !point_fits) scan_overflow <= 1'b1;
+      end
+    end else if (scan_null && s_axis_tlast) begin
+      scan_fresh <= 1'b1;
+      y_next <= 1'b0;
+      if (scan_fresh) begin  // an empty transfer
+        scan_points <= '0;
+        scan_overflow <= 1'b0;
       end
     end
   end
 
   assign overflow_event = (map_beat && !word_fits) ||
                           (y_beat && x_whole && s_axis_tkeep == 4'hf && !point_fits);
+  // A coordinate word's bits above the format are dropped, as the model's memory drops them.
   logic unused;
   assign unused = ^s_axis_tdata[31:COORD_W];
 endmodule

@@ -7,7 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p out/synth
 status=0
-for config in paper pipelined precise; do
+# The configurations marked "synth" in rtl/configurations.txt.
+for config in $(awk '!/^#/ && $3 == "synth" { print $1 }' rtl/configurations.txt); do
   scripts/synth.sh --config "$config" --json >"out/synth/$config.json"
   /usr/bin/python3 - "$config" "out/synth/$config.json" <<'PY' || status=1
 import json, sys

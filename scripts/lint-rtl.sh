@@ -7,16 +7,10 @@ cd "$(dirname "$0")/.."
 command -v verilator >/dev/null || { echo "lint-rtl: verilator not found (scripts/install-deps.sh)" >&2; exit 1; }
 command -v yosys >/dev/null || { echo "lint-rtl: yosys not found (scripts/install-deps.sh)" >&2; exit 1; }
 
-# The configurations of src/rtlsim/CMakeLists.txt and scripts/synth.sh.
-configs=(
-  "paper:"
-  "pipelined:INITIATION_INTERVAL=1"
-  "precise:SINCOS_BITS=24 CORDIC_ITERATIONS=22 ANGLE_FRAC=22 COORD_FRAC=14 WEIGHT_FRAC=11 VALUE_FRAC=11 RESIDUAL_FRAC=10"
-)
+# Every configuration of rtl/configurations.txt: name, sim, synth, parameters.
 status=0
-for entry in "${configs[@]}"; do
-  name=${entry%%:*}
-  params=${entry#*:}
+while read -r name _ _ params; do
+  case "$name" in ''|'#'*) continue ;; esac
   gflags=()
   chparams=""
   for p in $params; do
@@ -40,5 +34,5 @@ for entry in "${configs[@]}"; do
     echo "lint-rtl: yosys, $name: FAILED" >&2
     status=1
   fi
-done
+done <rtl/configurations.txt
 exit $status

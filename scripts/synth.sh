@@ -4,14 +4,9 @@
 # Run scripts/synth.sh --help for the method.
 set -euo pipefail
 
-# Configurations: a name, then overrides of nlocsm_accel's parameters (none: the defaults,
-# which are the paper's). Edit here; --param adds overrides on top of any of them.
-CONFIGS='
-paper
-pipelined          INITIATION_INTERVAL=1
-precise            SINCOS_BITS=24 CORDIC_ITERATIONS=22 ANGLE_FRAC=22 COORD_FRAC=14 WEIGHT_FRAC=11 VALUE_FRAC=11 RESIDUAL_FRAC=10
-precise-pipelined  SINCOS_BITS=24 CORDIC_ITERATIONS=22 ANGLE_FRAC=22 COORD_FRAC=14 WEIGHT_FRAC=11 VALUE_FRAC=11 RESIDUAL_FRAC=10 INITIATION_INTERVAL=1
-'
+# Configurations: rtl/configurations.txt (a name, two marks, then overrides of nlocsm_accel's
+# parameters; none: the defaults, which are the paper's); --param adds overrides on top.
+CONFIGS=$(awk '!/^#/ && NF { $2 = ""; $3 = ""; print }' "$(dirname "$0")/../rtl/configurations.txt")
 TOP=nlocsm_accel
 PYTHON=/usr/bin/python3
 

@@ -96,9 +96,9 @@ TEST(MatchingEngine, HostSearchLoopEqualsTheVectorisedSearch) {
 }
 
 // The accelerator's search mode (one call per angle) against the host loop of one score call
-// per pose: the same choice. The two may round a candidate's position differently (whole-cell
-// offsets added in the coordinate format against quantising each candidate pose), so a score
-// may differ by a cell now and then; the chosen pose and score must agree almost always.
+// per pose: the same choice and score. (The search adds whole-cell offsets in the coordinate
+// format, the host loop quantises each candidate pose; they agree but for ties of the float
+// rounding, which these scans do not hit.)
 TEST(FixedPointEngine, HardwareSearchPicksWhatTheHostLoopPicks) {
   const sim::Scene scene = sim::indoor_scene();
   const GridPyramid pyramid(scene.grid, 4);
@@ -107,7 +107,6 @@ TEST(FixedPointEngine, HardwareSearchPicksWhatTheHostLoopPicks) {
   FixedPointEngine a(hw), b(host);
   std::mt19937_64 rng(21);
   const SearchWindow window{0.45, 0.12, 0.0175};  // +-2 cells of 20 cm, +-7 angles
-  int same = 0;
   const int trials = 40;
   for (int t = 0; t < trials; ++t) {
     const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
@@ -120,17 +119,45 @@ TEST(FixedPointEngine, HardwareSearchPicksWhatTheHostLoopPicks) {
       e->driver().reset_ledger();
     }
     const auto ra = a.search(init, window), rb = b.search(init, window);
-    same += ra.raw_score == rb.raw_score && testing::translation_error(ra.pose, rb.pose) < 1e-9 &&
-            ra.pose.theta == rb.pose.theta;
-    EXPECT_NEAR(static_cast<double>(ra.raw_score), static_cast<double>(rb.raw_score), 3 * 255.0);
+    EXPECT_EQ(ra.raw_score, rb.raw_score) << "search " << t;
+    EXPECT_LT(testing::translation_error(ra.pose, rb.pose), 1e-9) << "search " << t;
+    EXPECT_EQ(ra.pose.theta, rb.pose.theta) << "search " << t;
     EXPECT_EQ(ra.candidates, rb.candidates);
     EXPECT_EQ(a.driver().ledger().score_calls, 15u);  // one per angle
     EXPECT_EQ(b.driver().ledger().score_calls, 25u * 15u);
     EXPECT_EQ(a.driver().ledger().score_poses, b.driver().ledger().score_poses);
     EXPECT_LT(a.driver().ledger().total(), b.driver().ledger().total());
   }
-  std::printf("same choice in %d of %d searches\n", same, trials);
-  EXPECT_GE(same, trials - 2);
+}
+
+// The accelerator's scan memory holds 512 points: ScanMatcher decimates a denser scan to fit
+// (as it decimates to max_points), and a call the accelerator refuses is an error, not zeros.
+TEST(FixedPointEngine, ScansAreDecimatedToTheScanMemory) {
+  const sim::Scene scene = sim::indoor_scene();
+  MatchConfig mc = default_profile();
+  mc.max_points = 0;  // all points
+  AcceleratorConfig cfg;
+  cfg.memory.scan_points = 64;
+  ScanMatcher m(scene.grid, mc, std::make_unique<FixedPointEngine>(cfg));
+  std::mt19937_64 rng(4);
+  const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+  sim::LaserModel dense;
+  dense.beams = 720;
+  dense.angle_increment = 2.0 * std::numbers::pi / 720;
+  const PointScan scan = scene.world.simulate_scan(truth, dense, &rng);
+  ASSERT_GT(scan.size(), 200u);
+  const MatchResult r = m.match(scan, {truth.x + 0.1, truth.y, truth.theta});
+  EXPECT_EQ(r.status, MatchStatus::kOk);
+  EXPECT_EQ(r.points_used, 64u);
+  EXPECT_LT(testing::translation_error(r.pose, truth), 2e-3);
+  // Straight to the driver, past ScanMatcher: the refused call throws.
+  FixedPointEngine e(cfg);
+  PointBuffer buf;
+  buf.assign(scan);
+  const GridLevel level(scene.grid, 1);
+  e.set_scan(buf);
+  e.set_map(level);
+  EXPECT_THROW(e.score(truth), std::runtime_error);
 }
 
 // H and K of the fixed engine against the float engine, within bounds derived from the bit

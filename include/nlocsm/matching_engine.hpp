@@ -31,6 +31,8 @@ class MatchingEngine {
   /// The correlative search of Algorithm 1 on the current map. The default is the host loop of
   /// the paper: one score() per pose, best first by score, then by nearness to `center`.
   virtual CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window);
+  /// Points a scan may have (an accelerator's scan memory); 0: no limit.
+  virtual std::size_t point_capacity() const { return 0; }
 
  protected:
   /// Cell size of the current map, for the default search's translation steps.

@@ -145,12 +145,12 @@ bool AcceleratorModel::inputs_consistent() const {
 
 std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
                                             int search_steps) const {
-  const int side = mode == CallMode::kSearch ? 2 * search_steps + 1 : 1;
+  const std::int64_t side = mode == CallMode::kSearch ? 2 * search_steps + 1 : 1;
   const EngineMode engine_mode =
       mode == CallMode::kHessian ? EngineMode::kHessian : EngineMode::kScore;
   return static_cast<std::uint64_t>(datapath_.cordic().latency_cycles()) +
          static_cast<std::uint64_t>(
-             pipeline_cycles(config_.timing, engine_mode, static_cast<int>(points) * side * side));
+             pipeline_cycles(config_.timing, engine_mode, std::int64_t{points} * side * side));
 }
 
 void AcceleratorModel::start(std::uint32_t ctrl) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <vector>
 
 #include "nlocsm/accel/fixed_point.hpp"
@@ -61,7 +62,6 @@ void AcceleratorDriver::upload_map_around(const Pose2D& pose) {
                           std::abs(cy - (window_y_ + h / 2.0)) <= h / 4.0;
       if (inside || (x0 == window_x_ && y0 == window_y_)) return;
     }
-    fits_ = false;
   } else if (resident_level_ == &level) {
     return;
   }
@@ -105,7 +105,6 @@ void AcceleratorDriver::upload_scan_if_needed() {
   write(reg::kPoints, static_cast<std::uint32_t>(points_->size()));
   ledger_.scan_transfer_cycles += bus_.stream(StreamChannel::kScan, bytes);
   ++ledger_.scan_transfers;
-  if (points_->size() > config_.memory.scan_points) fits_ = false;
   resident_scan_ = points_;
   resident_scan_cell_ = cell;
   resident_scan_size_ = points_->size();
@@ -136,7 +135,16 @@ void AcceleratorDriver::start_and_wait(CallMode mode) {
   ledger_.bus_cycles += config_.timing.interrupt_cycles;
   (mode == CallMode::kHessian ? ledger_.hessian_cycles : ledger_.score_cycles) +=
       device_cycles() - before;
-  write(reg::kStatus, reg::kStatusDone);
+  // The handler reads why the interrupt came, then clears it.
+  const std::uint32_t status = bus_.read_register(reg::kStatus);
+  ledger_.bus_cycles += config_.timing.bus_access_cycles;
+  write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  if (status & reg::kStatusError) {
+    // The driver keeps maps and scans within the memories, so this is a fault, not bad input.
+    throw std::runtime_error(
+        "accelerator refused a call (STATUS.error): a map or scan larger than its memory, or "
+        "sizes that disagree with the memories");
+  }
 }
 
 std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {

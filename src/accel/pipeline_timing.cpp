@@ -10,6 +10,7 @@ struct Shape {
   std::vector<int> stages;
   std::vector<int> offset;  // clock at which point 0 enters each used stage
   int interval = 1;
+  bool synchronous = false;  ///< every stage holds a point for a whole slot of `interval`
   std::int64_t latency = 0;
 };
 
@@ -23,13 +24,16 @@ Shape shape_of(const TimingConfig& t, EngineMode mode) {
   }
   if (t.initiation_interval < 0) throw std::invalid_argument("initiation interval must be >= 0");
   const bool synchronous = t.initiation_interval == 0 || t.initiation_interval >= longest;
+  sh.synchronous = synchronous;
   sh.interval = t.initiation_interval == 0 ? longest : t.initiation_interval;
   int at = 0;
   for (int s : sh.stages) {
     sh.offset.push_back(at);
     at += synchronous ? sh.interval : t.stage_cycles[s];
   }
-  sh.latency = sh.offset.back() + t.stage_cycles[sh.stages.back()];
+  // A synchronous pipeline's stages hold a point for a whole slot: a call ends with the last
+  // stage's slot, whatever the stage's own clocks (the RTL's done comes at the slot's end).
+  sh.latency = synchronous ? at : sh.offset.back() + t.stage_cycles[sh.stages.back()];
   return sh;
 }
 
@@ -61,14 +65,14 @@ PipelineRun simulate_pipeline(const TimingConfig& timing, EngineMode mode, int p
       const int len = timing.stage_cycles[sh.stages[k]];
       run.activity.push_back({i, sh.stages[k], clock, clock + len});
       ++next_point[k];
-      if (k == ns - 1) done_at = std::max(done_at, clock + len);
+      if (k == ns - 1) done_at = std::max(done_at, clock + (sh.synchronous ? sh.interval : len));
     }
   }
   run.cycles = done_at;
   return run;
 }
 
-std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, int points) {
+std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, std::int64_t points) {
   if (points <= 0) return 0;
   const Shape sh = shape_of(timing, mode);
   return static_cast<std::int64_t>(points - 1) * sh.interval + sh.latency;

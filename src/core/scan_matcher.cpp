@@ -30,7 +30,13 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   res.pose = res.coarse_pose = start;
 
   ScanPreparation& prep = prep_;
-  prepare_scan(scan, config_.max_point_range_m, config_.max_points, prep);
+  // An engine with a scan memory (the accelerator) takes at most that many points: the scan is
+  // decimated to fit, as to max_points.
+  std::size_t max_points = config_.max_points;
+  if (const std::size_t cap = engine_->point_capacity(); cap > 0) {
+    max_points = max_points == 0 ? cap : std::min(max_points, cap);
+  }
+  prepare_scan(scan, config_.max_point_range_m, max_points, prep);
   res.points_used = prep.points.size();
   res.points_dropped = prep.dropped_far + prep.dropped_non_finite;
   if (prep.points.empty()) {

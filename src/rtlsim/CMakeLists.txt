@@ -21,35 +21,31 @@ function(nlocsm_verilate prefix top)
     TOP_MODULE ${top}
     PREFIX ${prefix}
     TRACE_FST
-    VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial fast ${ARGN})
+    VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial unique ${ARGN})
 endfunction()
 
-# Configurations of the accelerator: name, then the top's parameters that differ from its
-# defaults (the paper's widths, 6 clocks per point). rtl_configurations.cpp turns these into
-# accel::AcceleratorConfig; a configuration is chosen by matching them.
-set(NLOCSM_RTL_CONFIGURATIONS
-  "paper|"
-  "pipelined|INITIATION_INTERVAL=1"
-  # accel::precise_datapath() (docs/precision.md)
-  "precise|SINCOS_BITS=24,CORDIC_ITERATIONS=22,ANGLE_FRAC=22,COORD_FRAC=14,WEIGHT_FRAC=11,VALUE_FRAC=11,RESIDUAL_FRAC=10")
+# The configurations of the top (rtl/configurations.txt): each one marked "sim" becomes a model.
+# rtl_configurations.cpp turns their parameters into accel::AcceleratorConfig; a configuration
+# is chosen by matching them.
+file(STRINGS ${NLOCSM_RTL_DIR}/configurations.txt config_lines REGEX "^[^#]")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${NLOCSM_RTL_DIR}/configurations.txt)
 set(model_includes "")
 set(model_table "")
-foreach(entry ${NLOCSM_RTL_CONFIGURATIONS})
-  string(REPLACE "|" ";" parts "${entry}")
-  list(GET parts 0 name)
-  list(LENGTH parts n)
-  set(params "")
-  if(n GREATER 1)
-    list(GET parts 1 params)
+foreach(line ${config_lines})
+  string(REGEX REPLACE "[ \t]+" ";" fields "${line}")
+  list(POP_FRONT fields name simulated synthesised)
+  if(NOT simulated STREQUAL "sim")
+    continue()
   endif()
-  string(REPLACE "," ";" param_list "${params}")
+  string(REPLACE "-" "_" ident "${name}")
   set(gargs "")
-  foreach(p ${param_list})
+  foreach(p ${fields})
     list(APPEND gargs "-G${p}")
   endforeach()
-  nlocsm_verilate(Vnlocsm_accel_${name} nlocsm_accel ${gargs})
-  string(APPEND model_includes "#include \"Vnlocsm_accel_${name}.h\"\n")
-  string(APPEND model_table "  X(${name}, \"${params}\") \\\n")
+  list(JOIN fields "," params)
+  nlocsm_verilate(Vnlocsm_accel_${ident} nlocsm_accel ${gargs})
+  string(APPEND model_includes "#include \"Vnlocsm_accel_${ident}.h\"\n")
+  string(APPEND model_table "  X(${ident}, \"${name}\", \"${params}\") \\\n")
 endforeach()
 # Written only when they change, so that an unchanged configuration rebuilds nothing.
 file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_models.inc CONTENT
@@ -60,6 +56,7 @@ file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_model_headers.in
 
 # The units, each in both datapath variants where it has two.
 nlocsm_verilate(Vcordic cordic)
+nlocsm_verilate(Vcordic_precise cordic -GSINCOS_BITS=24 -GITERATIONS=22 -GANGLE_FRAC=22)
 foreach(unit coordinate_unit map_read_controller gradient_unit matrix_multiplier matrix_mac)
   nlocsm_verilate(V${unit}_shared ${unit} -GINITIATION_INTERVAL=6)
   nlocsm_verilate(V${unit}_pipelined ${unit} -GINITIATION_INTERVAL=1)

@@ -12,16 +12,19 @@
 namespace nlocsm::rtlsim {
 namespace {
 
-std::unique_ptr<RtlTop> make_top(const std::string& name) {
-  static const std::vector<std::pair<std::string, std::function<std::unique_ptr<RtlTop>()>>>
+std::unique_ptr<RtlTop> make_top(const std::string& name, std::uint64_t seed) {
+  static const std::vector<
+      std::pair<std::string, std::function<std::unique_ptr<RtlTop>(std::uint64_t)>>>
       factories = {
-#define NLOCSM_RTL_FACTORY(model, overrides) \
-  {#model, [] { return std::unique_ptr<RtlTop>(new VerilatedTop<Vnlocsm_accel_##model>()); }},
+#define NLOCSM_RTL_FACTORY(ident, name, overrides) \
+  {name, [](std::uint64_t s) {                      \
+     return std::unique_ptr<RtlTop>(new VerilatedTop<Vnlocsm_accel_##ident>(s)); \
+   }},
           NLOCSM_RTL_MODELS(NLOCSM_RTL_FACTORY)
 #undef NLOCSM_RTL_FACTORY
       };
   for (const auto& [n, make] : factories) {
-    if (n == name) return make();
+    if (n == name) return make(seed);
   }
   throw std::logic_error("no Verilated model named " + name);
 }
@@ -40,7 +43,7 @@ RtlBus::RtlBus(const accel::AcceleratorConfig& config, RtlBusOptions options)
         (rtl_configurations().empty() ? std::string("none") : describe_rtl_configurations()));
   }
   configuration_ = c->name;
-  top_ = make_top(c->name);
+  top_ = make_top(c->name, options_.initial_state_seed);
   if (!options_.trace_path.empty()) top_->trace_to(options_.trace_path);
   // Synchronous reset over two clocks.
   top_->pins.rst = true;
@@ -66,32 +69,59 @@ bool RtlBus::interrupt() const {
   return top_->pins.irq;
 }
 
-std::uint32_t RtlBus::write_register_strobed(std::uint32_t address, std::uint32_t value,
-                                             std::uint8_t strobes) {
-  if (address >= kAddressSpace) throw std::out_of_range("register address outside the slave");
+RtlBus::Responses RtlBus::transact(std::span<const RegisterWrite> writes,
+                                   std::span<const std::uint32_t> reads) {
+  for (const RegisterWrite& w : writes) {
+    if (w.address >= kAddressSpace) throw std::out_of_range("register address outside the slave");
+  }
+  for (std::uint32_t a : reads) {
+    if (a >= kAddressSpace) throw std::out_of_range("register address outside the slave");
+  }
   RtlPins& p = top_->pins;
   const std::uint64_t begin = clocks_;
-  bool aw_done = false, w_done = false, b_done = false;
-  while (!b_done) {
-    // A valid, once raised, stays until its handshake; address and data go independently.
-    if (!aw_done && !p.awvalid && !stall()) p.awvalid = true;
-    if (!w_done && !p.wvalid && !stall()) p.wvalid = true;
-    p.awaddr = address;
-    p.wdata = value;
-    p.wstrb = strobes;
+  Responses out;
+  std::size_t aw = 0, w = 0, ar = 0;  // next address, data, read address to present
+  while (out.write_responses.size() < writes.size() || out.read_data.size() < reads.size()) {
+    // A valid, once raised, stays until its handshake; the next one may follow at once, and
+    // address, data and reads go independently of each other.
+    if (aw < writes.size() && !p.awvalid && !stall()) {
+      p.awvalid = true;
+      p.awaddr = writes[aw].address;
+    }
+    if (w < writes.size() && !p.wvalid && !stall()) {
+      p.wvalid = true;
+      p.wdata = writes[w].value;
+      p.wstrb = writes[w].strobes;
+    }
+    if (ar < reads.size() && !p.arvalid && !stall()) {
+      p.arvalid = true;
+      p.araddr = reads[ar];
+    }
     p.bready = !stall();
+    p.rready = !stall();
     top_->settle();
-    const bool aw = p.awvalid && p.awready, w = p.wvalid && p.wready, b = p.bvalid && p.bready;
-    if (b) last_response_ = p.bresp;
+    const bool aw_hs = p.awvalid && p.awready, w_hs = p.wvalid && p.wready;
+    const bool ar_hs = p.arvalid && p.arready;
+    if (p.bvalid && p.bready) out.write_responses.push_back(last_response_ = p.bresp);
+    if (p.rvalid && p.rready) {
+      out.read_data.push_back(p.rdata);
+      out.read_responses.push_back(last_response_ = p.rresp);
+    }
     top_->rise();
     ++clocks_;
-    if (aw) aw_done = true, p.awvalid = false;
-    if (w) w_done = true, p.wvalid = false;
-    if (b) b_done = true;
+    if (aw_hs) ++aw, p.awvalid = false;
+    if (w_hs) ++w, p.wvalid = false;
+    if (ar_hs) ++ar, p.arvalid = false;
   }
-  p.bready = false;
+  p.bready = p.rready = false;
   last_access_clocks_ = clocks_ - begin;
-  return last_response_;
+  return out;
+}
+
+std::uint32_t RtlBus::write_register_strobed(std::uint32_t address, std::uint32_t value,
+                                             std::uint8_t strobes) {
+  const RegisterWrite w{address, value, strobes};
+  return transact({&w, 1}, {}).write_responses.front();
 }
 
 void RtlBus::write_register(std::uint32_t address, std::uint32_t value) {
@@ -99,47 +129,36 @@ void RtlBus::write_register(std::uint32_t address, std::uint32_t value) {
 }
 
 std::uint32_t RtlBus::read_register(std::uint32_t address) {
-  if (address >= kAddressSpace) throw std::out_of_range("register address outside the slave");
-  RtlPins& p = top_->pins;
-  const std::uint64_t begin = clocks_;
-  bool ar_done = false, r_done = false;
-  std::uint32_t data = 0;
-  while (!r_done) {
-    if (!ar_done && !p.arvalid && !stall()) p.arvalid = true;
-    p.araddr = address;
-    p.rready = !stall();
-    top_->settle();
-    const bool ar = p.arvalid && p.arready, r = p.rvalid && p.rready;
-    if (r) data = p.rdata, last_response_ = p.rresp;
-    top_->rise();
-    ++clocks_;
-    if (ar) ar_done = true, p.arvalid = false;
-    if (r) r_done = true;
-  }
-  p.rready = false;
-  last_access_clocks_ = clocks_ - begin;
-  return data;
+  return transact({}, {&address, 1}).read_data.front();
 }
 
 std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
-  RtlPins& p = top_->pins;
-  // Four cells or one coordinate word per beat; an empty transfer is one null beat.
+  // Four cells or one coordinate word per beat, the last one partial; an empty transfer is one
+  // null beat.
   constexpr std::size_t kBeat = accel::kStreamBeatBytes;
-  const std::size_t beats = std::max<std::size_t>(1, (bytes.size() + kBeat - 1) / kBeat);
+  const std::size_t n = std::max<std::size_t>(1, (bytes.size() + kBeat - 1) / kBeat);
+  std::vector<StreamBeat> beats(n);
+  for (std::size_t b = 0; b < n; ++b) {
+    for (std::size_t k = 0; k < kBeat && kBeat * b + k < bytes.size(); ++k) {
+      beats[b].data |= std::uint32_t{bytes[kBeat * b + k]} << (8 * k);
+      beats[b].keep |= static_cast<std::uint8_t>(1u << k);
+    }
+  }
+  beats.back().last = true;
+  return config_.timing.dma_setup_cycles + stream_beats(channel, beats);
+}
+
+std::uint64_t RtlBus::stream_beats(accel::StreamChannel channel,
+                                   std::span<const StreamBeat> beats) {
+  RtlPins& p = top_->pins;
   const std::uint64_t begin = clocks_;
   std::size_t sent = 0;
-  while (sent < beats) {
+  while (sent < beats.size()) {
     if (!p.tvalid && !stall()) {
-      std::uint32_t word = 0;
-      std::uint8_t keep = 0;
-      for (std::size_t k = 0; k < kBeat && kBeat * sent + k < bytes.size(); ++k) {
-        word |= std::uint32_t{bytes[kBeat * sent + k]} << (8 * k);
-        keep |= static_cast<std::uint8_t>(1u << k);
-      }
       p.tvalid = true;
-      p.tdata = word;
-      p.tkeep = keep;
-      p.tlast = sent + 1 == beats;
+      p.tdata = beats[sent].data;
+      p.tkeep = beats[sent].keep;
+      p.tlast = beats[sent].last;
       p.tdest = channel == accel::StreamChannel::kScan;
     }
     top_->settle();
@@ -148,7 +167,7 @@ std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::
     ++clocks_;
     if (beat) ++sent, p.tvalid = false;
   }
-  return config_.timing.dma_setup_cycles + (clocks_ - begin);
+  return clocks_ - begin;
 }
 
 void RtlBus::wait_for_interrupt() {

@@ -78,10 +78,10 @@ std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& conf
 const std::vector<RtlConfiguration>& rtl_configurations() {
   static const std::vector<RtlConfiguration> all = [] {
     std::vector<RtlConfiguration> v;
-#define NLOCSM_ADD_CONFIGURATION(name, overrides)       \
-  {                                                     \
-    const RtlParameters p = parse_overrides(overrides); \
-    v.push_back({#name, p, config_of(p)});              \
+#define NLOCSM_ADD_CONFIGURATION(ident, name, overrides) \
+  {                                                       \
+    const RtlParameters p = parse_overrides(overrides);   \
+    v.push_back({name, p, config_of(p)});                 \
   }
     NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
 #undef NLOCSM_ADD_CONFIGURATION

@@ -55,7 +55,13 @@ class RtlTop {
 template <class Model>
 class VerilatedTop final : public RtlTop {
  public:
-  VerilatedTop() : model_(std::make_unique<Model>(&context_, "nlocsm_accel")) {}
+  /// Registers and memories start with random values (`--x-initial unique`), so that nothing
+  /// relies on a zero that hardware does not give.
+  explicit VerilatedTop(std::uint64_t seed) {
+    context_.randReset(2);
+    context_.randSeed(static_cast<int>(seed % 1000000007u));
+    model_ = std::make_unique<Model>(&context_, "nlocsm_accel");
+  }
   ~VerilatedTop() override {
     if (trace_) trace_->close();
     model_->final();

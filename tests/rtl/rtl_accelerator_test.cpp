@@ -15,11 +15,13 @@
 #include "nlocsm/accel/accelerator_model.hpp"
 #include "nlocsm/rtlsim/rtl_bus.hpp"
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
+#include "rtl_test_support.hpp"
 
 namespace nlocsm::rtlsim {
 namespace {
 
 namespace reg = accel::reg;
+using rtltest::cycles;
 using accel::AcceleratorBus;
 using accel::StreamChannel;
 
@@ -61,11 +63,6 @@ std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus
     v.emplace_back(std::string(results[q]) + ".hi", bus.read_register(reg::kResults + 8 * q + 4));
   }
   return v;
-}
-
-std::uint64_t cycles(AcceleratorBus& bus) {
-  return bus.read_register(reg::kCyclesLo) |
-         (std::uint64_t{bus.read_register(reg::kCyclesHi)} << 32);
 }
 
 // First difference, or empty.
@@ -150,11 +147,7 @@ Scenario random_scenario(const accel::AcceleratorConfig& c, std::mt19937_64& rng
 class RtlAccelerator : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
-  const RtlConfiguration* conf = nullptr;
-  for (const auto& c : rtl_configurations()) {
-    if (c.name == GetParam()) conf = &c;
-  }
-  ASSERT_NE(conf, nullptr);
+  const RtlConfiguration* conf = &rtltest::configuration(GetParam());
   const accel::AcceleratorConfig& config = conf->config;
   const unsigned seed =
       20261216u + static_cast<unsigned>(std::hash<std::string>{}(GetParam()) % 1000);
@@ -240,14 +233,9 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
   EXPECT_GT(refused, 10);
 }
 
-std::vector<std::string> configuration_names() {
-  std::vector<std::string> v;
-  for (const auto& c : rtl_configurations()) v.push_back(c.name);
-  return v;
-}
-
-INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator, ::testing::ValuesIn(configuration_names()),
-                         [](const auto& param_info) { return param_info.param; });
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator,
+                         ::testing::ValuesIn(rtltest::configuration_names()),
+                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
 
 }  // namespace
 }  // namespace nlocsm::rtlsim

@@ -12,11 +12,14 @@
 #include "nlocsm/accel/accelerator_model.hpp"
 #include "nlocsm/rtlsim/rtl_bus.hpp"
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
+#include "rtl_test_support.hpp"
 
 namespace nlocsm::rtlsim {
 namespace {
 
 namespace reg = accel::reg;
+using rtltest::cycles;
+using rtltest::results;
 using accel::AcceleratorBus;
 using accel::StreamChannel;
 
@@ -48,26 +51,10 @@ void load_call(AcceleratorBus& bus, const accel::AcceleratorConfig& c, int point
   bus.write_register(reg::kTarget, 1u << c.datapath.value_frac);
 }
 
-std::vector<std::uint32_t> results(AcceleratorBus& bus) {
-  std::vector<std::uint32_t> v{bus.read_register(reg::kScoreLo)};
-  for (std::uint32_t a = reg::kResults; a < reg::kResults + 80; a += 4) {
-    v.push_back(bus.read_register(a));
-  }
-  return v;
-}
-
-std::uint64_t cycles(AcceleratorBus& bus) {
-  return bus.read_register(reg::kCyclesLo) |
-         (std::uint64_t{bus.read_register(reg::kCyclesHi)} << 32);
-}
-
 class RtlBusProtocol : public ::testing::TestWithParam<std::string> {
  protected:
   const accel::AcceleratorConfig& config() const {
-    for (const auto& c : rtl_configurations()) {
-      if (c.name == GetParam()) return c.config;
-    }
-    throw std::logic_error("no configuration " + GetParam());
+    return rtltest::configuration(GetParam()).config;
   }
 };
 
@@ -263,14 +250,132 @@ TEST_P(RtlBusProtocol, ByteStrobesAndResponses) {
   EXPECT_THROW(bus.read_register(0x1000), std::out_of_range);
 }
 
-std::vector<std::string> configuration_names() {
-  std::vector<std::string> v;
-  for (const auto& c : rtl_configurations()) v.push_back(c.name);
-  return v;
+// Null beats (TKEEP 0) carry nothing: inside a transfer they are skipped, with TLAST they end it,
+// and alone they are an empty transfer; a map that fills the memory exactly, ended by a null
+// beat, is no overflow.
+TEST_P(RtlBusProtocol, NullBeatsCarryNothing) {
+  const accel::AcceleratorConfig& c = config();
+  RtlBus bus(c);
+  using Beat = RtlBus::StreamBeat;
+  // 16 cells in four beats with null beats between and a null TLAST at the end.
+  std::vector<Beat> beats;
+  for (std::uint32_t b = 0; b < 4; ++b) {
+    beats.push_back({0x04030201u * (b + 1), 0xF, false});
+    beats.push_back({0xDEADBEEFu, 0x0, false});
+  }
+  beats.push_back({0, 0x0, true});
+  bus.stream_beats(StreamChannel::kMap, beats);
+  // A scan of two points with a null beat between x and y.
+  const auto scan = scan_bytes({{1, 2}, {3, 3}}, c.datapath.coordinate_frac);
+  std::vector<Beat> scan_beats;
+  for (std::size_t k = 0; k < scan.size(); k += 4) {
+    std::uint32_t w = 0;
+    for (int b = 0; b < 4; ++b) w |= std::uint32_t{scan[k + b]} << (8 * b);
+    scan_beats.push_back({w, 0xF, k + 4 == scan.size()});
+    if (k == 0) scan_beats.push_back({0x55555555u, 0x0, false});
+  }
+  bus.stream_beats(StreamChannel::kScan, scan_beats);
+  accel::AcceleratorModel model(c);
+  std::vector<std::uint8_t> cells;
+  for (std::uint32_t b = 0; b < 4; ++b) {
+    for (std::uint32_t k = 0; k < 4; ++k) cells.push_back(static_cast<std::uint8_t>((k + 1) * (b + 1)));
+  }
+  model.stream(StreamChannel::kMap, cells);
+  model.stream(StreamChannel::kScan, scan);
+  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+    b->write_register(reg::kMapRowLen, 4);
+    b->write_register(reg::kMapRows, 4);
+    b->write_register(reg::kPoints, 2);
+    b->write_register(reg::kCtrl, reg::kCtrlStart);
+    b->wait_for_interrupt();
+    EXPECT_EQ(b->read_register(reg::kStatus), reg::kStatusDone);  // sizes agree: accepted
+  }
+  EXPECT_EQ(bus.read_register(reg::kScoreLo), model.read_register(reg::kScoreLo));
+  EXPECT_GT(model.read_register(reg::kScoreLo), 0u);
+  // An empty transfer: size 0, so a 4 x 4 map is refused.
+  bus.write_register(reg::kStatus, reg::kStatusDone);
+  const Beat empty{0, 0, true};
+  bus.stream_beats(StreamChannel::kMap, {&empty, 1});
+  bus.write_register(reg::kCtrl, reg::kCtrlStart);
+  bus.wait_for_interrupt();
+  EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusDone | reg::kStatusError);
+  bus.write_register(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  // The whole memory, then a null TLAST beat: no overflow.
+  std::vector<Beat> full(c.memory.map_bytes / 4, Beat{0x01010101u, 0xF, false});
+  full.push_back({0, 0, true});
+  bus.stream_beats(StreamChannel::kMap, full);
+  EXPECT_EQ(bus.read_register(reg::kStatus), 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol, ::testing::ValuesIn(configuration_names()),
-                         [](const auto& param_info) { return param_info.param; });
+// A master that overlaps its transactions: the next write's address and data offered while the
+// previous response waits, reads alongside. Every write lands, in order, and every read answers.
+TEST_P(RtlBusProtocol, OverlappedTransactionsAllComplete) {
+  for (double p : {0.0, 0.5}) {
+    RtlBusOptions o;
+    o.stall_probability = p;
+    o.stall_seed = 5;
+    RtlBus bus(config(), o);
+    std::vector<RtlBus::RegisterWrite> writes;
+    for (std::uint32_t k = 0; k < 40; ++k) {
+      writes.push_back({reg::kMapRowLen, 1000 + k, 0xF});
+      writes.push_back({reg::kPoints, 2000 + k, 0xF});
+    }
+    writes.push_back({0x38, 1, 0xF});  // unmapped: SLVERR, in its place
+    const std::vector<std::uint32_t> reads(30, reg::kMapRows);
+    const RtlBus::Responses r = bus.transact(writes, reads);
+    ASSERT_EQ(r.write_responses.size(), writes.size());
+    for (std::size_t k = 0; k + 1 < writes.size(); ++k) EXPECT_EQ(r.write_responses[k], 0u) << k;
+    EXPECT_EQ(r.write_responses.back(), 2u);
+    ASSERT_EQ(r.read_data.size(), reads.size());
+    for (std::uint32_t v : r.read_data) EXPECT_EQ(v, 0u);  // MAP_ROWS was never written
+    EXPECT_EQ(bus.read_register(reg::kMapRowLen), 1039u);
+    EXPECT_EQ(bus.read_register(reg::kPoints), 2039u);
+  }
+}
+
+// Search candidates near the end of the coordinate format saturate there, in both: the pose
+// sits a few cells below the largest coordinate and the points far negative, so that they land
+// on the map; candidates beyond the end all see the same saturated pose (a tie).
+TEST_P(RtlBusProtocol, SearchSaturatesAtTheFormatsEnd) {
+  const accel::AcceleratorConfig& c = config();
+  RtlBus bus(c);
+  accel::AcceleratorModel model(c);
+  const int frac = c.datapath.coordinate_frac;
+  const std::int64_t cell = std::int64_t{1} << frac;
+  const std::int64_t max_cells = c.datapath.coordinate().max_raw() >> frac;  // 32767
+  std::vector<std::pair<int, int>> pts;
+  for (int k = 0; k < 9; ++k) pts.emplace_back(static_cast<int>(-max_cells + 5 + k % 4), 2 + k);
+  std::vector<std::uint8_t> cells(256);
+  for (std::size_t k = 0; k < cells.size(); ++k) cells[k] = static_cast<std::uint8_t>(k * 13);
+  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+    b->stream(StreamChannel::kMap, cells);
+    b->write_register(reg::kMapRowLen, 16);
+    b->write_register(reg::kMapRows, 16);
+    b->stream(StreamChannel::kScan, scan_bytes(pts, frac));
+    b->write_register(reg::kPoints, 9);
+    b->write_register(reg::kPoseTheta, 0);
+    b->write_register(reg::kPoseY, static_cast<std::uint32_t>(cell));
+    b->write_register(reg::kSearchSteps, 6);
+  }
+  std::uint32_t nonzero = 0;
+  for (std::int64_t below : {0, 1, 3, 5}) {
+    for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+      b->write_register(reg::kPoseX, static_cast<std::uint32_t>((max_cells - below) * cell));
+      b->write_register(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeSearch);
+      b->wait_for_interrupt();
+      b->write_register(reg::kStatus, reg::kStatusDone);
+    }
+    EXPECT_EQ(results(bus), results(model)) << below << " cells below the end";
+    EXPECT_EQ(bus.read_register(reg::kBestOffset), model.read_register(reg::kBestOffset));
+    EXPECT_EQ(cycles(bus), cycles(model));
+    nonzero += model.read_register(reg::kScoreLo) > 0;
+  }
+  EXPECT_EQ(nonzero, 4u);  // the points do land on the map
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol,
+                         ::testing::ValuesIn(rtltest::configuration_names()),
+                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
 
 }  // namespace
 }  // namespace nlocsm::rtlsim

@@ -19,6 +19,7 @@
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
 #include "nlocsm/scan_matcher.hpp"
 #include "nlocsm/sim/scenes.hpp"
+#include "rtl_test_support.hpp"
 #include "test_support.hpp"
 
 namespace nlocsm::rtlsim {
@@ -29,10 +30,7 @@ namespace fs = std::filesystem;
 class RtlEngine : public ::testing::TestWithParam<std::string> {
  protected:
   const accel::AcceleratorConfig& config() const {
-    for (const auto& c : rtl_configurations()) {
-      if (c.name == GetParam()) return c.config;
-    }
-    throw std::logic_error("no configuration " + GetParam());
+    return rtltest::configuration(GetParam()).config;
   }
 };
 
@@ -74,14 +72,9 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
   }
 }
 
-std::vector<std::string> configuration_names() {
-  std::vector<std::string> v;
-  for (const auto& c : rtl_configurations()) v.push_back(c.name);
-  return v;
-}
-
-INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine, ::testing::ValuesIn(configuration_names()),
-                         [](const auto& param_info) { return param_info.param; });
+INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine,
+                         ::testing::ValuesIn(rtltest::configuration_names()),
+                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
 
 // The named datapaths of accelerator_config.hpp each have an RTL build, in both pipelines for the
 // paper's widths.

@@ -17,6 +17,7 @@
 #include "Vcoordinate_unit_pipelined.h"
 #include "Vcoordinate_unit_shared.h"
 #include "Vcordic.h"
+#include "Vcordic_precise.h"
 #include "Vgradient_unit_pipelined.h"
 #include "Vgradient_unit_shared.h"
 #include "Vmap_read_controller_pipelined.h"
@@ -39,10 +40,16 @@ std::uint64_t bits_of(std::int64_t v, int bits) {
   return static_cast<std::uint64_t>(v) & (bits == 64 ? ~0ull : ((1ull << bits) - 1));
 }
 
+// A unit whose registers start random (`--x-initial unique`): nothing may rely on zeros.
 template <class M>
 struct Unit {
   VerilatedContext context;
-  std::unique_ptr<M> m = std::make_unique<M>(&context, "unit");
+  std::unique_ptr<M> m;
+  Unit() {
+    context.randReset(2);
+    context.randSeed(12);
+    m = std::make_unique<M>(&context, "unit");
+  }
   void tick() {
     m->clk = 0;
     m->eval();
@@ -71,24 +78,25 @@ unsigned seed_for(const char* test) {
   return s;
 }
 
-TEST(RtlCordic, EqualsTheModelOverTheAngleRegister) {
-  const Cordic model(kPaper.sincos(), kPaper.cordic_iterations, kPaper.angle_bits());
-  const FixedFormat angle = kPaper.angle();
-  Unit<Vcordic> u;
+// The CORDIC of `d`'s widths, every `step`-th value of its angle register and the edges.
+template <class M>
+void run_cordic(const DatapathConfig& d, std::int64_t step, int at_least) {
+  const Cordic model(d.sincos(), d.cordic_iterations, d.angle_bits());
+  const FixedFormat angle = d.angle();
+  Unit<M> u;
   u.m->rst = 1;
   u.tick();
   u.tick();
   u.m->rst = 0;
   std::vector<std::int64_t> angles;
-  const double scale = std::ldexp(1.0, kPaper.angle_bits());
-  for (double edge :
-       {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi, -std::numbers::pi}) {
+  const double scale = std::ldexp(1.0, d.angle_bits());
+  for (double edge : {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi,
+                      -std::numbers::pi}) {
     const auto raw = static_cast<std::int64_t>(std::llround(edge * scale));
-    for (int d = -3; d <= 3; ++d) angles.push_back(raw + d);
+    for (int k = -3; k <= 3; ++k) angles.push_back(raw + k);
   }
-  // Dense sweep over [-4, 4): every 37th value (prime step, so every residue of the low bits
-  // occurs), and both ends.
-  for (std::int64_t a = angle.min_raw(); a <= angle.max_raw(); a += 37) angles.push_back(a);
+  // A prime step, so that every residue of the low bits occurs, and both ends.
+  for (std::int64_t a = angle.min_raw(); a <= angle.max_raw(); a += step) angles.push_back(a);
   angles.push_back(angle.max_raw());
   int compared = 0;
   for (std::int64_t a : angles) {
@@ -102,14 +110,20 @@ TEST(RtlCordic, EqualsTheModelOverTheAngleRegister) {
     ++clocks;
     ASSERT_EQ(clocks, model.latency_cycles());
     const SinCos want = model.compute(a);
-    const std::int64_t s = sext(u.m->sin_out, kPaper.sincos_bits),
-                       c = sext(u.m->cos_out, kPaper.sincos_bits);
+    const std::int64_t s = sext(u.m->sin_out, d.sincos_bits), c = sext(u.m->cos_out, d.sincos_bits);
     const double rad = static_cast<double>(a) / scale;
     ASSERT_EQ(s, want.sin) << "angle raw " << a << " (" << rad << " rad)";
     ASSERT_EQ(c, want.cos) << "angle raw " << a << " (" << rad << " rad)";
     ++compared;
   }
-  EXPECT_GT(compared, 28000);
+  EXPECT_GT(compared, at_least);
+}
+
+TEST(RtlCordic, EqualsTheModelOverTheAngleRegister) {
+  run_cordic<Vcordic>(kPaper, 37, 28000);
+}
+TEST(RtlCordic, PreciseWidthsEqualTheModel) {
+  run_cordic<Vcordic_precise>(precise_datapath(), 1009, 33000);
 }
 
 // The coordinate unit: S_i and dS_i/dtheta from a point, the pose and sin/cos.
@@ -301,6 +315,90 @@ TEST(RtlMatrixMultiplier, PipelinedEqualsTheModel) {
   run_multiplier<Vmatrix_multiplier_pipelined>(true, "multiplier pipelined");
 }
 
+// The map read controller with its memory: the four cells around S_i, masked outside the map,
+// and the values passed on, on maps of random shapes (one row of the whole memory included)
+// and points inside, around and far outside them.
+template <class M>
+void run_map_read(bool pipelined, const char* name) {
+  const unsigned seed = seed_for(name);
+  std::mt19937_64 rng(seed);
+  const FixedPointDatapath dp(kPaper);
+  const FixedFormat cf = kPaper.coordinate();
+  const std::uint32_t capacity = MemoryConfig{}.map_bytes;
+  Unit<M> u;
+  int compared = 0;
+  const std::pair<std::int64_t, std::int64_t> shapes[] = {
+      {37, 21}, {1, 1}, {200, 320}, {512, 512}, {capacity, 1}, {1, capacity}, {3, 1000}};
+  for (const auto& [width, height] : shapes) {
+    // Write the map through the stream port: random cells, a word per clock.
+    MapMemory map;
+    map.row_len = width;
+    map.rows = height;
+    map.cells.resize(static_cast<std::size_t>(width * height));
+    for (auto& c : map.cells) c = static_cast<std::uint8_t>(rng());
+    u.m->wr_en = 1;
+    for (std::size_t w = 0; 4 * w < map.cells.size(); ++w) {
+      std::uint32_t word = 0;
+      for (std::size_t k = 0; k < 4 && 4 * w + k < map.cells.size(); ++k)
+        word |= std::uint32_t{map.cells[4 * w + k]} << (8 * k);
+      u.m->wr_word = static_cast<std::uint16_t>(w);
+      u.m->wr_data = word;
+      u.m->wr_keep = 0xF;
+      u.tick();
+    }
+    u.m->wr_en = 0;
+    u.m->row_len = static_cast<std::uint32_t>(width);
+    u.m->rows = static_cast<std::uint32_t>(height);
+    std::vector<CoordinateOutput> ins(4000);
+    for (auto& c : ins) {
+      auto coord = [&](std::int64_t extent) {
+        const int pick = std::uniform_int_distribution<int>(0, 9)(rng);
+        const std::int64_t lo = -(4 << 8), hi = (std::min<std::int64_t>(extent, 30000) + 4) << 8;
+        return pick < 8 ? std::uniform_int_distribution<std::int64_t>(lo, hi)(rng)
+                        : random_raw(rng, cf);
+      };
+      c.sx = coord(width);
+      c.sy = coord(height);
+      c.dsx = random_raw(rng, cf);
+      c.dsy = random_raw(rng, cf);
+    }
+    const int latency = pipelined ? 6 : 0;
+    for (std::size_t k = 0; k < ins.size() + latency; ++k) {
+      if (k < ins.size()) {
+        u.m->sx = static_cast<std::uint32_t>(bits_of(ins[k].sx, cf.bits));
+        u.m->sy = static_cast<std::uint32_t>(bits_of(ins[k].sy, cf.bits));
+        u.m->dsx = static_cast<std::uint32_t>(bits_of(ins[k].dsx, cf.bits));
+        u.m->dsy = static_cast<std::uint32_t>(bits_of(ins[k].dsy, cf.bits));
+      }
+      pipelined ? u.tick() : u.slot();
+      const long out = pipelined ? static_cast<long>(k) - latency + 1 : static_cast<long>(k);
+      if (out < 0 || out >= static_cast<long>(ins.size())) continue;
+      const CoordinateOutput& c = ins[static_cast<std::size_t>(out)];
+      const MapReadOutput want = dp.map_read_controller(c, map);
+      const std::uint8_t got[4] = {u.m->cell_00, u.m->cell_10, u.m->cell_01, u.m->cell_11};
+      for (int q = 0; q < 4; ++q) {
+        ASSERT_EQ(got[q], want.cells[q]) << "cell " << q << ", seed " << seed << ", map " << width
+                                         << " x " << height << ", S (" << c.sx << ", " << c.sy
+                                         << ") raw";
+      }
+      const std::int64_t mask = (std::int64_t{1} << kPaper.coordinate_frac) - 1;
+      ASSERT_EQ(u.m->frac_x, static_cast<std::uint32_t>(c.sx & mask));
+      ASSERT_EQ(u.m->frac_y, static_cast<std::uint32_t>(c.sy & mask));
+      ASSERT_EQ(sext(u.m->dsx_out, cf.bits), c.dsx);
+      ASSERT_EQ(sext(u.m->dsy_out, cf.bits), c.dsy);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 7 * 4000);
+}
+
+TEST(RtlMapReadController, SharedEqualsTheModel) {
+  run_map_read<Vmap_read_controller_shared>(false, "map read shared");
+}
+TEST(RtlMapReadController, PipelinedEqualsTheModel) {
+  run_map_read<Vmap_read_controller_pipelined>(true, "map read pipelined");
+}
+
 // The matrix MAC over runs of points, some long enough with full-range j to saturate the
 // accumulators; and the score of coarse mode. Points without mac_en must not count.
 template <class M>
@@ -311,7 +409,7 @@ void run_mac(bool pipelined, const char* name) {
   const FixedFormat rf = kPaper.residual(), jf = kPaper.jacobian(), af = kPaper.accumulator();
   Unit<M> u;
   const int delay = pipelined ? 5 : 0;  // clocks from the operands to the accumulating clock
-  int saturated_runs = 0;
+  int saturated_runs = 0, saturated_low = 0;
   for (int run = 0; run < 60; ++run) {
     const bool extreme = run % 5 == 0;
     const int n = extreme ? 700 : std::uniform_int_distribution<int>(1, 512)(rng);
@@ -323,11 +421,15 @@ void run_mac(bool pipelined, const char* name) {
       bool counts;
     };
     std::vector<In> ins(static_cast<std::size_t>(n));
+    // Extreme runs: full-range j of random signs (H's diagonal saturates high), or j1, j3 at
+    // the top and j2 at the bottom of the format (H01 and H12 saturate low).
+    const bool opposite = extreme && run % 10 == 5;
     for (auto& in : ins) {
       for (auto& v : in.j.j) {
         v = extreme ? (std::uniform_int_distribution<int>(0, 1)(rng) ? jf.max_raw() : jf.min_raw())
                     : std::uniform_int_distribution<std::int64_t>(-(1 << 14), 1 << 14)(rng);
       }
+      if (opposite) in.j.j = {jf.max_raw(), jf.min_raw(), jf.max_raw()};
       in.f = extreme ? rf.max_raw() : random_raw(rng, rf);
       in.cell = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(0, 255)(rng));
       in.counts = std::uniform_int_distribution<int>(0, 9)(rng) != 0;
@@ -342,6 +444,7 @@ void run_mac(bool pipelined, const char* name) {
         want.score += in.cell;
     }
     // Clear and start (one candidate: no search), then the points.
+    u.m->rst = 0;
     u.m->clear = 1;
     u.m->start = 1;
     u.m->search = 0;
@@ -370,7 +473,7 @@ void run_mac(bool pipelined, const char* name) {
                                   sext(u.m->h33, af.bits), sext(u.m->h12, af.bits),
                                   sext(u.m->h13, af.bits), sext(u.m->h23, af.bits),
                                   sext(u.m->k1, af.bits),  sext(u.m->k2, af.bits),
-                                  sext(u.m->k3, af.bits),  sext(u.m->e, af.bits)};
+                                  sext(u.m->k3, af.bits),  sext(u.m->sum_f2, af.bits)};
     const std::int64_t exp[10] = {want.h_diag[0], want.h_diag[1], want.h_diag[2], want.h_off[0],
                                   want.h_off[1],  want.h_off[2],  want.k[0],      want.k[1],
                                   want.k[2],      want.e};
@@ -380,8 +483,12 @@ void run_mac(bool pipelined, const char* name) {
     }
     ASSERT_EQ(u.m->score, want.score) << "score, seed " << seed << ", run " << run;
     saturated_runs += hessian && want.h_diag[0] == af.max_raw();
+    saturated_low += hessian && want.h_off[0] == af.min_raw() && want.h_off[2] == af.min_raw();
   }
-  EXPECT_GT(saturated_runs, 0);  // the saturating runs did saturate
+  // The saturating runs did saturate, both ways (K and sum f^2 cannot: 700 points of j f and f^2
+  // stay far inside 41 integer bits).
+  EXPECT_GT(saturated_runs, 0);
+  EXPECT_GT(saturated_low, 0);
 }
 
 TEST(RtlMatrixMac, SharedEqualsTheModel) {

@@ -43,14 +43,12 @@ class AcceleratorDriver final : public MatchingEngine {
   /// translations of the window; the host keeps the best over the angles by the same rule
   /// (BestCandidate). Windows wider than kSearchStepsMax cells run the host loop of score().
   CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window) override;
+  std::size_t point_capacity() const override { return config_.memory.scan_points; }
   /// H and K exactly as the accelerator returns them: cells and radians (no host scaling).
   HessianDerivs hessian_derivs_in_cells(const Pose2D& pose, float target);
 
   const CycleLedger& ledger() const { return ledger_; }
   void reset_ledger() { ledger_ = {}; }
-  /// True when every map level so far fitted the map memory whole (no window was needed) and
-  /// every scan the scan memory.
-  bool fits_local_memory() const { return fits_; }
 
  protected:
   double map_cell_size() const override { return level_->cell_size(); }
@@ -79,7 +77,6 @@ class AcceleratorDriver final : public MatchingEngine {
   double resident_scan_cell_ = 0.0;
   std::size_t resident_scan_size_ = 0;
   CycleLedger ledger_;
-  bool fits_ = true;
 };
 
 /// The driver and the accelerator behind its bus in one engine: the C++ model
@@ -99,6 +96,7 @@ class FixedPointEngine final : public MatchingEngine {
   CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window) override {
     return driver_->search(center, window);
   }
+  std::size_t point_capacity() const override { return driver_->point_capacity(); }
 
   AcceleratorDriver& driver() { return *driver_; }
   AcceleratorBus& bus() { return *bus_; }

@@ -38,6 +38,6 @@ std::vector<int> stages_of(EngineMode mode);
 /// Simulates `points` points clock by clock and returns when each stage of each point ran.
 PipelineRun simulate_pipeline(const TimingConfig& timing, EngineMode mode, int points);
 /// The same count in closed form: (points - 1) * interval + latency (0 for no point).
-std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, int points);
+std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, std::int64_t points);
 
 }  // namespace nlocsm::accel

@@ -10,6 +10,7 @@
 #include <random>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "nlocsm/accel/accelerator_bus.hpp"
 #include "nlocsm/accel/accelerator_config.hpp"
@@ -25,6 +26,8 @@ struct RtlBusOptions {
   std::string trace_path;
   /// wait_for_interrupt() gives up after this many clocks.
   std::uint64_t interrupt_timeout = 50'000'000;
+  /// Seed of the random values registers and memories start with before reset.
+  std::uint64_t initial_state_seed = 1;
 };
 
 class RtlTop;  // the simulated top (src/rtlsim/rtl_top.hpp)
@@ -47,6 +50,26 @@ class RtlBus final : public accel::AcceleratorBus {
   /// A write with byte strobes; returns BRESP.
   std::uint32_t write_register_strobed(std::uint32_t address, std::uint32_t value,
                                        std::uint8_t strobes);
+
+  struct RegisterWrite {
+    std::uint32_t address = 0, value = 0;
+    std::uint8_t strobes = 0xF;
+  };
+  struct Responses {
+    std::vector<std::uint32_t> write_responses;  ///< BRESP of each write, in order
+    std::vector<std::uint32_t> read_data, read_responses;
+  };
+  /// Writes and reads at once, as a master that overlaps them: each next address or data is
+  /// offered as soon as the previous one is taken (before its response), reads alongside.
+  Responses transact(std::span<const RegisterWrite> writes, std::span<const std::uint32_t> reads);
+
+  struct StreamBeat {
+    std::uint32_t data = 0;
+    std::uint8_t keep = 0;
+    bool last = false;
+  };
+  /// Beats as given (TKEEP and TLAST included); returns the clocks they took.
+  std::uint64_t stream_beats(accel::StreamChannel channel, std::span<const StreamBeat> beats);
   /// A start written without waiting for the interrupt (tests of a start while busy).
   void start_without_waiting(bool hessian);
   /// Idle clocks.
