@@ -201,9 +201,9 @@ int run_timing_cmd(const AccelOptions& o) {
       {"power_source",
        "the paper's figures (0.79 W at 100 MHz FPGA, 11.2 mW at 116 MHz ASIC), not measurements"}};
   const accel::EngineFactory make = engine_factory(o.engine);
-  // paper: the options' interval (6 clocks per point by default); pipelined: one point per clock; both as the options set them (search
-  // mode unless --host-search). paper_host: the paper configuration driven as the paper
-  // describes its host, one score call per candidate pose.
+  // paper: the options' interval (6 clocks per point by default); pipelined: one point per clock;
+  // both as the options set them (search mode unless --host-search). paper_host: the paper
+  // configuration driven as the paper describes its host, one score call per candidate pose.
   accel::AcceleratorConfig paper = o.config;
   accel::AcceleratorConfig pipelined = paper;
   pipelined.timing.initiation_interval = 1;

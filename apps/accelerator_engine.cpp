@@ -19,8 +19,8 @@ std::unique_ptr<accel::FixedPointEngine> make_accelerator_engine(
 #ifdef NLOCSM_HAVE_RTL
   rtlsim::RtlBusOptions options;
   options.trace_path = trace;
-  return std::make_unique<accel::FixedPointEngine>(std::make_unique<rtlsim::RtlBus>(config, options),
-                                                   config);
+  return std::make_unique<accel::FixedPointEngine>(
+      std::make_unique<rtlsim::RtlBus>(config, options), config);
 #else
   throw std::runtime_error(
       "--engine rtl: this build has no RTL simulation (verilator was not found when it was "

@@ -22,6 +22,7 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& config);
 /// simulation, with an FST waveform in `trace` when it is not empty). Throws with a clear
 /// message when the build has no RTL simulation or none of these parameters.
 std::unique_ptr<accel::FixedPointEngine> make_accelerator_engine(
-    const std::string& engine, const accel::AcceleratorConfig& config, const std::string& trace = "");
+    const std::string& engine, const accel::AcceleratorConfig& config,
+    const std::string& trace = "");
 
 }  // namespace nlocsm::app

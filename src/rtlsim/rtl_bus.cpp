@@ -16,8 +16,8 @@ std::unique_ptr<RtlTop> make_top(const std::string& name, std::uint64_t seed) {
   static const std::vector<
       std::pair<std::string, std::function<std::unique_ptr<RtlTop>(std::uint64_t)>>>
       factories = {
-#define NLOCSM_RTL_FACTORY(ident, name, overrides) \
-  {name, [](std::uint64_t s) {                      \
+#define NLOCSM_RTL_FACTORY(ident, name, overrides)                               \
+  {name, [](std::uint64_t s) {                                                   \
      return std::unique_ptr<RtlTop>(new VerilatedTop<Vnlocsm_accel_##ident>(s)); \
    }},
           NLOCSM_RTL_MODELS(NLOCSM_RTL_FACTORY)

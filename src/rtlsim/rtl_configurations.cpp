@@ -79,9 +79,9 @@ const std::vector<RtlConfiguration>& rtl_configurations() {
   static const std::vector<RtlConfiguration> all = [] {
     std::vector<RtlConfiguration> v;
 #define NLOCSM_ADD_CONFIGURATION(ident, name, overrides) \
-  {                                                       \
-    const RtlParameters p = parse_overrides(overrides);   \
-    v.push_back({name, p, config_of(p)});                 \
+  {                                                      \
+    const RtlParameters p = parse_overrides(overrides);  \
+    v.push_back({name, p, config_of(p)});                \
   }
     NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
 #undef NLOCSM_ADD_CONFIGURATION

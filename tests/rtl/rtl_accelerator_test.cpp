@@ -21,9 +21,9 @@ namespace nlocsm::rtlsim {
 namespace {
 
 namespace reg = accel::reg;
-using rtltest::cycles;
 using accel::AcceleratorBus;
 using accel::StreamChannel;
+using rtltest::cycles;
 
 // The same bus operations on the model and on the RTL.
 struct Pair {
@@ -235,7 +235,9 @@ TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
 
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator,
                          ::testing::ValuesIn(rtltest::configuration_names()),
-                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
+                         [](const auto& param_info) {
+                           return rtltest::test_name(param_info.param);
+                         });
 
 }  // namespace
 }  // namespace nlocsm::rtlsim

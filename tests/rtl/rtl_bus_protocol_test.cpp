@@ -18,10 +18,10 @@ namespace nlocsm::rtlsim {
 namespace {
 
 namespace reg = accel::reg;
-using rtltest::cycles;
-using rtltest::results;
 using accel::AcceleratorBus;
 using accel::StreamChannel;
+using rtltest::cycles;
+using rtltest::results;
 
 std::vector<std::uint8_t> scan_bytes(const std::vector<std::pair<int, int>>& cells, int frac) {
   std::vector<std::uint8_t> b;
@@ -278,11 +278,13 @@ TEST_P(RtlBusProtocol, NullBeatsCarryNothing) {
   accel::AcceleratorModel model(c);
   std::vector<std::uint8_t> cells;
   for (std::uint32_t b = 0; b < 4; ++b) {
-    for (std::uint32_t k = 0; k < 4; ++k) cells.push_back(static_cast<std::uint8_t>((k + 1) * (b + 1)));
+    for (std::uint32_t k = 0; k < 4; ++k)
+      cells.push_back(static_cast<std::uint8_t>((k + 1) * (b + 1)));
   }
   model.stream(StreamChannel::kMap, cells);
   model.stream(StreamChannel::kScan, scan);
-  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+  for (AcceleratorBus* b :
+       {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
     b->write_register(reg::kMapRowLen, 4);
     b->write_register(reg::kMapRows, 4);
     b->write_register(reg::kPoints, 2);
@@ -347,7 +349,8 @@ TEST_P(RtlBusProtocol, SearchSaturatesAtTheFormatsEnd) {
   for (int k = 0; k < 9; ++k) pts.emplace_back(static_cast<int>(-max_cells + 5 + k % 4), 2 + k);
   std::vector<std::uint8_t> cells(256);
   for (std::size_t k = 0; k < cells.size(); ++k) cells[k] = static_cast<std::uint8_t>(k * 13);
-  for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+  for (AcceleratorBus* b :
+       {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
     b->stream(StreamChannel::kMap, cells);
     b->write_register(reg::kMapRowLen, 16);
     b->write_register(reg::kMapRows, 16);
@@ -359,7 +362,8 @@ TEST_P(RtlBusProtocol, SearchSaturatesAtTheFormatsEnd) {
   }
   std::uint32_t nonzero = 0;
   for (std::int64_t below : {0, 1, 3, 5}) {
-    for (AcceleratorBus* b : {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
+    for (AcceleratorBus* b :
+         {static_cast<AcceleratorBus*>(&bus), static_cast<AcceleratorBus*>(&model)}) {
       b->write_register(reg::kPoseX, static_cast<std::uint32_t>((max_cells - below) * cell));
       b->write_register(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeSearch);
       b->wait_for_interrupt();
@@ -375,7 +379,9 @@ TEST_P(RtlBusProtocol, SearchSaturatesAtTheFormatsEnd) {
 
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol,
                          ::testing::ValuesIn(rtltest::configuration_names()),
-                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
+                         [](const auto& param_info) {
+                           return rtltest::test_name(param_info.param);
+                         });
 
 }  // namespace
 }  // namespace nlocsm::rtlsim

@@ -74,7 +74,9 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
 
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine,
                          ::testing::ValuesIn(rtltest::configuration_names()),
-                         [](const auto& param_info) { return rtltest::test_name(param_info.param); });
+                         [](const auto& param_info) {
+                           return rtltest::test_name(param_info.param);
+                         });
 
 // The named datapaths of accelerator_config.hpp each have an RTL build, in both pipelines for the
 // paper's widths.

@@ -90,8 +90,8 @@ void run_cordic(const DatapathConfig& d, std::int64_t step, int at_least) {
   u.m->rst = 0;
   std::vector<std::int64_t> angles;
   const double scale = std::ldexp(1.0, d.angle_bits());
-  for (double edge : {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi,
-                      -std::numbers::pi}) {
+  for (double edge :
+       {0.0, std::numbers::pi / 2, -std::numbers::pi / 2, std::numbers::pi, -std::numbers::pi}) {
     const auto raw = static_cast<std::int64_t>(std::llround(edge * scale));
     for (int k = -3; k <= 3; ++k) angles.push_back(raw + k);
   }
@@ -377,9 +377,9 @@ void run_map_read(bool pipelined, const char* name) {
       const MapReadOutput want = dp.map_read_controller(c, map);
       const std::uint8_t got[4] = {u.m->cell_00, u.m->cell_10, u.m->cell_01, u.m->cell_11};
       for (int q = 0; q < 4; ++q) {
-        ASSERT_EQ(got[q], want.cells[q]) << "cell " << q << ", seed " << seed << ", map " << width
-                                         << " x " << height << ", S (" << c.sx << ", " << c.sy
-                                         << ") raw";
+        ASSERT_EQ(got[q], want.cells[q])
+            << "cell " << q << ", seed " << seed << ", map " << width << " x " << height << ", S ("
+            << c.sx << ", " << c.sy << ") raw";
       }
       const std::int64_t mask = (std::int64_t{1} << kPaper.coordinate_frac) - 1;
       ASSERT_EQ(u.m->frac_x, static_cast<std::uint32_t>(c.sx & mask));
