@@ -87,22 +87,9 @@ while [ $# -gt 0 ]; do
   esac
 done
 
-declare -A value
-order=()
-for p in "${params[@]+"${params[@]}"}"; do
-  name=${p%%=*}
-  val=${p#*=}
-  if [ "$name" = "$p" ] || ! [[ "$val" =~ ^-?[0-9]+$ ]]; then
-    echo "synth-ice40.sh: --param wants NAME=INTEGER, got '$p'" >&2
-    exit 2
-  fi
-  if ! grep -Eq "^\s*parameter\s+int\s+$name\s*=" "rtl/$TOP.sv"; then
-    echo "synth-ice40.sh: $TOP has no parameter $name" >&2
-    exit 2
-  fi
-  [ -n "${value[$name]+set}" ] || order+=("$name")
-  value[$name]=$val
-done
+# shellcheck source=scripts/rtl_params.sh
+. scripts/rtl_params.sh
+rtl_params synth-ice40.sh "$TOP" "${params[@]+"${params[@]}"}"
 for u in $soft_mul; do
   if ! grep -Eq "\) $u \(" "rtl/$TOP.sv"; then
     echo "synth-ice40.sh: $TOP has no instance $u" >&2

@@ -83,23 +83,9 @@ line=$(echo "$CONFIGS" | awk -v n="$config" '$1 == n { print; found = 1 } END { 
 params=(${line#"$config"})
 params+=("${extra[@]+"${extra[@]}"}")
 
-# Validate here: chparam's own error for a misspelt name is terse.
-declare -A value
-order=()
-for p in "${params[@]+"${params[@]}"}"; do
-  name=${p%%=*}
-  val=${p#*=}
-  if [ "$name" = "$p" ] || ! [[ "$val" =~ ^-?[0-9]+$ ]]; then
-    echo "synth.sh: --param wants NAME=INTEGER, got '$p'" >&2
-    exit 2
-  fi
-  if ! grep -Eq "^\s*parameter\s+int\s+$name\s*=" "rtl/$TOP.sv"; then
-    echo "synth.sh: $TOP has no parameter $name" >&2
-    exit 2
-  fi
-  [ -n "${value[$name]+set}" ] || order+=("$name")
-  value[$name]=$val
-done
+# shellcheck source=scripts/rtl_params.sh
+. scripts/rtl_params.sh
+rtl_params synth.sh "$TOP" "${params[@]+"${params[@]}"}"
 
 label=$config
 [ ${#extra[@]} -eq 0 ] || label="$config+$(IFS=+; echo "${extra[*]}")"

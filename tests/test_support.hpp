@@ -14,24 +14,7 @@ namespace nlocsm::testing {
 /// A pose uniformly drawn over cells with `clearance` metres of free space around them.
 inline Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance,
                                std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> ux(grid.origin().x(),
-                                            grid.origin().x() + grid.width() * grid.resolution());
-  std::uniform_real_distribution<double> uy(grid.origin().y(),
-                                            grid.origin().y() + grid.height() * grid.resolution());
-  std::uniform_real_distribution<double> ut(-3.14159, 3.14159);
-  const int r = static_cast<int>(std::ceil(clearance / grid.resolution()));
-  for (;;) {
-    const Pose2D p{ux(rng), uy(rng), ut(rng)};
-    const auto c = grid.world_to_cell({p.x, p.y});
-    if (!c || c->i < r || c->j < r || c->i >= grid.width() - r || c->j >= grid.height() - r)
-      continue;
-    bool clear = true;
-    for (int dj = -r; clear && dj <= r; ++dj) {
-      for (int di = -r; clear && di <= r; ++di)
-        clear = grid.probability({c->i + di, c->j + dj}) < 0.5f;
-    }
-    if (clear) return p;
-  }
+  return sim::random_free_pose(grid, clearance, rng);
 }
 
 inline double translation_error(const Pose2D& a, const Pose2D& b) {

@@ -94,27 +94,6 @@ AcceleratorConfig with_datapath(const DatapathConfig& d) {
   return c;
 }
 
-// The same search as the tests' random_free_pose: a pose with `clearance` of free cells around.
-Pose2D free_pose(const ProbabilityGrid& grid, double clearance, std::mt19937_64& rng) {
-  std::uniform_real_distribution<double> ux(grid.origin().x(),
-                                            grid.origin().x() + grid.width() * grid.resolution());
-  std::uniform_real_distribution<double> uy(grid.origin().y(),
-                                            grid.origin().y() + grid.height() * grid.resolution());
-  std::uniform_real_distribution<double> ut(-3.14159, 3.14159);
-  const int r = static_cast<int>(std::ceil(clearance / grid.resolution()));
-  for (;;) {
-    const Pose2D p{ux(rng), uy(rng), ut(rng)};
-    const auto c = grid.world_to_cell({p.x, p.y});
-    if (!c || c->i < r || c->j < r || c->i >= grid.width() - r || c->j >= grid.height() - r)
-      continue;
-    bool clear = true;
-    for (int dj = -r; clear && dj <= r; ++dj) {
-      for (int di = -r; clear && di <= r; ++di)
-        clear = grid.probability({c->i + di, c->j + dj}) < 0.5f;
-    }
-    if (clear) return p;
-  }
-}
 
 }  // namespace
 
@@ -493,7 +472,7 @@ WidthsRun run_widths(const WidthsOptions& o,
     corner_sets.push_back(make_pose_set(corner, corner_level, truth, o.poses, seed, true));
     if (o.indoor) {
       std::mt19937_64 rng(seed + 1000);
-      const Pose2D t = free_pose(indoor.grid, 0.3, rng);
+      const Pose2D t = sim::random_free_pose(indoor.grid, 0.3, rng);
       indoor_sets.push_back(make_pose_set(indoor, indoor_level, t, o.poses, seed, true));
     }
   }

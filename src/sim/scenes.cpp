@@ -1,5 +1,6 @@
 #include "nlocsm/sim/scenes.hpp"
 
+#include <cmath>
 #include <numbers>
 
 namespace nlocsm::sim {
@@ -43,6 +44,27 @@ Scene corridor() {
   s.world.add_rectangle({0.525, 0.525}, {30.525, 2.525});
   s.grid = s.world.rasterize(0.05, {0.0, 0.0}, 620, 60);
   return s;
+}
+
+Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> ux(grid.origin().x(),
+                                            grid.origin().x() + grid.width() * grid.resolution());
+  std::uniform_real_distribution<double> uy(grid.origin().y(),
+                                            grid.origin().y() + grid.height() * grid.resolution());
+  std::uniform_real_distribution<double> ut(-3.14159, 3.14159);
+  const int r = static_cast<int>(std::ceil(clearance / grid.resolution()));
+  for (;;) {
+    const Pose2D p{ux(rng), uy(rng), ut(rng)};
+    const auto c = grid.world_to_cell({p.x, p.y});
+    if (!c || c->i < r || c->j < r || c->i >= grid.width() - r || c->j >= grid.height() - r)
+      continue;
+    bool clear = true;
+    for (int dj = -r; clear && dj <= r; ++dj) {
+      for (int di = -r; clear && di <= r; ++di)
+        clear = grid.probability({c->i + di, c->j + dj}) < 0.5f;
+    }
+    if (clear) return p;
+  }
 }
 
 }  // namespace nlocsm::sim

@@ -1,6 +1,8 @@
 #pragma once
 // Built-in synthetic scenes (5 cm grids, walls on cell centres so the grid has no half-cell bias).
 
+#include <random>
+
 #include "nlocsm/sim/polygon_world.hpp"
 
 namespace nlocsm::sim {
@@ -20,5 +22,8 @@ Pose2D corner_initial();
 Scene indoor_scene();
 /// 2 m x 30 m featureless corridor along x: the x position is unobservable mid-corridor.
 Scene corridor();
+
+/// A pose uniformly drawn over cells with `clearance` metres of free space around them.
+Pose2D random_free_pose(const ProbabilityGrid& grid, double clearance, std::mt19937_64& rng);
 
 }  // namespace nlocsm::sim
