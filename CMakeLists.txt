@@ -70,13 +70,27 @@ target_link_libraries(nlocsm_accel PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
 add_library(nlocsm_accel_experiments src/accel/experiments.cpp)
 target_link_libraries(nlocsm_accel_experiments PUBLIC nlocsm_accel nlocsm_sim PRIVATE nlocsm_warnings)
 
+# SLAM front end: submaps, log-odds insertion, motion model (no I/O).
+add_library(nlocsm_slam
+  src/slam/slam_config.cpp
+  src/slam/occupancy_update_table.cpp
+  src/slam/submap.cpp
+  src/slam/motion_model.cpp
+  src/slam/slam_front_end.cpp)
+target_link_libraries(nlocsm_slam PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+
 # I/O: map_server maps, match-batch JSONL, PNG pictures.
+find_package(ZLIB REQUIRED)
 add_library(nlocsm_io
+  src/io/carmen_log.cpp
+  src/io/carmen_slam.cpp
+  src/io/slam_config_io.cpp
   src/io/map_io.cpp
   src/io/match_batch_io.cpp
   src/io/png_writer.cpp
   src/io/plot.cpp)
-target_link_libraries(nlocsm_io PUBLIC nlocsm_core PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(nlocsm_io PUBLIC nlocsm_core nlocsm_slam PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json
+                      ZLIB::ZLIB)
 target_include_directories(nlocsm_io PRIVATE ${STB_INCLUDE_DIR})
 
 # RTL simulation: Verilator models of rtl/ and the bus that drives them.
@@ -95,8 +109,9 @@ add_executable(nlocsm
   apps/match_command.cpp
   apps/demo_command.cpp
   apps/accel_command.cpp
-  apps/accelerator_engine.cpp)
-target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
+  apps/accelerator_engine.cpp
+  apps/slam_command.cpp)
+target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_slam nlocsm_accel nlocsm_accel_experiments nlocsm_io
                       nlocsm_sim nlocsm_warnings CLI11::CLI11 nlohmann_json::nlohmann_json)
 if(TARGET nlocsm_rtlsim)
   target_link_libraries(nlocsm PRIVATE nlocsm_rtlsim)

@@ -58,7 +58,7 @@ TEST(AcceleratorModel, RegistersStreamsAndErrors) {
 class HostLoopFloat final : public MatchingEngine {
  public:
   void set_map(const GridLevel& l) override { inner.set_map(l), level = &l; }
-  void set_scan(const PointBuffer& p) override { inner.set_scan(p); }
+  void set_scan(const PointBuffer& p) override { inner.set_scan(p), points = &p; }
   std::uint64_t score(const Pose2D& pose) override { return inner.score(pose); }
   HessianDerivs hessian_derivs(const Pose2D& p, float t) override {
     return inner.hessian_derivs(p, t);
@@ -68,6 +68,8 @@ class HostLoopFloat final : public MatchingEngine {
 
  protected:
   double map_cell_size() const override { return level->cell_size(); }
+  std::size_t scan_size() const override { return points ? points->size() : 0; }
+  const PointBuffer* points = nullptr;
 };
 
 TEST(MatchingEngine, HostSearchLoopEqualsTheVectorisedSearch) {

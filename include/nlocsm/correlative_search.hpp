@@ -32,20 +32,28 @@ inline std::size_t window_candidates(int n, int na) {
   return static_cast<std::size_t>(2 * n + 1) * (2 * n + 1) * (2 * na + 1);
 }
 
-/// The search's choice among candidates: the highest score, ties to the lowest rank (squared
-/// steps from the initial pose).
+/// The search's choice among candidates: the highest score (the sum of cells less the window's
+/// penalty), ties to the lowest rank (squared steps from the initial pose).
 struct BestCandidate {
-  std::uint64_t raw = 0;
-  long rank = -1;  ///< -1 until the first offer
-  bool offer(std::uint64_t candidate_raw, long candidate_rank) {
-    if (rank >= 0 && !(candidate_raw > raw || (candidate_raw == raw && candidate_rank < rank))) {
-      return false;
-    }
+  std::uint64_t raw = 0;  ///< the chosen candidate's sum of cells
+  double score = 0.0;     ///< raw less its penalty
+  long rank = -1;         ///< -1 until the first offer
+  bool offer(std::uint64_t candidate_raw, long candidate_rank, double penalty = 0.0) {
+    const double s = static_cast<double>(candidate_raw) - penalty;
+    if (rank >= 0 && !(s > score || (s == score && candidate_rank < rank))) return false;
     raw = candidate_raw;
+    score = s;
     rank = candidate_rank;
     return true;
   }
 };
+
+/// The penalty of a candidate (dx, dy, dtheta) from the initial pose for a scan of `points`.
+inline double search_penalty(const SearchWindow& w, std::size_t points, double dx, double dy,
+                             double dtheta) {
+  return static_cast<double>(points) * 255.0 *
+         (w.translation_penalty * (dx * dx + dy * dy) + w.rotation_penalty * dtheta * dtheta);
+}
 
 class CorrelativeSearch {
  public:

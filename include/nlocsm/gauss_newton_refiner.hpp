@@ -53,12 +53,21 @@ struct RefinementResult {
 
 class MatchingEngine;
 
+/// A quadratic pull towards `pose`: cost += w_t |t - t_p|^2 + w_r (theta - theta_p)^2.
+struct PosePrior {
+  Pose2D pose;
+  double translation_weight = 0.0;
+  double rotation_weight = 0.0;
+};
+
 class GaussNewtonRefiner {
  public:
   /// Refines on `level` through `engine` (whose scan is already set; the level becomes its map).
-  /// `length_scale`: RMS distance of the points from the sensor (m).
+  /// `length_scale`: RMS distance of the points from the sensor (m). With `prior`, steps
+  /// minimise the map's cost plus the prior's; `at_pose` stays the map's alone.
   RefinementResult refine(MatchingEngine& engine, const GridLevel& level, const Pose2D& start,
-                          const RefinerConfig& config, double length_scale) const;
+                          const RefinerConfig& config, double length_scale,
+                          const PosePrior* prior = nullptr) const;
   /// The same with the float reference engine.
   RefinementResult refine(const GridLevel& level, const PointBuffer& points, const Pose2D& start,
                           const RefinerConfig& config, double length_scale) const;

@@ -19,6 +19,8 @@ class GridLevel {
 
   GridLevel() = default;
   GridLevel(const ProbabilityGrid& full, int factor);
+  /// All cells 0: `width` x `height` cells of `cell_size`, pooling `factor` full cells a side.
+  GridLevel(int factor, double cell_size, const Eigen::Vector2d& origin, int width, int height);
 
   int factor() const { return factor_; }
   /// Replaces every cell value v by p = (v / 255)^exponent (as 8 bits); max pooling commutes with
@@ -30,8 +32,19 @@ class GridLevel {
   int width() const { return width_; }
   int height() const { return height_; }
   int stride() const { return stride_; }
-  /// Largest cell value as a probability.
+  /// Largest cell value as a probability (of a level that set() changes: the largest ever set).
   float peak() const { return static_cast<float>(peak_) / ProbabilityGrid::kCellScale; }
+
+  /// Cell (i, j) of the level, which must hold it (0 <= i < width, 0 <= j < height).
+  void set(int i, int j, std::uint8_t v) {
+    cells_[static_cast<std::size_t>(j + kPad) * stride_ + (i + kPad)] = v;
+    if (v > peak_) peak_ = v;
+  }
+  /// Pooled cell (i, j) again: the max of `full`'s factor x factor block (clipped to `full`).
+  void repool(const GridLevel& full, int i, int j);
+  /// Copies every cell of `from` to (i + di, j + dj), which must lie in this level; for a grid
+  /// that grew by whole cells of this level.
+  void paste(const GridLevel& from, int di, int dj);
 
   /// Pointer to cell (i, j); valid for -kPad <= i < width + kPad, same for j.
   const std::uint8_t* cell_ptr(int i, int j) const {

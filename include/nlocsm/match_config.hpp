@@ -21,6 +21,12 @@ struct SearchWindow {
   double linear_window_m = 0.25;
   double angular_window_rad = 0.12;
   double angular_step_rad = 0.0175;
+  /// Candidates far from the initial pose lose score: points x 255 x (translation_penalty
+  /// |dt|^2 [/m^2] + rotation_penalty dtheta^2 [/rad^2]) is taken off their sum of cells (as
+  /// Cartographer's real-time matcher weighs its candidates). A SLAM front end uses it, since
+  /// a map that only covers where the robot has been pulls scans back; 0: no penalty.
+  double translation_penalty = 0.0;
+  double rotation_penalty = 0.0;
 };
 
 struct RefinerConfig {
@@ -52,6 +58,12 @@ struct RefinerConfig {
   /// Gauss-Newton does not overshoot it (fewer H/K evaluations). The full grid keeps 1 - M, which
   /// measured more precise there (README).
   bool pooled_residual_to_map_peak = true;
+  /// A prior that keeps Gauss-Newton on the pooled levels near the correlative search's pose:
+  /// cost += n (w_t |t - t_c|^2 + w_r (theta - theta_c)^2) over n points (per m^2 and per rad^2).
+  /// A direction the map observes only weakly (a long corridor) then cannot drift far; the full
+  /// grid's iterations, which start close, run without it. 0 (the profiles): no prior.
+  double coarse_prior_translation_weight = 0.0;
+  double coarse_prior_rotation_weight = 0.0;
 };
 
 struct MatchConfig {

@@ -37,6 +37,8 @@ class MatchingEngine {
  protected:
   /// Cell size of the current map, for the default search's translation steps.
   virtual double map_cell_size() const = 0;
+  /// Points of the current scan, for the default search's penalty.
+  virtual std::size_t scan_size() const = 0;
 };
 
 /// The float reference: vectorised CorrelativeSearch and compute_hessian_derivs.
@@ -52,6 +54,7 @@ class FloatEngine final : public MatchingEngine {
 
  protected:
   double map_cell_size() const override { return level_->cell_size(); }
+  std::size_t scan_size() const override { return points_->size(); }
 
  private:
   GradientFormula formula_;

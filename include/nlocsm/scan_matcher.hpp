@@ -4,6 +4,7 @@
 //   prepare_scan -> CorrelativeSearch on the pooled level -> GaussNewtonRefiner per level.
 
 #include <memory>
+#include <span>
 #include <string>
 
 #include <Eigen/Core>
@@ -38,16 +39,32 @@ struct MatchResult {
   std::string message;             ///< why, when status is not ok
 };
 
+/// The map a match reads, owned elsewhere (a SLAM submap keeps one up to date): the levels of
+/// factors 1, 2, 4, ..., pool_factor, finest first, with cells raised to cell_exponent, and the
+/// full-resolution probabilities as they are, for the reported score.
+struct MatchMap {
+  std::span<const GridLevel> levels;
+  const GridLevel* probabilities = nullptr;
+};
+
 class ScanMatcher {
  public:
   /// Throws std::invalid_argument when `config` is unusable (see validate()) or the grid is empty.
   /// `engine` computes scores and H/K (nullptr: the float reference).
   ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
               std::unique_ptr<MatchingEngine> engine = nullptr);
+  /// A matcher without a map of its own: match(map, ...) only.
+  explicit ScanMatcher(const MatchConfig& config, std::unique_ptr<MatchingEngine> engine = nullptr);
 
   /// Never throws on bad scans or poses; the status says what went wrong. Reuses internal buffers:
-  /// one matcher per thread.
+  /// one matcher per thread. The first form needs the map given to the constructor.
   MatchResult match(const PointScan& scan, const Pose2D& initial);
+  /// On `map`: throws std::invalid_argument when its levels do not follow the pool factor.
+  MatchResult match(const MatchMap& map, const PointScan& scan, const Pose2D& initial);
+
+  /// The search window of the next matches (a SLAM front end sizes it per scan). Throws
+  /// std::invalid_argument on a window validate() refuses.
+  void set_window(const SearchWindow& window);
 
   const ProbabilityGrid& grid() const { return grid_; }
   const GridPyramid& pyramid() const { return pyramid_; }
@@ -55,11 +72,6 @@ class ScanMatcher {
   MatchingEngine& engine() { return *engine_; }
 
  private:
-  /// The full grid as given, for the reported score.
-  const GridLevel& score_level() const {
-    return config_.cell_exponent != 1.0 ? probabilities_ : pyramid_.finest();
-  }
-
   ProbabilityGrid grid_;
   MatchConfig config_;
   GridPyramid pyramid_;

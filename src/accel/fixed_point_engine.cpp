@@ -159,7 +159,10 @@ std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
 
 CorrelativeSearchResult AcceleratorDriver::search(const Pose2D& center, const SearchWindow& w) {
   const int n = search_half_steps(w.linear_window_m, level_->cell_size());
-  if (!config_.driver.hardware_search || n > kSearchStepsMax) {
+  // The search mode keeps one best per angle by raw score alone, so a penalised window runs
+  // the host loop.
+  const bool penalised = w.translation_penalty > 0.0 || w.rotation_penalty > 0.0;
+  if (!config_.driver.hardware_search || n > kSearchStepsMax || penalised) {
     return MatchingEngine::search(center, w);
   }
   const int na = search_half_steps(w.angular_window_rad, w.angular_step_rad);

@@ -133,11 +133,16 @@ CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level, const 
       }
     }
     // (3) Best candidate of this angle; ties go to the one nearest the initial pose.
+    const bool penalised = window.translation_penalty > 0.0 || window.rotation_penalty > 0.0;
     for (int r = 0; r < side; ++r) {
       for (int q = 0; q < side; ++q) {
         const std::uint64_t raw = acc32_[static_cast<std::size_t>(r) * row_len + q];
         const long rank = static_cast<long>((q - n) * (q - n) + (r - n) * (r - n) + a * a);
-        if (choice.offer(raw, rank)) {
+        const double penalty =
+            penalised ? search_penalty(window, points.size(), (q - n) * level.cell_size(),
+                                       (r - n) * level.cell_size(), a * window.angular_step_rad)
+                      : 0.0;
+        if (choice.offer(raw, rank, penalty)) {
           best.pose = Pose2D{center.x + (q - n) * level.cell_size(),
                              center.y + (r - n) * level.cell_size(), normalize_angle(theta)};
         }

@@ -215,12 +215,25 @@ RefinementResult GaussNewtonRefiner::refine(const GridLevel& level, const PointB
 
 RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLevel& level,
                                             const Pose2D& start, const RefinerConfig& cfg,
-                                            double length_scale) const {
+                                            double length_scale, const PosePrior* prior) const {
   engine.set_map(level);
   RefinementResult res;
   res.pose = start;
   const float target = cfg.pooled_residual_to_map_peak && level.factor() > 1 ? level.peak() : 1.0f;
+  // The map's H, K and cost, with the prior's terms added: what the steps minimise.
+  auto with_prior = [prior](HessianDerivs hd, const Pose2D& pose) {
+    if (!prior) return hd;
+    const Eigen::Vector3d w(prior->translation_weight, prior->translation_weight,
+                            prior->rotation_weight);
+    const Eigen::Vector3d d(pose.x - prior->pose.x, pose.y - prior->pose.y,
+                            normalize_angle(pose.theta - prior->pose.theta));
+    hd.H += w.asDiagonal();
+    hd.K -= w.cwiseProduct(d);
+    hd.cost += d.dot(w.cwiseProduct(d));
+    return hd;
+  };
   res.at_pose = engine.hessian_derivs(res.pose, target);
+  HessianDerivs current = with_prior(res.at_pose, res.pose);
   res.evaluations = 1;
   const double tol = cfg.convergence_cell_fraction * level.cell_size();
   const double max_step = cfg.max_step_cells > 0.0 ? cfg.max_step_cells * level.cell_size()
@@ -231,8 +244,8 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
   // extrapolates the residual to zero and overshoots the peak, then oscillates around it.
   double radius = max_step;
   for (int it = 0; it < cfg.max_iterations; ++it) {
-    StepSolution sol = solve_step(res.at_pose.H, res.at_pose.K, scale, cfg.pseudo_inverse,
-                                  cfg.degeneracy_ratio, res.at_pose.h_noise);
+    StepSolution sol = solve_step(current.H, current.K, scale, cfg.pseudo_inverse,
+                                  cfg.degeneracy_ratio, current.h_noise);
     if (!sol.solved) break;  // singular or zero H: nothing observed to step in
     Eigen::Vector3d delta = sol.delta;
     double len = step_length(delta, scale);
@@ -243,6 +256,7 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
       if (!next.is_finite()) break;
       res.pose = next;
       res.at_pose = engine.hessian_derivs(res.pose, target);
+      current = with_prior(res.at_pose, res.pose);
       ++res.evaluations;
       ++res.iterations;
       continue;
@@ -257,18 +271,20 @@ RefinementResult GaussNewtonRefiner::refine(MatchingEngine& engine, const GridLe
       len = radius;
     }
     const Pose2D trial = stepped(res.pose, delta);
-    HessianDerivs hd = engine.hessian_derivs(trial, target);
+    const HessianDerivs map_hd = engine.hessian_derivs(trial, target);
+    const HessianDerivs hd = with_prior(map_hd, trial);
     ++res.evaluations;
-    if (hd.cost < res.at_pose.cost) {
+    if (hd.cost < current.cost) {
       res.pose = trial;
-      res.at_pose = hd;
+      res.at_pose = map_hd;
+      current = hd;
       ++res.iterations;
       if (clipped) radius = std::min(2.0 * radius, max_step);
     } else {
       // Shrink to the minimum of the parabola through the cost at 0 and 1 along the step with
       // the slope -2 K.delta at 0, kept within [0.1, 0.5] of the rejected step.
-      const double slope = -2.0 * res.at_pose.K.dot(delta);
-      const double curv = hd.cost - res.at_pose.cost - slope;
+      const double slope = -2.0 * current.K.dot(delta);
+      const double curv = hd.cost - current.cost - slope;
       double shrink = 0.5;
       if (slope < 0.0 && curv > 0.0) shrink = std::clamp(-slope / (2.0 * curv), 0.1, 0.5);
       radius = shrink * len;

@@ -28,6 +28,37 @@ GridLevel::GridLevel(const ProbabilityGrid& full, int factor)
   peak_ = *std::max_element(cells_.begin(), cells_.end());
 }
 
+GridLevel::GridLevel(int factor, double cell_size, const Eigen::Vector2d& origin, int width,
+                     int height)
+    : factor_(factor), cell_size_(cell_size), origin_(origin), width_(width), height_(height) {
+  if (factor < 1 || !(cell_size > 0.0) || width < 1 || height < 1) {
+    throw std::invalid_argument("a grid level needs a factor >= 1, a positive cell size and size");
+  }
+  stride_ = width_ + 2 * kPad;
+  cells_.assign(static_cast<std::size_t>(stride_) * (height_ + 2 * kPad), 0);
+}
+
+void GridLevel::repool(const GridLevel& full, int i, int j) {
+  const int i0 = i * factor_, j0 = j * factor_;
+  const int i1 = std::min(i0 + factor_, full.width()), j1 = std::min(j0 + factor_, full.height());
+  std::uint8_t m = 0;
+  for (int v = j0; v < j1; ++v) {
+    const std::uint8_t* row = full.cell_ptr(0, v);
+    for (int u = i0; u < i1; ++u) m = std::max(m, row[u]);
+  }
+  set(i, j, m);
+}
+
+void GridLevel::paste(const GridLevel& from, int di, int dj) {
+  if (di < 0 || dj < 0 || di + from.width_ > width_ || dj + from.height_ > height_)
+    throw std::invalid_argument("paste: the source does not fit at the offset");
+  for (int j = 0; j < from.height_; ++j) {
+    std::copy_n(from.cell_ptr(0, j), from.width_,
+                cells_.data() + static_cast<std::size_t>(j + dj + kPad) * stride_ + (di + kPad));
+  }
+  peak_ = std::max(peak_, from.peak_);
+}
+
 void GridLevel::sharpen(double exponent) {
   if (!(exponent > 0.0)) throw std::invalid_argument("cell exponent must be positive");
   std::uint8_t lut[256];

@@ -40,6 +40,11 @@ std::optional<std::string> validate(const MatchConfig& c) {
   if (!std::isfinite(w.angular_step_rad) || w.angular_step_rad < 1e-5 || w.angular_step_rad > 3.2) {
     return "angular step must be in [1e-5, 3.2] rad, got " + std::to_string(w.angular_step_rad);
   }
+  for (const double p : {w.translation_penalty, w.rotation_penalty}) {
+    if (!std::isfinite(p) || p < 0.0 || p > 1e6) {
+      return "search penalties must be in [0, 1e6], got " + std::to_string(p);
+    }
+  }
   if (w.angular_window_rad / w.angular_step_rad > 10000.0) {
     return "angular window / step gives more than 20001 angles";
   }
@@ -67,6 +72,10 @@ std::optional<std::string> validate(const MatchConfig& c) {
   }
   if (!std::isfinite(r.degeneracy_ratio) || r.degeneracy_ratio < 0.0 || r.degeneracy_ratio >= 1.0) {
     return "degeneracy ratio must be in [0, 1)";
+  }
+  for (double weight : {r.coarse_prior_translation_weight, r.coarse_prior_rotation_weight}) {
+    if (!std::isfinite(weight) || weight < 0.0 || weight > 1e6)
+      return "prior weights must be in [0, 1e6]";
   }
   return std::nullopt;
 }

@@ -19,7 +19,9 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
         const Pose2D pose{center.x + q * cell, center.y + r * cell, theta};
         const std::uint64_t raw = score(pose);
         const long rank = static_cast<long>(q * q + r * r + a * a);
-        if (choice.offer(raw, rank)) best.pose = pose;
+        const double penalty =
+            search_penalty(w, scan_size(), q * cell, r * cell, a * w.angular_step_rad);
+        if (choice.offer(raw, rank, penalty)) best.pose = pose;
       }
     }
   }

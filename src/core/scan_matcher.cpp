@@ -16,7 +16,34 @@ ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
   if (config_.cell_exponent != 1.0) probabilities_ = GridLevel(grid_, 1);
 }
 
+ScanMatcher::ScanMatcher(const MatchConfig& config, std::unique_ptr<MatchingEngine> engine)
+    : config_(config), engine_(std::move(engine)) {
+  if (!engine_) engine_ = std::make_unique<FloatEngine>(config_.refiner.gradient);
+  if (auto err = validate(config_)) throw std::invalid_argument(*err);
+}
+
+void ScanMatcher::set_window(const SearchWindow& window) {
+  MatchConfig c = config_;
+  c.window = window;
+  if (auto err = validate(c)) throw std::invalid_argument(*err);
+  config_.window = window;
+}
+
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
+  if (grid_.empty()) throw std::logic_error("ScanMatcher::match: this matcher has no map");
+  const MatchMap map{pyramid_.levels(),
+                     config_.cell_exponent != 1.0 ? &probabilities_ : &pyramid_.finest()};
+  return match(map, scan, initial);
+}
+
+MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const Pose2D& initial) {
+  // Factors 1, 2, 4, ... below the pool factor, then the pool factor (GridPyramid's levels).
+  std::size_t expected = 1;
+  for (int f = 1; f < config_.pool_factor; f *= 2) ++expected;
+  if (map.levels.size() != expected || !map.probabilities ||
+      map.levels.back().factor() != config_.pool_factor) {
+    throw std::invalid_argument("ScanMatcher::match: the map's levels do not follow pool_factor");
+  }
   MatchResult res;
   if (!initial.is_finite()) {
     res.status = MatchStatus::kInvalidInput;
@@ -50,7 +77,7 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   const double length_scale = std::sqrt(sq / static_cast<double>(prep.points.size()));
 
   const bool nlo = config_.algorithm == Algorithm::kNloCsm;
-  const GridLevel& search_level = nlo ? pyramid_.coarsest() : pyramid_.finest();
+  const GridLevel& search_level = nlo ? map.levels.back() : map.levels.front();
   engine_->set_scan(buffer_);
   engine_->set_map(search_level);
   const CorrelativeSearchResult coarse = engine_->search(start, config_.window);
@@ -66,13 +93,20 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
 
   std::optional<HessianDerivs> final_hd;  // H, K on the full grid at res.pose, when known
   if (nlo) {
-    const auto& levels = pyramid_.levels();
+    const auto& levels = map.levels;
     const std::size_t first = config_.refiner.coarse_to_fine ? levels.size() - 1 : 0;
     RefinerConfig pooled = config_.refiner;
     pooled.convergence_cell_fraction = config_.refiner.pooled_convergence_cell_fraction;
+    // The optional prior anchors the pooled levels at the correlative search's pose; the full
+    // grid runs without it, so that its result is not pulled toward the search's quantised pose.
+    const double n = static_cast<double>(buffer_.size());
+    const PosePrior prior{coarse.pose, n * config_.refiner.coarse_prior_translation_weight,
+                          n * config_.refiner.coarse_prior_rotation_weight};
+    const bool use_prior = prior.translation_weight > 0.0 || prior.rotation_weight > 0.0;
     for (std::size_t l = first + 1; l-- > 0;) {
-      const RefinementResult r = refiner_.refine(*engine_, levels[l], res.pose,
-                                                 l == 0 ? config_.refiner : pooled, length_scale);
+      const RefinementResult r =
+          refiner_.refine(*engine_, levels[l], res.pose, l == 0 ? config_.refiner : pooled,
+                          length_scale, use_prior && l > 0 ? &prior : nullptr);
       res.pose = r.pose;
       res.iterations += r.iterations;
       res.evaluations += r.evaluations;
@@ -80,12 +114,12 @@ MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
     }
   }
   if (!final_hd) {
-    engine_->set_map(pyramid_.finest());
+    engine_->set_map(map.levels.front());
     final_hd = engine_->hessian_derivs(res.pose, 1.0f);
   }
   const HessianDerivs& hd = *final_hd;
   res.hessian = hd.H;
-  res.score = compute_hessian_derivs(score_level(), buffer_, res.pose).value_sum /
+  res.score = compute_hessian_derivs(*map.probabilities, buffer_, res.pose).value_sum /
               static_cast<double>(buffer_.size());
   res.rank =
       solve_step(hd.H, hd.K, length_scale, true, config_.refiner.degeneracy_ratio, hd.h_noise).rank;

@@ -1,8 +1,31 @@
 #include "nlocsm/io/png_writer.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 
+#include <zlib.h>
+
+namespace {
+
+// zlib's fastest level (zlib is a dependency anyway) instead of stb's own deflate: a large map
+// writes in a fraction of the time, at about the same size.
+unsigned char* zlib_compress(unsigned char* data, int data_len, int* out_len, int /*quality*/) {
+  uLongf len = compressBound(static_cast<uLong>(data_len));
+  auto* out = static_cast<unsigned char*>(std::malloc(len));
+  if (!out) return nullptr;
+  if (compress2(out, &len, data, static_cast<uLong>(data_len), Z_BEST_SPEED) != Z_OK) {
+    std::free(out);
+    return nullptr;
+  }
+  *out_len = static_cast<int>(len);
+  return out;
+}
+
+}  // namespace
+
+#define STBIW_ZLIB_COMPRESS zlib_compress
 #define STB_IMAGE_WRITE_STATIC
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #pragma GCC diagnostic push
@@ -89,6 +112,37 @@ void draw_pose(RgbImage& img, const ProbabilityGrid& grid, int scale, const Pose
     }
   }
   draw_scan(img, grid, scale, {Eigen::Vector2d::Zero()}, pose, color, 4);
+}
+
+void draw_path(RgbImage& img, const ProbabilityGrid& grid, int scale,
+               const std::vector<Pose2D>& poses, Rgb color, int width) {
+  const int r = std::max(0, (width - 1) / 2);
+  auto dot = [&](int x, int y) {
+    for (int dy = -r; dy <= r; ++dy) {
+      for (int dx = -r; dx <= r; ++dx) img.set(x + dx, y + dy, color);
+    }
+  };
+  // Bresenham between consecutive positions; segments longer than the image are skipped
+  // (a pose far outside the map).
+  const long long limit = 2LL * (img.width() + img.height());
+  for (std::size_t k = 1; k < poses.size(); ++k) {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    if (!to_pixel(grid, scale, {poses[k - 1].x, poses[k - 1].y}, x0, y0) ||
+        !to_pixel(grid, scale, {poses[k].x, poses[k].y}, x1, y1)) {
+      continue;
+    }
+    const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
+    if (static_cast<long long>(dx) - dy > limit) continue;
+    const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+    int err = dx + dy;
+    for (;;) {
+      dot(x0, y0);
+      if (x0 == x1 && y0 == y1) break;
+      const int e2 = 2 * err;
+      if (e2 >= dy) err += dy, x0 += sx;
+      if (e2 <= dx) err += dx, y0 += sy;
+    }
+  }
 }
 
 void write_png(const std::filesystem::path& path, const RgbImage& img) {

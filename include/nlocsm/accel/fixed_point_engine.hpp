@@ -52,6 +52,7 @@ class AcceleratorDriver final : public MatchingEngine {
 
  protected:
   double map_cell_size() const override { return level_->cell_size(); }
+  std::size_t scan_size() const override { return points_->size(); }
 
  private:
   /// Makes the map memory hold the level, or, when the level is larger than the memory, the
@@ -103,6 +104,7 @@ class FixedPointEngine final : public MatchingEngine {
 
  protected:
   double map_cell_size() const override { return 0.0; }  // search() is the driver's
+  std::size_t scan_size() const override { return 0; }
 
  private:
   std::unique_ptr<AcceleratorBus> bus_;

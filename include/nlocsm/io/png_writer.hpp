@@ -38,6 +38,10 @@ void draw_scan(RgbImage& img, const ProbabilityGrid& grid, int scale, const Poin
 void draw_pose(RgbImage& img, const ProbabilityGrid& grid, int scale, const Pose2D& pose,
                Rgb color);
 
+/// The poses' positions joined by lines `width` pixels wide (a trajectory).
+void draw_path(RgbImage& img, const ProbabilityGrid& grid, int scale,
+               const std::vector<Pose2D>& poses, Rgb color, int width = 1);
+
 /// Throws std::runtime_error when the file cannot be written.
 void write_png(const std::filesystem::path& path, const RgbImage& img);
 

@@ -1,0 +1,76 @@
+#pragma once
+// Carmen logs (plain or gzip), as the shared benchmark tools read them (../shared/tools/common.py):
+// FLASER and ROBOTLASER1 scans, ODOM, PARAM; other messages are ignored. The corrected poses a
+// log may carry are not kept: nothing downstream can use them.
+
+#include <cstddef>
+#include <filesystem>
+#include <istream>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nlocsm/point_scan.hpp"
+#include "nlocsm/pose2d.hpp"
+
+namespace nlocsm::io {
+
+struct CarmenScan {
+  std::vector<double> ranges;
+  double angle_min = 0.0;  ///< of ranges[0], sensor frame
+  double angle_increment = 0.0;
+  double max_range = 0.0;             ///< ROBOTLASER1's; 0 for FLASER (unknown)
+  Pose2D odometry;                    ///< FLASER odom fields, ROBOTLASER1 robot pose
+  std::optional<Pose2D> laser_mount;  ///< ROBOTLASER1: laser pose in the robot frame
+  double timestamp = 0.0;             ///< logger timestamp
+  int line = 0;                       ///< 1-based line of the file
+};
+
+struct CarmenLog {
+  std::vector<CarmenScan> scans;
+  /// ODOM poses logged after scan i - 1 and before scan i (file order), for each scan i.
+  std::vector<std::vector<Pose2D>> odom_between;
+  std::map<std::string, std::string> params;
+  /// "FILE:LINE: what is wrong", one per skipped line.
+  std::vector<std::string> problems;
+  std::size_t lines = 0;
+};
+
+/// Throws std::runtime_error when the file cannot be opened or is not a readable (gzip) stream;
+/// malformed lines are reported in `problems` and skipped.
+CarmenLog read_carmen_log(const std::filesystem::path& path);
+/// The same from text; `name` prefixes the problems.
+CarmenLog parse_carmen_log(std::istream& in, const std::string& name);
+
+/// The angular layout of an n-reading FLASER: angle_min = -pi/2 over 180 degrees; 180 or 360
+/// readings leave out the +90 degree beam, 181 or 361 include it.
+void carmen_flaser_layout(int n, double& angle_min, double& angle_increment);
+
+/// The smallest "no return" code of a log: among readings within 2 % of the largest, the values
+/// (to 1 mm) that occur often (at least 5 times and 1 % as often as the most frequent); a
+/// reading at or above it is no return. Largest + 1 when there is none.
+double carmen_no_return_threshold(const CarmenLog& log);
+
+/// Odometry increments: for each scan i >= 1 the robot's motion since scan i - 1, or nothing.
+/// When the ODOM chain restarts at every scan (its first message after scan i - 1 repeats that
+/// scan's odometry fields, as in the shared corrected logs, whose odometry fields are a copy of
+/// the corrected pose), the increment is between the first and the last ODOM before scan i (no
+/// increment when there is only the restart); otherwise it is between the scans' odometry
+/// fields. A log whose odometry fields never change and that has no ODOM has no odometry.
+struct CarmenOdometry {
+  std::vector<std::optional<Pose2D>> increments;  ///< per scan; [0] is empty
+  std::string source;  ///< "ODOM chain", "scan odometry fields" or "none"
+};
+CarmenOdometry carmen_odometry(const CarmenLog& log);
+
+/// The front laser's pose in the robot frame from the PARAM messages robot_frontlaser_offset
+/// (forward), robot_frontlaser_side_offset and robot_frontlaser_angular_offset; zero when absent.
+Pose2D carmen_laser_mount(const CarmenLog& log);
+
+/// A scan's valid readings as sensor-frame points: min_range <= r < min(no_return, max_range),
+/// and below the scan's own maximum range when it states one.
+PointScan carmen_points(const CarmenScan& scan, double min_range, double max_range,
+                        double no_return);
+
+}  // namespace nlocsm::io

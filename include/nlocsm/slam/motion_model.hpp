@@ -1,0 +1,25 @@
+#pragma once
+// The prediction of a scan's pose and the search window around it: the previous pose moved by
+// the odometry increment, or, without odometry, by the previous scan's motion; the window grows
+// with the predicted motion (WindowConfig).
+
+#include <optional>
+
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/pose2d.hpp"
+#include "nlocsm/slam/slam_config.hpp"
+
+namespace nlocsm::slam {
+
+struct Prediction {
+  Pose2D pose;
+  Pose2D increment;  ///< the motion assumed since the previous scan
+  SearchWindow window;
+};
+
+/// `odometry`: the increment since the previous scan, if the log has one; `previous_motion`:
+/// the last estimated increment (constant velocity otherwise).
+Prediction predict(const Pose2D& previous_pose, const std::optional<Pose2D>& odometry,
+                   const Pose2D& previous_motion, const WindowConfig& config);
+
+}  // namespace nlocsm::slam

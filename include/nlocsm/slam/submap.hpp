@@ -1,0 +1,83 @@
+#pragma once
+// A submap: an occupancy grid that scans are inserted into (hits and ray-cast misses, each cell
+// changed at most once per scan, a hit winning over misses), which grows as the robot explores,
+// and the levels the scan matcher reads, kept up to date cell by cell: the full-resolution
+// probabilities (which are the grid itself, 8 bits a cell), the same raised to the matcher's
+// cell exponent, and their max-pooled levels, of which only the blocks a scan changed are pooled
+// again (each level from the one below it where the factors double: four reads a block).
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/probability_grid.hpp"
+#include "nlocsm/scan_matcher.hpp"
+#include "nlocsm/slam/occupancy_update_table.hpp"
+
+namespace nlocsm::slam {
+
+class Submap {
+ public:
+  /// kMatchable keeps the matcher's levels; kMapOnly only the probabilities (a map to render).
+  enum class Levels { kMatchable, kMapOnly };
+
+  /// Cells of `grid.resolution_m`; levels as `match` wants them (pool factor, cell exponent).
+  /// `table` must outlive the submap.
+  Submap(const GridConfig& grid, const MatchConfig& match, const OccupancyUpdateTable& table,
+         Levels levels = Levels::kMatchable);
+
+  /// Makes the grid cover [lo, hi] (world) without margin, so that inserting scans inside it
+  /// never grows it; for a map whose extent is known beforehand.
+  void reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi);
+
+  /// One scan: the sensor at `origin`, `hits` the world points of its returns. Non-finite points
+  /// are skipped.
+  void insert(const Eigen::Vector2d& origin, std::span<const Eigen::Vector2d> hits);
+
+  bool empty() const { return scans_ == 0; }
+  int scans() const { return scans_; }
+  /// For ScanMatcher::match (kMatchable only); valid until the next insert.
+  MatchMap match_map() const { return {levels_, &probabilities_}; }
+  /// The probabilities as a map (unobserved cells 0.5); an empty submap gives an empty grid.
+  ProbabilityGrid probability_grid() const;
+  /// Cells of the full-resolution grid (for tests and statistics).
+  int width() const { return width_; }
+  int height() const { return height_; }
+  /// Times the grid was enlarged (each a copy of every cell).
+  int growths() const { return growths_; }
+
+ private:
+  struct Cell {
+    int i, j;
+    bool changed;  // false: a hit on a cell already at the maximum (marked only)
+  };
+
+  /// Makes the grid hold [lo, hi] (world), with `margin` to spare on the sides that overflow.
+  void ensure_contains(Eigen::Vector2d lo, Eigen::Vector2d hi, double margin);
+  void finish_scan();
+  bool marked(std::size_t c) const { return (marks_[c >> 6] >> (c & 63)) & 1u; }
+  void flip_mark(std::size_t c) { marks_[c >> 6] ^= std::uint64_t{1} << (c & 63); }
+
+  const OccupancyUpdateTable* table_;
+  double resolution_;
+  int pool_factor_;
+  bool matchable_;
+  std::uint8_t sharpen_[256];
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  // world position of cell (0, 0)'s corner
+  int width_ = 0, height_ = 0;
+  int scans_ = 0;
+  int growths_ = 0;
+  GridLevel probabilities_;           // the grid: factor 1, 0 = never observed
+  std::vector<std::uint64_t> marks_;  // one bit a cell: changed by the current scan
+  std::vector<Cell> changed_;         // the marked cells
+  std::vector<GridLevel> levels_;     // factors 1, 2, 4, ..., pool factor; sharpened cells
+  // Per pooled level (levels_[1..]): marks and list of the blocks the current scan changed.
+  std::vector<std::vector<std::uint8_t>> pooled_mark_;
+  std::vector<std::vector<Cell>> touched_;
+};
+
+}  // namespace nlocsm::slam

@@ -1,0 +1,160 @@
+#include "nlocsm/io/slam_config_io.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+#include <vector>
+
+namespace nlocsm::io {
+namespace {
+
+// One parameter: its YAML path (section.name) and where it lives in the struct.
+struct Field {
+  const char* section;
+  const char* name;
+  std::variant<double*, int*, bool*, std::size_t*> value;
+};
+
+std::vector<Field> fields(slam::SlamConfig& c) {
+  RefinerConfig& r = c.match.refiner;
+  return {
+      {"range", "min_range_m", &c.range.min_range_m},
+      {"range", "max_range_m", &c.range.max_range_m},
+      {"window", "linear_base_m", &c.window.linear_base_m},
+      {"window", "linear_per_m", &c.window.linear_per_m},
+      {"window", "linear_per_rad", &c.window.linear_per_rad},
+      {"window", "linear_max_m", &c.window.linear_max_m},
+      {"window", "angular_base_rad", &c.window.angular_base_rad},
+      {"window", "angular_per_rad", &c.window.angular_per_rad},
+      {"window", "angular_per_m", &c.window.angular_per_m},
+      {"window", "angular_max_rad", &c.window.angular_max_rad},
+      {"window", "angular_step_rad", &c.window.angular_step_rad},
+      {"window", "no_odometry_factor", &c.window.no_odometry_factor},
+      {"window", "translation_penalty", &c.window.translation_penalty},
+      {"window", "rotation_penalty", &c.window.rotation_penalty},
+      {"window", "refine_prediction", &c.window.refine_prediction},
+      {"grid", "resolution_m", &c.grid.resolution_m},
+      {"grid", "hit_probability", &c.grid.hit_probability},
+      {"grid", "miss_probability", &c.grid.miss_probability},
+      {"grid", "min_probability", &c.grid.min_probability},
+      {"grid", "max_probability", &c.grid.max_probability},
+      {"submaps", "scans_per_submap", &c.submaps.scans_per_submap},
+      {"match", "pool_factor", &c.match.pool_factor},
+      {"match", "cell_exponent", &c.match.cell_exponent},
+      {"match", "max_points", &c.match.max_points},
+      {"match", "max_point_range_m", &c.match.max_point_range_m},
+      {"match.refiner", "coarse_to_fine", &r.coarse_to_fine},
+      {"match.refiner", "step_control", &r.step_control},
+      {"match.refiner", "max_iterations", &r.max_iterations},
+      {"match.refiner", "convergence_cell_fraction", &r.convergence_cell_fraction},
+      {"match.refiner", "pooled_convergence_cell_fraction", &r.pooled_convergence_cell_fraction},
+      {"match.refiner", "max_step_cells", &r.max_step_cells},
+      {"match.refiner", "pseudo_inverse", &r.pseudo_inverse},
+      {"match.refiner", "degeneracy_ratio", &r.degeneracy_ratio},
+      {"match.refiner", "pooled_residual_to_map_peak", &r.pooled_residual_to_map_peak},
+      {"match.refiner", "coarse_prior_translation_weight", &r.coarse_prior_translation_weight},
+      {"match.refiner", "coarse_prior_rotation_weight", &r.coarse_prior_rotation_weight},
+  };
+}
+
+std::string key_of(const Field& f) {
+  return std::string(f.section) + "." + f.name;
+}
+
+// Flattens the mapping into "a.b.c" -> node; a non-mapping, non-scalar node is an error.
+void flatten(const YAML::Node& node, const std::string& prefix,
+             std::vector<std::pair<std::string, YAML::Node>>& out) {
+  for (const auto& kv : node) {
+    const std::string key =
+        prefix.empty() ? kv.first.as<std::string>() : prefix + "." + kv.first.as<std::string>();
+    if (kv.second.IsMap()) {
+      flatten(kv.second, key, out);
+    } else if (kv.second.IsScalar()) {
+      out.emplace_back(key, kv.second);
+    } else {
+      throw std::runtime_error(key + ": expected a value or a section");
+    }
+  }
+}
+
+}  // namespace
+
+slam::SlamConfig parse_slam_config(const std::string& yaml, const std::string& name) {
+  slam::SlamConfig c;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(name + ": not YAML: " + e.what());
+  }
+  if (root.IsNull()) return c;
+  if (!root.IsMap()) throw std::runtime_error(name + ": expected a mapping of sections");
+  std::vector<std::pair<std::string, YAML::Node>> values;
+  try {
+    flatten(root, "", values);
+  } catch (const std::exception& e) {
+    throw std::runtime_error(name + ": " + e.what());
+  }
+  auto all = fields(c);
+  for (const auto& [key, node] : values) {
+    const Field* f = nullptr;
+    for (const Field& candidate : all) {
+      if (key_of(candidate) == key) f = &candidate;
+    }
+    if (!f) throw std::runtime_error(name + ": unknown parameter '" + key + "'");
+    try {
+      std::visit(
+          [&](auto* p) {
+            using T = std::remove_pointer_t<decltype(p)>;
+            *p = node.as<T>();
+          },
+          f->value);
+    } catch (const YAML::Exception&) {
+      throw std::runtime_error(name + ": " + key + ": not a valid value: '" + node.Scalar() + "'");
+    }
+  }
+  if (auto err = slam::validate(c)) throw std::runtime_error(name + ": " + *err);
+  return c;
+}
+
+slam::SlamConfig read_slam_config(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_slam_config(ss.str(), path.string());
+}
+
+std::string dump_slam_config(const slam::SlamConfig& config) {
+  slam::SlamConfig c = config;
+  std::ostringstream out;
+  out.precision(10);
+  std::string section;
+  for (const Field& f : fields(c)) {
+    if (f.section != section) {
+      section = f.section;
+      if (section == "match.refiner") {
+        out << "  refiner:\n";
+      } else {
+        out << section << ":\n";
+      }
+    }
+    out << (section == "match.refiner" ? "    " : "  ") << f.name << ": ";
+    std::visit(
+        [&](auto* p) {
+          if constexpr (std::is_same_v<decltype(p), bool*>) {
+            out << (*p ? "true" : "false");
+          } else {
+            out << *p;
+          }
+        },
+        f.value);
+    out << "\n";
+  }
+  return out.str();
+}
+
+}  // namespace nlocsm::io

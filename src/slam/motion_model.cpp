@@ -1,0 +1,27 @@
+#include "nlocsm/slam/motion_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace nlocsm::slam {
+
+Prediction predict(const Pose2D& previous_pose, const std::optional<Pose2D>& odometry,
+                   const Pose2D& previous_motion, const WindowConfig& c) {
+  Prediction p;
+  const bool have = odometry && odometry->is_finite();
+  p.increment = have ? odometry->normalized() : previous_motion;
+  p.pose = (previous_pose * p.increment).normalized();
+  const double t = std::hypot(p.increment.x, p.increment.y), r = std::abs(p.increment.theta);
+  const double factor = have ? 1.0 : c.no_odometry_factor;
+  p.window.linear_window_m = std::min(
+      c.linear_max_m, factor * (c.linear_base_m + c.linear_per_m * t + c.linear_per_rad * r));
+  p.window.angular_window_rad =
+      std::min(c.angular_max_rad,
+               factor * (c.angular_base_rad + c.angular_per_rad * r + c.angular_per_m * t));
+  p.window.angular_step_rad = c.angular_step_rad;
+  p.window.translation_penalty = c.translation_penalty;
+  p.window.rotation_penalty = c.rotation_penalty;
+  return p;
+}
+
+}  // namespace nlocsm::slam

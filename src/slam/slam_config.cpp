@@ -1,0 +1,49 @@
+#include "nlocsm/slam/slam_config.hpp"
+
+#include <cmath>
+
+namespace nlocsm::slam {
+namespace {
+
+bool positive(double v) {
+  return std::isfinite(v) && v > 0.0;
+}
+bool non_negative(double v) {
+  return std::isfinite(v) && v >= 0.0;
+}
+
+}  // namespace
+
+std::optional<std::string> validate(const SlamConfig& c) {
+  const RangeConfig& r = c.range;
+  if (!non_negative(r.min_range_m) || !positive(r.max_range_m) || r.min_range_m >= r.max_range_m)
+    return "range: need 0 <= min_range_m < max_range_m";
+  const WindowConfig& w = c.window;
+  for (double v : {w.linear_base_m, w.linear_per_m, w.linear_per_rad, w.angular_base_rad,
+                   w.angular_per_rad, w.angular_per_m}) {
+    if (!non_negative(v)) return "window: the base and per-motion terms must be >= 0";
+  }
+  if (!positive(w.linear_max_m) || !positive(w.angular_max_rad) || !positive(w.angular_step_rad))
+    return "window: linear_max_m, angular_max_rad and angular_step_rad must be > 0";
+  if (!(w.no_odometry_factor >= 1.0) || !std::isfinite(w.no_odometry_factor))
+    return "window: no_odometry_factor must be >= 1";
+  if (!(w.translation_penalty >= 0.0 && w.translation_penalty <= 1e6) ||
+      !(w.rotation_penalty >= 0.0 && w.rotation_penalty <= 1e6))
+    return "window: translation_penalty and rotation_penalty must be in [0, 1e6]";
+  const GridConfig& g = c.grid;
+  if (!positive(g.resolution_m) || g.resolution_m > 10.0)
+    return "grid: resolution_m must be in (0, 10]";
+  auto prob = [](double p) { return std::isfinite(p) && p >= 0.001 && p <= 0.999; };
+  if (!prob(g.hit_probability) || !prob(g.miss_probability) || !prob(g.min_probability) ||
+      !prob(g.max_probability))
+    return "grid: probabilities must be in [0.001, 0.999]";
+  if (!(g.hit_probability > 0.5 && g.miss_probability < 0.5))
+    return "grid: need hit_probability > 0.5 > miss_probability";
+  if (!(g.min_probability < 0.5 && g.max_probability > 0.5))
+    return "grid: need min_probability < 0.5 < max_probability";
+  if (c.submaps.scans_per_submap < 1) return "submaps: scans_per_submap must be >= 1";
+  if (auto err = validate(c.match)) return "match: " + *err;
+  return std::nullopt;
+}
+
+}  // namespace nlocsm::slam

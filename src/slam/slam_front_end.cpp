@@ -1,0 +1,140 @@
+#include "nlocsm/slam/slam_front_end.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+namespace nlocsm::slam {
+
+const char* to_string(ScanOutcome o) {
+  switch (o) {
+    case ScanOutcome::kFirst:
+      return "first";
+    case ScanOutcome::kMatched:
+      return "matched";
+    case ScanOutcome::kDegenerate:
+      return "degenerate";
+    case ScanOutcome::kNoPoints:
+      return "no_points";
+    case ScanOutcome::kFailed:
+      return "failed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+const SlamConfig& checked(const SlamConfig& c) {
+  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
+  return c;
+}
+
+}  // namespace
+
+SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount)
+    : config_(checked(config)),
+      laser_mount_(laser_mount),
+      table_(config.grid),
+      matcher_(config.match) {}
+
+void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points) {
+  // Two active submaps: a new one every scans_per_submap scans; the older one is finished
+  // (dropped from matching) when it has twice that many.
+  const int n = config_.submaps.scans_per_submap;
+  if (active_.empty() || active_.back().scans() >= n) {
+    active_.emplace_back(config_.grid, config_.match, table_);
+    ++submaps_started_;
+  }
+  const Pose2D sensor = pose * laser_mount_;
+  robot_points_.clear();
+  for (const auto& p : sensor_points) robot_points_.push_back(sensor.transform(p));
+  const Eigen::Vector2d origin(sensor.x, sensor.y);
+  for (Submap& s : active_) s.insert(origin, robot_points_);
+  if (active_.size() > 1 && active_.front().scans() >= 2 * n) {
+    active_.pop_front();
+  }
+}
+
+ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
+  ScanResult r;
+  if (poses_.empty()) {
+    r.pose = r.predicted = {};
+    r.outcome = scan.points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
+  } else {
+    const Prediction pred = predict(poses_.back(), scan.odometry, last_motion_, config_.window);
+    r.pose = r.predicted = pred.pose;
+    if (scan.points.empty() || active_.empty()) {
+      r.outcome = ScanOutcome::kNoPoints;
+    } else {
+      // The matcher works on robot poses: points in the robot frame.
+      PointScan in_robot;
+      in_robot.reserve(scan.points.size());
+      for (const auto& p : scan.points) in_robot.push_back(laser_mount_.transform(p));
+      matcher_.set_window(pred.window);
+      const auto t0 = std::chrono::steady_clock::now();
+      r.match = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+      auto usable = [](const MatchResult& m) {
+        return m.status == MatchStatus::kOk || m.status == MatchStatus::kDegenerate;
+      };
+      if (config_.window.refine_prediction && usable(r.match)) {
+        // Gauss-Newton from the prediction itself; the better fit to the map wins.
+        matcher_.set_window(SearchWindow{0.0, 0.0, pred.window.angular_step_rad});
+        MatchResult alt = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+        if (usable(alt) && alt.score > r.match.score) r.match = alt;
+      }
+      r.match_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      if (r.match.status == MatchStatus::kOk || r.match.status == MatchStatus::kDegenerate) {
+        r.pose = r.match.pose;
+        r.outcome =
+            r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
+      } else {
+        r.outcome = ScanOutcome::kFailed;
+      }
+    }
+    last_motion_ = (poses_.back().inverse() * r.pose).normalized();
+  }
+  poses_.push_back(r.pose);
+  scans_.push_back(scan.points);
+  if (!scan.points.empty()) insert(r.pose, scan.points);
+  return r;
+}
+
+ProbabilityGrid SlamFrontEnd::render_map() const {
+  return render_map(poses_);
+}
+
+ProbabilityGrid SlamFrontEnd::render_map(const std::vector<Pose2D>& poses) const {
+  if (poses.size() != scans_.size())
+    throw std::invalid_argument("render_map: one pose per scan is needed");
+  // Two passes: the extent of every scan first, so that the grid is allocated once and fits
+  // the observed area exactly.
+  Submap all(config_.grid, config_.match, table_, Submap::Levels::kMapOnly);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
+  PointScan world;
+  auto to_world = [&](std::size_t k) {
+    const Pose2D sensor = poses[k] * laser_mount_;
+    world.clear();
+    for (const auto& p : scans_[k]) world.push_back(sensor.transform(p));
+    return Eigen::Vector2d(sensor.x, sensor.y);
+  };
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (scans_[k].empty()) continue;
+    const Eigen::Vector2d origin = to_world(k);
+    lo = lo.cwiseMin(origin);
+    hi = hi.cwiseMax(origin);
+    for (const auto& p : world) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  }
+  all.reserve(lo, hi);
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    if (scans_[k].empty()) continue;
+    const Eigen::Vector2d origin = to_world(k);
+    all.insert(origin, world);
+  }
+  return all.probability_grid();
+}
+
+}  // namespace nlocsm::slam
