@@ -90,10 +90,12 @@ int run_slam(const SlamOptions& o) {
   std::vector<double> match_us;
   std::vector<std::string> outcomes;
   std::map<std::string, int> counts;
+  int odometry_rejected = 0;
   auto last_bar = Clock::now();
   for (std::size_t k = 0; k < input.scans.size(); ++k) {
     const slam::ScanResult r = slam.add_scan(input.scans[k]);
     outcomes.emplace_back(slam::to_string(r.outcome));
+    if (r.odometry_rejected) ++odometry_rejected;
     ++counts[outcomes.back()];
     if (r.outcome != slam::ScanOutcome::kFirst && r.outcome != slam::ScanOutcome::kNoPoints) {
       match_us.push_back(r.match_us);
@@ -144,6 +146,7 @@ int run_slam(const SlamOptions& o) {
                             {"degenerate", counts["degenerate"]},
                             {"failed", counts["failed"]},
                             {"no_points", counts["no_points"]},
+                            {"odometry_rejected", odometry_rejected},
                             {"per_scan", outcomes},
                             {"odometry", input.odometry_source},
                             {"no_return_m", input.no_return},

@@ -38,7 +38,17 @@ struct BestCandidate {
   std::uint64_t raw = 0;  ///< the chosen candidate's sum of cells
   double score = 0.0;     ///< raw less its penalty
   long rank = -1;         ///< -1 until the first offer
-  bool offer(std::uint64_t candidate_raw, long candidate_rank, double penalty = 0.0) {
+  /// Without a penalty (every offer of a search either has one or not): integer comparisons.
+  bool offer(std::uint64_t candidate_raw, long candidate_rank) {
+    if (rank >= 0 && !(candidate_raw > raw || (candidate_raw == raw && candidate_rank < rank))) {
+      return false;
+    }
+    raw = candidate_raw;
+    score = static_cast<double>(candidate_raw);
+    rank = candidate_rank;
+    return true;
+  }
+  bool offer(std::uint64_t candidate_raw, long candidate_rank, double penalty) {
     const double s = static_cast<double>(candidate_raw) - penalty;
     if (rank >= 0 && !(s > score || (s == score && candidate_rank < rank))) return false;
     raw = candidate_raw;

@@ -11,6 +11,8 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
   CorrelativeSearchResult best;
   best.pose = center;
   BestCandidate choice;
+  const bool penalised = w.translation_penalty > 0.0 || w.rotation_penalty > 0.0;
+  const std::size_t points = penalised ? scan_size() : 0;
   // Same candidates and order as CorrelativeSearch: angle, then y, then x.
   for (int a = -na; a <= na; ++a) {
     const double theta = normalize_angle(center.theta + a * w.angular_step_rad);
@@ -19,9 +21,11 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
         const Pose2D pose{center.x + q * cell, center.y + r * cell, theta};
         const std::uint64_t raw = score(pose);
         const long rank = static_cast<long>(q * q + r * r + a * a);
-        const double penalty =
-            search_penalty(w, scan_size(), q * cell, r * cell, a * w.angular_step_rad);
-        if (choice.offer(raw, rank, penalty)) best.pose = pose;
+        const bool better = penalised ? choice.offer(raw, rank,
+                                                     search_penalty(w, points, q * cell, r * cell,
+                                                                    a * w.angular_step_rad))
+                                      : choice.offer(raw, rank);
+        if (better) best.pose = pose;
       }
     }
   }

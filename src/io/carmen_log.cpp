@@ -69,6 +69,7 @@ CarmenScan parse_flaser(const std::vector<std::string_view>& t) {
   CarmenScan s;
   s.ranges.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) s.ranges.push_back(number(t[2 + k], "FLASER range"));
+  if (n == 1) throw Bad{"FLASER with a single reading has no angular layout"};
   if (n > 0) carmen_flaser_layout(n, s.angle_min, s.angle_increment);
   const std::size_t rest = 2 + static_cast<std::size_t>(n);
   (void)pose_at(t, rest, "FLASER pose");  // checked, not kept
@@ -104,6 +105,10 @@ CarmenScan parse_robotlaser(const std::vector<std::string_view>& t) {
 
 void carmen_flaser_layout(int n, double& angle_min, double& angle_increment) {
   angle_min = -std::numbers::pi / 2.0;
+  if (n < 2) {  // one beam has no spacing (the parser refuses such scans)
+    angle_increment = 0.0;
+    return;
+  }
   angle_increment = n % 2 == 1 ? std::numbers::pi / (n - 1) : std::numbers::pi / n;
 }
 
@@ -160,11 +165,24 @@ CarmenLog read_carmen_log(const std::filesystem::path& path) {
   const char* msg = gzerror(f, &err);
   const std::string message = msg ? msg : "";
   gzclose(f);
+  // Z_BUF_ERROR: the gzip stream ends early (a file cut short). What came before is used, and
+  // the cut is a problem like a bad line, so that a shortened log is never taken for complete.
   if (err != Z_OK && err != Z_BUF_ERROR) {
     throw std::runtime_error(path.string() + ": " + message);
   }
+  if (err == Z_BUF_ERROR) {
+    // The line the cut went through may still parse (a number cut short is a number): drop it.
+    const std::size_t end = text.rfind('\n');
+    text.resize(end == std::string::npos ? 0 : end + 1);
+  }
   std::istringstream in(std::move(text));
-  return parse_carmen_log(in, path.string());
+  CarmenLog log = parse_carmen_log(in, path.string());
+  if (err == Z_BUF_ERROR) {
+    log.problems.push_back(path.string() + ":" + std::to_string(log.lines + 1) +
+                           ": the gzip stream is cut short here (" + message +
+                           "); the rest of the log is missing");
+  }
+  return log;
 }
 
 double carmen_no_return_threshold(const CarmenLog& log) {

@@ -2,9 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <charconv>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -36,6 +38,7 @@ std::vector<Field> fields(slam::SlamConfig& c) {
       {"window", "translation_penalty", &c.window.translation_penalty},
       {"window", "rotation_penalty", &c.window.rotation_penalty},
       {"window", "refine_prediction", &c.window.refine_prediction},
+      {"window", "max_odometry_step_m", &c.window.max_odometry_step_m},
       {"grid", "resolution_m", &c.grid.resolution_m},
       {"grid", "hit_probability", &c.grid.hit_probability},
       {"grid", "miss_probability", &c.grid.miss_probability},
@@ -131,7 +134,6 @@ slam::SlamConfig read_slam_config(const std::filesystem::path& path) {
 std::string dump_slam_config(const slam::SlamConfig& config) {
   slam::SlamConfig c = config;
   std::ostringstream out;
-  out.precision(10);
   std::string section;
   for (const Field& f : fields(c)) {
     if (f.section != section) {
@@ -147,6 +149,11 @@ std::string dump_slam_config(const slam::SlamConfig& config) {
         [&](auto* p) {
           if constexpr (std::is_same_v<decltype(p), bool*>) {
             out << (*p ? "true" : "false");
+          } else if constexpr (std::is_same_v<decltype(p), double*>) {
+            // The shortest text that reads back as the same double.
+            char buf[32];
+            const auto r = std::to_chars(buf, buf + sizeof buf, *p);
+            out << std::string_view(buf, static_cast<std::size_t>(r.ptr - buf));
           } else {
             out << *p;
           }

@@ -1,6 +1,7 @@
 #include "nlocsm/slam/slam_config.hpp"
 
 #include <cmath>
+#include <utility>
 
 namespace nlocsm::slam {
 namespace {
@@ -25,6 +26,7 @@ std::optional<std::string> validate(const SlamConfig& c) {
   }
   if (!positive(w.linear_max_m) || !positive(w.angular_max_rad) || !positive(w.angular_step_rad))
     return "window: linear_max_m, angular_max_rad and angular_step_rad must be > 0";
+  if (!positive(w.max_odometry_step_m)) return "window: max_odometry_step_m must be > 0";
   if (!(w.no_odometry_factor >= 1.0) || !std::isfinite(w.no_odometry_factor))
     return "window: no_odometry_factor must be >= 1";
   if (!(w.translation_penalty >= 0.0 && w.translation_penalty <= 1e6) ||
@@ -34,9 +36,12 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (!positive(g.resolution_m) || g.resolution_m > 10.0)
     return "grid: resolution_m must be in (0, 10]";
   auto prob = [](double p) { return std::isfinite(p) && p >= 0.001 && p <= 0.999; };
-  if (!prob(g.hit_probability) || !prob(g.miss_probability) || !prob(g.min_probability) ||
-      !prob(g.max_probability))
-    return "grid: probabilities must be in [0.001, 0.999]";
+  for (const auto& [name, p] : {std::pair{"hit_probability", g.hit_probability},
+                                {"miss_probability", g.miss_probability},
+                                {"min_probability", g.min_probability},
+                                {"max_probability", g.max_probability}}) {
+    if (!prob(p)) return std::string("grid: ") + name + " must be in [0.001, 0.999]";
+  }
   if (!(g.hit_probability > 0.5 && g.miss_probability < 0.5))
     return "grid: need hit_probability > 0.5 > miss_probability";
   if (!(g.min_probability < 0.5 && g.max_probability > 0.5))

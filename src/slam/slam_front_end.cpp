@@ -61,7 +61,15 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     r.pose = r.predicted = {};
     r.outcome = scan.points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   } else {
-    const Prediction pred = predict(poses_.back(), scan.odometry, last_motion_, config_.window);
+    // An increment no robot makes between two scans is a glitch of the log: predict from the
+    // previous motion instead (the map would otherwise grow to wherever it points).
+    std::optional<Pose2D> odometry = scan.odometry;
+    if (odometry && (!odometry->is_finite() ||
+                     std::hypot(odometry->x, odometry->y) > config_.window.max_odometry_step_m)) {
+      odometry.reset();
+      r.odometry_rejected = true;
+    }
+    const Prediction pred = predict(poses_.back(), odometry, last_motion_, config_.window);
     r.pose = r.predicted = pred.pose;
     if (scan.points.empty() || active_.empty()) {
       r.outcome = ScanOutcome::kNoPoints;

@@ -177,20 +177,24 @@ void Submap::insert(const Eigen::Vector2d& origin, std::span<const Eigen::Vector
     probabilities_.set(i, j, next);
   };
   const std::uint8_t* const base = probabilities_.cell_ptr(0, 0);
+  // The grid holds every point, but a point a rounding error below its upper edge can compute
+  // to the cell past it: clamp.
+  auto cell_i = [&](double u) { return std::min(static_cast<int>(u), width_ - 1); };
+  auto cell_j = [&](double v) { return std::min(static_cast<int>(v), height_ - 1); };
   // Hits first, so that a ray crossing another return's cell leaves it a hit.
   for (const auto& p : hits) {
     if (!p.allFinite()) continue;
-    const int i = static_cast<int>((p.x() - origin_.x()) * inv);
-    const int j = static_cast<int>((p.y() - origin_.y()) * inv);
+    const int i = cell_i((p.x() - origin_.x()) * inv);
+    const int j = cell_j((p.y() - origin_.y()) * inv);
     change(static_cast<std::size_t>(j) * width_ + i, base + j * stride + i, i, j, true);
   }
   // Misses: every cell a beam crosses before its return (Amanatides-Woo traversal).
-  const int i0 = static_cast<int>(ou), j0 = static_cast<int>(ov);
+  const int i0 = cell_i(ou), j0 = cell_j(ov);
   for (const auto& p : hits) {
     if (!p.allFinite()) continue;
     const double u1 = (p.x() - origin_.x()) * inv, v1 = (p.y() - origin_.y()) * inv;
     const double du = u1 - ou, dv = v1 - ov;
-    const int i1 = static_cast<int>(u1), j1 = static_cast<int>(v1);
+    const int i1 = cell_i(u1), j1 = cell_j(v1);
     const int si = du > 0 ? 1 : -1, sj = dv > 0 ? 1 : -1;
     const double tdu = du != 0 ? std::abs(1.0 / du) : INFINITY;
     const double tdv = dv != 0 ? std::abs(1.0 / dv) : INFINITY;

@@ -13,7 +13,7 @@ namespace nlocsm::io {
 /// Throws std::runtime_error naming the file and the key.
 slam::SlamConfig read_slam_config(const std::filesystem::path& path);
 slam::SlamConfig parse_slam_config(const std::string& yaml, const std::string& name);
-/// Every parameter as YAML (what read_slam_config reads back), with its default's comment.
+/// Every parameter as YAML (what read_slam_config reads back).
 std::string dump_slam_config(const slam::SlamConfig& config);
 
 }  // namespace nlocsm::io

@@ -39,15 +39,19 @@ struct WindowConfig {
   /// coarse cells (4 x 5 cm), and a pose one coarse cell off is often where Gauss-Newton, held by
   /// its prior, stays; with good odometry the prediction is the nearer start.
   bool refine_prediction = true;
+  /// An odometry increment longer than this (or not finite) is a glitch of the log; the scan
+  /// is predicted from the previous motion instead, and counted.
+  double max_odometry_step_m = 10.0;
 };
 
-/// The occupancy grid: log-odds updates of hits and ray-cast misses, clamped.
+/// The occupancy grid: log-odds updates of hits and ray-cast misses, clamped (probabilities in
+/// [0.001, 0.999]).
 struct GridConfig {
-  double resolution_m = 0.05;
-  double hit_probability = 0.7;
-  double miss_probability = 0.4;
-  double min_probability = 0.1;
-  double max_probability = 0.97;
+  double resolution_m = 0.05;     ///< cell side
+  double hit_probability = 0.7;   ///< the odds of a cell holding a return are multiplied by these
+  double miss_probability = 0.4;  ///< and of a cell a beam crosses by these
+  double min_probability = 0.1;   ///< clamp: free space can still become a wall in a few hits
+  double max_probability = 0.97;  ///< clamp: a wall that moved clears in a few misses
 };
 
 /// Submaps in the manner of Cartographer: a new one every `scans_per_submap` scans; each takes

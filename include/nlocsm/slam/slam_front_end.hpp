@@ -44,6 +44,7 @@ struct ScanResult {
   ScanOutcome outcome = ScanOutcome::kFirst;
   MatchResult match;  ///< when a match ran
   double match_us = 0.0;
+  bool odometry_rejected = false;  ///< non-finite or longer than max_odometry_step_m: not used
 };
 
 class SlamFrontEnd {

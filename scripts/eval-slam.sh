@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Runs nlocsm slam on every log of ../shared/datasets and scores each trajectory with
+# ../shared/tools/eval_trajectory.py (relation errors at steps 1 and 10, ATE), then one table.
+#   scripts/eval-slam.sh [--build DIR] [--out DIR] [nlocsm slam flags...]
+# e.g. scripts/eval-slam.sh --no-odometry;  scripts/eval-slam.sh --config my.yaml
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build/release
+out=out/slam
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --build) build=$2; shift 2 ;;
+    --out) out=$2; shift 2 ;;
+    *) break ;;
+  esac
+done
+shared=${NLOCSM_SHARED_DIR:-../shared}
+compgen -G "$shared/datasets/*.log*" > /dev/null || { echo "eval-slam: no logs in $shared/datasets" >&2; exit 1; }
+mkdir -p "$out"
+table=$(mktemp)
+trap 'rm -f "$table"' EXIT
+for log in "$shared"/datasets/*.log*; do
+  name=$(basename "$log"); name=${name%%.*}
+  "$build/nlocsm" slam "$log" --out "$out/$name" -q "$@"
+  echo "== $name"
+  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$name/trajectory.txt" --steps 1,10 \
+    | tee "$out/$name/eval.txt"
+  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$name/trajectory.txt" --steps 1,10 --json \
+    > "$out/$name/eval.json"
+  /usr/bin/python3 - "$name" "$out/$name/eval.json" "$out/$name/summary.json" >> "$table" <<'PY'
+import json, sys
+name, ev, su = sys.argv[1], json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
+def rel(step):
+    r = next(x for x in ev['relations'] if x['step'] == step)
+    return r['abs_trans_m']['mean'], r['abs_rot_deg']['mean']
+t1, r1 = rel(1); t10, r10 = rel(10)
+ate = ev['ate']['rmse_trans_m']
+print('%-16s %6d %9.0f %8.0fx %8.4f %7.3f %8.4f %7.3f %7.3f' % (
+    name, su['scans'], su['scans_per_second'], su['real_time_factor'], t1, r1, t10, r10, ate))
+PY
+  echo
+done
+echo "log               scans  scans/s  realtime  step1 m  deg     step10 m  deg     ATE m"
+cat "$table"

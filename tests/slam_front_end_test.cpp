@@ -1,0 +1,241 @@
+// The SLAM front end end to end on logs the test writes itself: a robot driven through a
+// building made of walls, ray-cast FLASER scans with range noise, noisy odometry, written in
+// Carmen format and read back by the library's reader. The trajectory's errors must stay
+// within bounds derived from the grid resolution and the noise, and below the odometry's.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "nlocsm/io/carmen_log.hpp"
+#include "nlocsm/io/carmen_slam.hpp"
+#include "nlocsm/slam/slam_front_end.hpp"
+#include "synthetic_carmen_log.hpp"
+
+namespace nlocsm {
+namespace {
+
+using testing::make_log;
+using testing::OdometryStyle;
+using testing::SyntheticLog;
+constexpr double kPi = testing::kPi;
+
+struct SlamRun {
+  std::vector<Pose2D> poses;
+  std::vector<slam::ScanOutcome> outcomes;
+  std::string odometry_source;
+};
+
+SlamRun run_slam(const std::string& text, bool use_odometry = true) {
+  std::istringstream in(text);
+  const io::CarmenLog log = io::parse_carmen_log(in, "synthetic.log");
+  EXPECT_TRUE(log.problems.empty()) << log.problems.front();
+  const slam::SlamConfig config;
+  const io::CarmenSlamInput input = io::carmen_slam_input(log, config, use_odometry);
+  slam::SlamFrontEnd fe(config, input.laser_mount);
+  SlamRun run;
+  for (const auto& s : input.scans) run.outcomes.push_back(fe.add_scan(s).outcome);
+  run.poses = fe.poses();
+  run.odometry_source = input.odometry_source;
+  return run;
+}
+
+struct Errors {
+  double mean_t = 0, max_t = 0, mean_r = 0, max_r = 0;  // per-step relation errors
+  double max_abs = 0;  // largest position error, trajectories anchored at the first pose
+};
+
+Errors errors(const std::vector<Pose2D>& truth, const std::vector<Pose2D>& est) {
+  Errors e;
+  const Pose2D anchor = truth.front() * est.front().inverse();
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    const Pose2D d =
+        (truth[k - 1].inverse() * truth[k]).inverse() * (est[k - 1].inverse() * est[k]);
+    const double t = std::hypot(d.x, d.y), r = std::abs(normalize_angle(d.theta));
+    e.mean_t += t;
+    e.mean_r += r;
+    e.max_t = std::max(e.max_t, t);
+    e.max_r = std::max(e.max_r, r);
+    const Pose2D a = anchor * est[k];
+    e.max_abs = std::max(e.max_abs, std::hypot(a.x - truth[k].x, a.y - truth[k].y));
+  }
+  e.mean_t /= static_cast<double>(truth.size() - 1);
+  e.mean_r /= static_cast<double>(truth.size() - 1);
+  return e;
+}
+
+void print(const char* what, const Errors& e) {
+  std::printf(
+      "%s: step error mean %.4f m / %.3f deg, max %.4f m / %.3f deg; max position error "
+      "%.3f m\n",
+      what, e.mean_t, e.mean_r * 180 / kPi, e.max_t, e.max_r * 180 / kPi, e.max_abs);
+}
+
+double path_length(const std::vector<Pose2D>& poses) {
+  double d = 0.0;
+  for (std::size_t k = 1; k < poses.size(); ++k) {
+    d += std::hypot(poses[k].x - poses[k - 1].x, poses[k].y - poses[k - 1].y);
+  }
+  return d;
+}
+
+// Bounds: 5 cm cells and 1 cm range noise. A match is good to well under a cell: the mean step
+// error must stay under a quarter cell and one degree, no step off by more than two cells (each
+// of its two poses off by up to one) or two degrees. Without loop closure the position drifts:
+// four cells plus 1 % of the distance driven (the usual drift of a LiDAR front end; the grid's
+// quantisation, not the noise, dominates it).
+constexpr double kCell = 0.05;
+void expect_within_bounds(const Errors& e, double driven) {
+  EXPECT_LT(e.mean_t, kCell / 4);
+  EXPECT_LT(e.mean_r, 1.0 * kPi / 180);
+  EXPECT_LT(e.max_t, 2 * kCell);
+  EXPECT_LT(e.max_r, 2.0 * kPi / 180);
+  EXPECT_LT(e.max_abs, 4 * kCell + 0.01 * driven);
+}
+
+class SyntheticRun : public ::testing::TestWithParam<OdometryStyle> {};
+
+TEST_P(SyntheticRun, TrajectoryWithinNoiseBoundsAndBetterThanOdometry) {
+  // NLOCSM_SEED overrides the seed, to try others.
+  const char* env = std::getenv("NLOCSM_SEED");
+  const std::uint64_t seed =
+      (env ? std::stoull(env) : 20261216) + static_cast<std::uint64_t>(GetParam());
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const SyntheticLog log = make_log(GetParam(), seed);
+  const SlamRun run = run_slam(log.text);
+  ASSERT_EQ(run.poses.size(), log.truth.size());
+  for (auto o : run.outcomes) {
+    EXPECT_TRUE(o == slam::ScanOutcome::kFirst || o == slam::ScanOutcome::kMatched)
+        << slam::to_string(o);
+  }
+  const Errors slam_e = errors(log.truth, run.poses);
+  print("slam", slam_e);
+  expect_within_bounds(slam_e, path_length(log.truth));
+  if (GetParam() == OdometryStyle::kScanFields) {
+    EXPECT_EQ(run.odometry_source, "scan odometry fields");
+  } else if (GetParam() == OdometryStyle::kOdomChain) {
+    EXPECT_EQ(run.odometry_source, "ODOM chain");
+  } else {
+    EXPECT_EQ(run.odometry_source, "none");
+  }
+  if (GetParam() != OdometryStyle::kNone) {
+    const Errors odom_e = errors(log.truth, log.odometry);
+    print("odometry", odom_e);
+    EXPECT_LT(slam_e.mean_t, odom_e.mean_t / 2);
+    EXPECT_LT(slam_e.max_abs, odom_e.max_abs / 2);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Odometry, SyntheticRun,
+                         ::testing::Values(OdometryStyle::kScanFields, OdometryStyle::kOdomChain,
+                                           OdometryStyle::kNone),
+                         [](const ::testing::TestParamInfo<OdometryStyle>& p) {
+                           switch (p.param) {
+                             case OdometryStyle::kScanFields:
+                               return std::string("ScanFields");
+                             case OdometryStyle::kOdomChain:
+                               return std::string("OdomChain");
+                             default:
+                               return std::string("None");
+                           }
+                         });
+
+// Replaces the corrected pose (fields 182-184 of a 180-reading FLASER) of every scan.
+std::string with_garbage_poses(const std::string& text, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> junk(-1e4, 1e4);
+  std::istringstream in(text);
+  std::ostringstream out;
+  out.precision(9);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("FLASER ", 0) == 0) {
+      std::istringstream f(line);
+      std::vector<std::string> tok;
+      for (std::string t; f >> t;) tok.push_back(t);
+      const std::size_t n = std::stoul(tok[1]);
+      for (std::size_t k = 2 + n; k < 5 + n; ++k) tok[k] = std::to_string(junk(rng));
+      line.clear();
+      for (const auto& t : tok) line += (line.empty() ? "" : " ") + t;
+    }
+    out << line << "\n";
+  }
+  return out.str();
+}
+
+TEST(SlamNoTruth, GarbageCorrectedPosesGiveTheIdenticalTrajectory) {
+  for (OdometryStyle style : {OdometryStyle::kScanFields, OdometryStyle::kOdomChain}) {
+    const std::uint64_t seed = 77 + static_cast<std::uint64_t>(style);
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const SyntheticLog log = make_log(style, seed);
+    const std::string garbled = with_garbage_poses(log.text, seed);
+    ASSERT_NE(garbled, log.text);
+    const SlamRun a = run_slam(log.text), b = run_slam(garbled);
+    ASSERT_EQ(a.poses.size(), b.poses.size());
+    EXPECT_EQ(a.odometry_source, b.odometry_source);
+    for (std::size_t k = 0; k < a.poses.size(); ++k) {
+      ASSERT_EQ(a.poses[k].x, b.poses[k].x) << "scan " << k;
+      ASSERT_EQ(a.poses[k].y, b.poses[k].y) << "scan " << k;
+      ASSERT_EQ(a.poses[k].theta, b.poses[k].theta) << "scan " << k;
+    }
+  }
+}
+
+TEST(SlamNoOdometry, IgnoringTheLogsOdometryStillTracks) {
+  const std::uint64_t seed = 4242;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const SyntheticLog log = make_log(OdometryStyle::kScanFields, seed);
+  const SlamRun run = run_slam(log.text, /*use_odometry=*/false);
+  EXPECT_EQ(run.odometry_source, "not used");
+  const Errors e = errors(log.truth, run.poses);
+  print("slam --no-odometry", e);
+  expect_within_bounds(e, path_length(log.truth));
+}
+
+// Scans and odometry a log should never hold: each keeps the prediction, is counted, and no
+// pose becomes NaN.
+TEST(SlamBadInput, EmptyScansGlitchesAndNaNsKeepThePrediction) {
+  const SyntheticLog log = make_log(OdometryStyle::kScanFields, 5);
+  std::istringstream in(log.text);
+  const io::CarmenLog carmen = io::parse_carmen_log(in, "synthetic.log");
+  const slam::SlamConfig config;
+  io::CarmenSlamInput input = io::carmen_slam_input(carmen, config, true);
+  ASSERT_GT(input.scans.size(), 40u);
+  input.scans[10].points.clear();                               // no valid reading
+  input.scans[20].odometry = Pose2D{1e9, -1e9, 0.0};            // an absurd jump
+  input.scans[25].odometry = Pose2D{std::nan(""), 0.0, 0.0};    // not a number
+  input.scans[30].points.assign(input.scans[30].points.size(),  // all points NaN
+                                Eigen::Vector2d(std::nan(""), 0.0));
+  slam::SlamFrontEnd fe(config, input.laser_mount);
+  std::vector<slam::ScanResult> results;
+  for (const auto& s : input.scans) results.push_back(fe.add_scan(s));
+  EXPECT_EQ(results[10].outcome, slam::ScanOutcome::kNoPoints);
+  EXPECT_EQ(results[10].pose.x, results[10].predicted.x);
+  EXPECT_TRUE(results[20].odometry_rejected);
+  EXPECT_TRUE(results[25].odometry_rejected);
+  EXPECT_NE(results[30].outcome, slam::ScanOutcome::kMatched);
+  for (const auto& p : fe.poses()) ASSERT_TRUE(p.is_finite());
+  // The glitches cost at most a cell or so: the run stays on the truth.
+  const Errors e = errors(log.truth, fe.poses());
+  print("slam with bad scans", e);
+  EXPECT_LT(e.max_abs, 4 * kCell + 0.01 * path_length(log.truth));
+  const ProbabilityGrid map = fe.render_map();
+  EXPECT_GT(map.width(), 0);
+  EXPECT_LT(map.width() * 0.05, 40.0);  // the absurd jump did not stretch the map
+}
+
+TEST(SlamFrontEnd, RefusesABadConfig) {
+  slam::SlamConfig c;
+  c.grid.resolution_m = -1;
+  EXPECT_THROW(slam::SlamFrontEnd{c}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace nlocsm

@@ -1,0 +1,156 @@
+#pragma once
+// A Carmen log written by the tests themselves: a robot driven through a building made of walls
+// (24 m x 14 m: a corridor, offices with doorways, boxes), ray-cast 180-reading FLASER scans with
+// range noise, and noisy odometry in one of the styles real logs use.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "nlocsm/pose2d.hpp"
+#include "nlocsm/sim/polygon_world.hpp"
+
+namespace nlocsm::testing {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNoReturn = 81.83;   // the intel log's code
+constexpr double kRangeSigma = 0.01;  // m
+
+// A 24 m x 14 m floor: outer walls, two rows of offices with doorways, a corridor between them,
+// boxes in a hall. Enough structure that every pose sees walls in two directions.
+inline sim::PolygonWorld building() {
+  sim::PolygonWorld w;
+  w.add_rectangle({0, 0}, {24, 14});
+  for (double x = 0; x < 24; x += 4) {
+    w.add_wall({x, 9}, {x + 1.5, 9});  // offices north of the corridor, 2.5 m doorways
+    w.add_wall({x, 5}, {x + 1.5, 5});  // and south
+    if (x > 0) {
+      w.add_wall({x, 9}, {x, 14});
+      w.add_wall({x, 0}, {x, 5});
+    }
+  }
+  w.add_box({6, 11.5}, {0.8, 0.6}, 0.3);
+  w.add_box({14, 2.5}, {1.0, 0.5}, -0.4);
+  w.add_box({21, 11}, {0.6, 0.6}, 0.8);
+  return w;
+}
+
+// Steps that speed up to `top` and slow down again over `total` (their sum): 1/3, 2/3, 1,
+// ..., 1, 2/3, 1/3 of top, as a robot accelerates; constant-velocity prediction then errs by a
+// third of a step at most.
+inline std::vector<double> ramp(double total, double top) {
+  std::vector<double> steps;
+  const double a = top / 3, b = 2 * top / 3;
+  if (total <= 2 * (a + b)) {
+    const int n = std::max(1, static_cast<int>(std::ceil(total / a)));
+    steps.assign(static_cast<std::size_t>(n), total / n);
+    return steps;
+  }
+  const double middle = total - 2 * (a + b);
+  const int n = static_cast<int>(std::ceil(middle / top));
+  steps = {a, b};
+  for (int k = 0; k < n; ++k) steps.push_back(middle / n);
+  steps.push_back(b);
+  steps.push_back(a);
+  return steps;
+}
+
+// Poses up to 0.3 m and 12 degrees apart (the keyframe spacing of the shared logs) along a
+// loop through the corridor and two offices: turn on the spot, then drive.
+inline std::vector<Pose2D> drive() {
+  const std::vector<Eigen::Vector2d> waypoints = {
+      {3, 7},       {10, 7},    {10.75, 11.5}, {10.75, 7}, {18, 7},
+      {18.75, 2.5}, {18.75, 7}, {22, 7},       {22, 7.5},  {3, 7.5}};
+  // The first scan faces the west wall: a map that starts with a scan down the corridor alone
+  // leaves the first steps' x to the distant doorways.
+  double heading = kPi;
+  std::vector<Pose2D> poses = {{waypoints[0].x(), waypoints[0].y(), heading}};
+  for (std::size_t k = 0; k + 1 < waypoints.size(); ++k) {
+    const Eigen::Vector2d a = waypoints[k], b = waypoints[k + 1];
+    const double turn = normalize_angle(std::atan2(b.y() - a.y(), b.x() - a.x()) - heading);
+    if (std::abs(turn) > 1e-9) {
+      for (double step : ramp(std::abs(turn), 12.0 * kPi / 180)) {
+        heading += std::copysign(step, turn);
+        poses.push_back({a.x(), a.y(), heading});
+      }
+    }
+    double done = 0.0;
+    const double length = (b - a).norm();
+    for (double step : ramp(length, 0.3)) {
+      done += step;
+      const Eigen::Vector2d p = a + (b - a) * (done / length);
+      poses.push_back({p.x(), p.y(), heading});
+    }
+  }
+  return poses;
+}
+
+enum class OdometryStyle {
+  kScanFields,  // odometry in the FLASER odom fields
+  kOdomChain,   // as the shared corrected logs: odom fields copy the pose, ODOM restarts there
+  kNone,        // odom fields constant, no ODOM
+};
+
+struct SyntheticLog {
+  std::string text;
+  std::vector<Pose2D> truth;
+  std::vector<Pose2D> odometry;  // the odometry's own trajectory (noisy increments chained)
+};
+
+// Odometry noise per step: 1 cm + 5 % of the distance, 0.5 degree + 5 % of the turn (sigma).
+inline SyntheticLog make_log(OdometryStyle style, std::uint64_t seed) {
+  const sim::PolygonWorld world = building();
+  sim::LaserModel laser;
+  laser.beams = 180;
+  laser.angle_min = -kPi / 2;
+  laser.angle_increment = kPi / 180;
+  laser.range_max = 30.0;
+  laser.noise_sigma = kRangeSigma;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  SyntheticLog log;
+  log.truth = drive();
+  std::ostringstream out;
+  out.precision(9);
+  out << "# synthetic log\nPARAM robot_frontlaser_offset 0.0 nohost 0\n";
+  Pose2D odom;
+  for (std::size_t k = 0; k < log.truth.size(); ++k) {
+    if (k > 0) {
+      const Pose2D inc = log.truth[k - 1].inverse() * log.truth[k];
+      const double d = std::hypot(inc.x, inc.y), r = std::abs(inc.theta);
+      const double st = 0.01 + 0.05 * d, sr = 0.5 * kPi / 180 + 0.05 * r;
+      const Pose2D noisy{inc.x + st * gauss(rng), inc.y + st * gauss(rng),
+                         inc.theta + sr * gauss(rng)};
+      const Pose2D next = (odom * noisy).normalized();
+      if (style == OdometryStyle::kOdomChain) {
+        // Restart at the previous scan's corrected pose, then integrate in two messages.
+        const Pose2D start = log.truth[k - 1];
+        const Pose2D half{noisy.x / 2, noisy.y / 2, noisy.theta / 2};
+        for (const Pose2D& p : {start, (start * half).normalized(), (start * noisy).normalized()}) {
+          out << "ODOM " << p.x << " " << p.y << " " << p.theta << " 0 0 0 " << k << " host " << k
+              << "\n";
+        }
+      }
+      odom = next;
+    }
+    log.odometry.push_back(odom);
+    const Pose2D& t = log.truth[k];
+    const auto ranges = world.simulate_ranges(t, laser, &rng);
+    out << "FLASER " << ranges.size();
+    for (const auto& r : ranges) out << " " << (r ? *r : kNoReturn);
+    Pose2D fields = odom;
+    if (style == OdometryStyle::kOdomChain) fields = t;
+    if (style == OdometryStyle::kNone) fields = {};
+    out << " " << t.x << " " << t.y << " " << t.theta << " " << fields.x << " " << fields.y << " "
+        << fields.theta << " " << static_cast<double>(k) + 0.5 << " host "
+        << static_cast<double>(k) + 0.5 << "\n";
+  }
+  log.text = out.str();
+  return log;
+}
+
+}  // namespace nlocsm::testing
