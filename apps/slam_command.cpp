@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "nlocsm/grid_pyramid.hpp"
 #include "nlocsm/io/carmen_slam.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/png_writer.hpp"
@@ -61,6 +63,32 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(k, v.size() - 1)];
 }
 
+// The map with the trajectory: two pixels a cell below 500 cells a side, one up to 4096, and
+// above that max-pooled blocks of cells (walls stay visible), so that the PNG stays viewable.
+void write_preview(const ProbabilityGrid& map, const std::vector<Pose2D>& poses,
+                   const fs::path& path) {
+  constexpr int kMaxSide = 4096;
+  const int side = std::max(map.width(), map.height());
+  const ProbabilityGrid* shown = &map;
+  ProbabilityGrid pooled;
+  if (side > kMaxSide) {
+    const int f = (side + kMaxSide - 1) / kMaxSide;
+    const GridLevel level(map, f);
+    std::vector<std::uint8_t> cells(static_cast<std::size_t>(level.width()) * level.height());
+    for (int j = 0; j < level.height(); ++j) {
+      std::copy_n(level.cell_ptr(0, j), level.width(),
+                  cells.begin() + static_cast<std::ptrdiff_t>(j) * level.width());
+    }
+    pooled = ProbabilityGrid(level.cell_size(), map.origin(), level.width(), level.height(),
+                             std::move(cells));
+    shown = &pooled;
+  }
+  const int scale = side < 500 ? 2 : 1;
+  io::RgbImage img = io::render_grid(*shown, scale);
+  io::draw_path(img, *shown, scale, poses, {220, 30, 30}, 2 * scale - 1);
+  io::write_png(path, img);
+}
+
 int run_slam(const SlamOptions& o) {
   const slam::SlamConfig config =
       o.config.empty() ? slam::SlamConfig{} : io::read_slam_config(o.config);
@@ -82,6 +110,7 @@ int run_slam(const SlamOptions& o) {
     std::cerr << "nlocsm slam: ... and " << log.problems.size() - shown << " more bad lines\n";
   }
   if (log.scans.empty()) throw std::runtime_error(o.log + ": no FLASER or ROBOTLASER1 scan");
+  fs::create_directories(o.out);  // now, so that an unwritable DIR fails before the run
   const io::CarmenSlamInput input = io::carmen_slam_input(log, config, !o.no_odometry);
   const double read_s = seconds_since(t0);
 
@@ -111,18 +140,21 @@ int run_slam(const SlamOptions& o) {
   }
 
   const double slam_s = seconds_since(t0) - read_s;
-  fs::create_directories(o.out);
   io::write_trajectory(fs::path(o.out) / "trajectory.txt", slam.poses());
   const auto t_map = Clock::now();
   const ProbabilityGrid map = slam.render_map();
   const double map_s = seconds_since(t_map);
-  io::save_map(map, fs::path(o.out) / "map.yaml");
-  {
-    // One pixel per cell up to 2000 pixels a side, two below 500.
-    const int scale = std::max(map.width(), map.height()) < 500 ? 2 : 1;
-    io::RgbImage img = io::render_grid(map, scale);
-    io::draw_path(img, map, scale, slam.poses(), {220, 30, 30}, 2 * scale - 1);
-    io::write_png(fs::path(o.out) / "map.png", img);
+  bool png_written = false;
+  if (map.empty()) {
+    std::cerr << "nlocsm slam: no scan had a valid reading: no map written\n";
+  } else {
+    io::save_map(map, fs::path(o.out) / "map.yaml");
+    try {
+      write_preview(map, slam.poses(), fs::path(o.out) / "map.png");
+      png_written = true;
+    } catch (const std::exception& e) {
+      std::cerr << "nlocsm slam: no map.png: " << e.what() << "\n";
+    }
   }
   const double wall = seconds_since(t0);
   const double span = input.timestamps.back() - input.timestamps.front();
@@ -153,8 +185,11 @@ int run_slam(const SlamOptions& o) {
                             {"bad_lines", log.problems.size()},
                             {"submaps", slam.submaps_started()},
                             {"map_cells", {map.width(), map.height()}},
+                            {"png", png_written},
                             {"config", o.config.empty() ? "defaults" : o.config}};
-  std::ofstream(fs::path(o.out) / "summary.json") << summary.dump(1) << "\n";
+  // Paths need not be UTF-8: replace what is not, rather than fail at the last step.
+  std::ofstream(fs::path(o.out) / "summary.json")
+      << summary.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!o.quiet) {
     std::fprintf(stderr,
                  "nlocsm slam: %zu scans in %.2f s (%.0f scans/s, %.0fx real time): matched %d, "

@@ -279,7 +279,10 @@ TEST_F(SlamCommand, RealLogsWithGarbagePosesGiveTheIdenticalTrajectory) {
       std::vector<std::string> tok;
       for (std::string t; in >> t;) tok.push_back(t);
       const std::size_t n = std::stoul(tok[1]);
-      for (std::size_t i = 2 + n; i < 5 + n; ++i) tok[i] = std::to_string(junk(rng));
+      for (std::size_t i = 2 + n; i < 5 + n; ++i) {
+        const double v = junk(rng);
+        tok[i] = v > 5e3 ? std::string(v > 7.5e3 ? "nan" : "garbage") : std::to_string(v);
+      }
       for (std::size_t i = 0; i < tok.size(); ++i) garbled << (i ? " " : "") << tok[i];
       garbled << "\n";
     }

@@ -161,7 +161,12 @@ std::string with_garbage_poses(const std::string& text, std::uint64_t seed) {
       std::vector<std::string> tok;
       for (std::string t; f >> t;) tok.push_back(t);
       const std::size_t n = std::stoul(tok[1]);
-      for (std::size_t k = 2 + n; k < 5 + n; ++k) tok[k] = std::to_string(junk(rng));
+      // Numbers, NaN or not numbers at all: the reader must not even parse them.
+      const char* words[] = {"nan", "-", "garbage"};
+      for (std::size_t k = 2 + n; k < 5 + n; ++k) {
+        const double v = junk(rng);
+        tok[k] = v > 5e3 ? std::string(words[static_cast<int>(v) % 3]) : std::to_string(v);
+      }
       line.clear();
       for (const auto& t : tok) line += (line.empty() ? "" : " ") + t;
     }
@@ -213,6 +218,7 @@ TEST(SlamBadInput, EmptyScansGlitchesAndNaNsKeepThePrediction) {
   input.scans[25].odometry = Pose2D{std::nan(""), 0.0, 0.0};    // not a number
   input.scans[30].points.assign(input.scans[30].points.size(),  // all points NaN
                                 Eigen::Vector2d(std::nan(""), 0.0));
+  input.scans[35].odometry.reset();  // no odometry: the previous motion
   slam::SlamFrontEnd fe(config, input.laser_mount);
   std::vector<slam::ScanResult> results;
   for (const auto& s : input.scans) results.push_back(fe.add_scan(s));
@@ -220,7 +226,11 @@ TEST(SlamBadInput, EmptyScansGlitchesAndNaNsKeepThePrediction) {
   EXPECT_EQ(results[10].pose.x, results[10].predicted.x);
   EXPECT_TRUE(results[20].odometry_rejected);
   EXPECT_TRUE(results[25].odometry_rejected);
-  EXPECT_NE(results[30].outcome, slam::ScanOutcome::kMatched);
+  EXPECT_EQ(results[30].outcome, slam::ScanOutcome::kNoPoints);
+  EXPECT_EQ(results[30].pose.x, results[30].predicted.x);
+  EXPECT_EQ(results[30].pose.theta, results[30].predicted.theta);
+  EXPECT_FALSE(results[35].odometry_rejected);
+  EXPECT_EQ(results[35].outcome, slam::ScanOutcome::kMatched);
   for (const auto& p : fe.poses()) ASSERT_TRUE(p.is_finite());
   // The glitches cost at most a cell or so: the run stays on the truth.
   const Errors e = errors(log.truth, fe.poses());
@@ -235,6 +245,78 @@ TEST(SlamFrontEnd, RefusesABadConfig) {
   slam::SlamConfig c;
   c.grid.resolution_m = -1;
   EXPECT_THROW(slam::SlamFrontEnd{c}, std::invalid_argument);
+}
+
+// Values that pass a plain range check but would make a run fail late or need absurd memory.
+TEST(SlamConfig, RefusesValuesThatWouldFailLate) {
+  auto refused = [](auto change) {
+    slam::SlamConfig c;
+    change(c);
+    return slam::validate(c).has_value();
+  };
+  EXPECT_FALSE(refused([](slam::SlamConfig&) {}));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.grid.resolution_m = 0.001; }));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.range.max_range_m = 5000; }));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.window.linear_max_m = 20; }));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.window.angular_step_rad = 1e-6; }));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.window.angular_step_rad = 4e-5; }));
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.window.max_odometry_step_m = 1000; }));
+  // 0.49: a miss on a cell at the 0.97 clamp rounds back to the same 8-bit value.
+  EXPECT_TRUE(refused([](slam::SlamConfig& c) { c.grid.miss_probability = 0.49; }));
+  EXPECT_FALSE(refused([](slam::SlamConfig& c) { c.grid.miss_probability = 0.45; }));
+}
+
+// The first scans without a reading: the first with one starts the map (outcome kFirst), and
+// matching starts after it.
+TEST(SlamFrontEnd, MapStartsAtTheFirstScanWithPoints) {
+  const SyntheticLog log = make_log(OdometryStyle::kScanFields, 9);
+  std::istringstream in(log.text);
+  const io::CarmenLog carmen = io::parse_carmen_log(in, "synthetic.log");
+  const slam::SlamConfig config;
+  io::CarmenSlamInput input = io::carmen_slam_input(carmen, config, true);
+  input.scans[0].points.clear();
+  input.scans[1].points.clear();
+  slam::SlamFrontEnd fe(config, input.laser_mount);
+  std::vector<slam::ScanOutcome> outcomes;
+  for (const auto& s : input.scans) outcomes.push_back(fe.add_scan(s).outcome);
+  EXPECT_EQ(outcomes[0], slam::ScanOutcome::kNoPoints);
+  EXPECT_EQ(outcomes[1], slam::ScanOutcome::kNoPoints);
+  EXPECT_EQ(outcomes[2], slam::ScanOutcome::kFirst);
+  EXPECT_EQ(outcomes[3], slam::ScanOutcome::kMatched);
+  // Scan 2 sits where odometry put it; the run stays within the bounds after it.
+  const Errors e = errors(log.truth, fe.poses());
+  print("slam from scan 2", e);
+  EXPECT_LT(e.mean_t, kCell / 4);
+}
+
+// A corrected log whose restart ODOM line after one scan is broken: still the ODOM chain (never
+// the odometry fields, which are the corrected poses), and that scan has no odometry.
+TEST(SlamOdometry, OneBrokenRestartLineKeepsTheOdomChain) {
+  const SyntheticLog log = make_log(OdometryStyle::kOdomChain, 13);
+  std::istringstream in(log.text);
+  std::ostringstream out;
+  int flasers = 0;
+  bool broke = false;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("FLASER ", 0) == 0) ++flasers;
+    if (!broke && flasers == 10 && line.rfind("ODOM ", 0) == 0) {
+      line = line.substr(0, line.find(' ', 5));  // "ODOM x": a bad line, skipped
+      broke = true;
+    }
+    out << line << "\n";
+  }
+  ASSERT_TRUE(broke);
+  std::istringstream in2(out.str());
+  const io::CarmenLog carmen = io::parse_carmen_log(in2, "broken.log");
+  EXPECT_EQ(carmen.problems.size(), 1u);
+  const slam::SlamConfig config;
+  const io::CarmenSlamInput input = io::carmen_slam_input(carmen, config, true);
+  EXPECT_EQ(input.odometry_source, "ODOM chain");
+  EXPECT_FALSE(input.scans[10].odometry.has_value());
+  EXPECT_TRUE(input.scans[11].odometry.has_value());
+  slam::SlamFrontEnd fe(config, input.laser_mount);
+  for (const auto& s : input.scans) fe.add_scan(s);
+  expect_within_bounds(errors(log.truth, fe.poses()), path_length(log.truth));
 }
 
 }  // namespace

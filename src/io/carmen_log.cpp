@@ -72,7 +72,7 @@ CarmenScan parse_flaser(const std::vector<std::string_view>& t) {
   if (n == 1) throw Bad{"FLASER with a single reading has no angular layout"};
   if (n > 0) carmen_flaser_layout(n, s.angle_min, s.angle_increment);
   const std::size_t rest = 2 + static_cast<std::size_t>(n);
-  (void)pose_at(t, rest, "FLASER pose");  // checked, not kept
+  // rest .. rest + 2: the corrected pose, never read (a log may hold "nan" there).
   s.odometry = pose_at(t, rest + 3, "FLASER odometry");
   s.timestamp = number(t.size() > rest + 8 ? t[rest + 8] : t[rest + 6], "FLASER timestamp");
   return s;
@@ -192,18 +192,19 @@ double carmen_no_return_threshold(const CarmenLog& log) {
   }
   if (!std::isfinite(top)) return INFINITY;
   // Millimetre bins of the readings near the top (the rule of common.py).
-  std::map<long long, int> counts;
+  // Keys are whole millimetres as doubles: an integer key would overflow for absurd readings.
+  std::map<double, int> counts;
   for (const auto& s : log.scans) {
     for (double r : s.ranges) {
-      const double v = std::round(r * 1000.0) / 1000.0;
-      if (v >= 0.98 * std::round(top * 1000.0) / 1000.0) ++counts[std::llround(v * 1000.0)];
+      const double v = std::round(r * 1000.0);
+      if (v / 1000.0 >= 0.98 * std::round(top * 1000.0) / 1000.0) ++counts[v];
     }
   }
   int most = 0;
   for (const auto& [v, c] : counts) most = std::max(most, c);
   const double need_count = std::max(5.0, 0.01 * most);
   for (const auto& [v, c] : counts) {
-    if (c >= need_count) return static_cast<double>(v) / 1000.0;
+    if (c >= need_count) return v / 1000.0;
   }
   return top + 1.0;
 }
@@ -216,20 +217,24 @@ CarmenOdometry carmen_odometry(const CarmenLog& log) {
     return std::abs(a.x - b.x) < 1e-6 && std::abs(a.y - b.y) < 1e-6 &&
            std::abs(normalize_angle(a.theta - b.theta)) < 1e-6;
   };
-  bool any_odom = false, restarts = true, moving = false;
+  // Restart mode when nearly every chain restarts (a bad ODOM line must not switch a corrected
+  // log to its odometry fields, which are then the corrected poses); in it, a chain that does not
+  // restart gives no increment.
+  std::size_t chains = 0, restarting = 0;
+  bool moving = false;
   for (std::size_t i = 1; i < scans.size(); ++i) {
     const auto& chain = log.odom_between[i];
     if (!chain.empty()) {
-      any_odom = true;
-      restarts = restarts && same(chain.front(), scans[i - 1].odometry);
+      ++chains;
+      if (same(chain.front(), scans[i - 1].odometry)) ++restarting;
     }
     moving = moving || !same(scans[i].odometry, scans[i - 1].odometry);
   }
-  if (any_odom && restarts) {
+  if (chains > 0 && 10 * restarting >= 9 * chains) {
     out.source = "ODOM chain";
     for (std::size_t i = 1; i < scans.size(); ++i) {
       const auto& chain = log.odom_between[i];
-      if (chain.size() >= 2)
+      if (chain.size() >= 2 && same(chain.front(), scans[i - 1].odometry))
         out.increments[i] = (chain.front().inverse() * chain.back()).normalized();
     }
   } else if (moving) {

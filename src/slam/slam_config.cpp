@@ -3,6 +3,9 @@
 #include <cmath>
 #include <utility>
 
+#include "nlocsm/probability_grid.hpp"
+#include "nlocsm/slam/occupancy_update_table.hpp"
+
 namespace nlocsm::slam {
 namespace {
 
@@ -19,6 +22,9 @@ std::optional<std::string> validate(const SlamConfig& c) {
   const RangeConfig& r = c.range;
   if (!non_negative(r.min_range_m) || !positive(r.max_range_m) || r.min_range_m >= r.max_range_m)
     return "range: need 0 <= min_range_m < max_range_m";
+  // Bounds that keep a submap's grid to a size a computer holds (a reading of 1000 m at
+  // 5 mm cells is already 400,000 cells a side).
+  if (r.max_range_m > 1000.0) return "range: max_range_m must be <= 1000";
   const WindowConfig& w = c.window;
   for (double v : {w.linear_base_m, w.linear_per_m, w.linear_per_rad, w.angular_base_rad,
                    w.angular_per_rad, w.angular_per_m}) {
@@ -26,15 +32,24 @@ std::optional<std::string> validate(const SlamConfig& c) {
   }
   if (!positive(w.linear_max_m) || !positive(w.angular_max_rad) || !positive(w.angular_step_rad))
     return "window: linear_max_m, angular_max_rad and angular_step_rad must be > 0";
-  if (!positive(w.max_odometry_step_m)) return "window: max_odometry_step_m must be > 0";
+  // The per-scan window never exceeds the caps: checking them here keeps a run from failing
+  // thousands of scans in, when a turn first widens the window to them (MatchConfig's limits).
+  if (w.linear_max_m > 10.0) return "window: linear_max_m must be <= 10";
+  if (w.angular_max_rad > 3.2) return "window: angular_max_rad must be <= 3.2";
+  if (w.angular_step_rad < 1e-5 || w.angular_step_rad > 3.2)
+    return "window: angular_step_rad must be in [1e-5, 3.2]";
+  if (w.angular_max_rad / w.angular_step_rad > 10000.0)
+    return "window: angular_max_rad / angular_step_rad must be <= 10000";
+  if (!positive(w.max_odometry_step_m) || w.max_odometry_step_m > 100.0)
+    return "window: max_odometry_step_m must be in (0, 100]";
   if (!(w.no_odometry_factor >= 1.0) || !std::isfinite(w.no_odometry_factor))
     return "window: no_odometry_factor must be >= 1";
   if (!(w.translation_penalty >= 0.0 && w.translation_penalty <= 1e6) ||
       !(w.rotation_penalty >= 0.0 && w.rotation_penalty <= 1e6))
     return "window: translation_penalty and rotation_penalty must be in [0, 1e6]";
   const GridConfig& g = c.grid;
-  if (!positive(g.resolution_m) || g.resolution_m > 10.0)
-    return "grid: resolution_m must be in (0, 10]";
+  if (!(g.resolution_m >= 0.005 && g.resolution_m <= 10.0))
+    return "grid: resolution_m must be in [0.005, 10]";
   auto prob = [](double p) { return std::isfinite(p) && p >= 0.001 && p <= 0.999; };
   for (const auto& [name, p] : {std::pair{"hit_probability", g.hit_probability},
                                 {"miss_probability", g.miss_probability},
@@ -46,6 +61,16 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "grid: need hit_probability > 0.5 > miss_probability";
   if (!(g.min_probability < 0.5 && g.max_probability > 0.5))
     return "grid: need min_probability < 0.5 < max_probability";
+  {
+    // On 8-bit cells an update too close to 0.5 rounds to nothing at the clamps: walls that
+    // never clear, free space that never fills.
+    const OccupancyUpdateTable t(g);
+    const auto top = probability_to_cell(g.max_probability);
+    const auto bottom = probability_to_cell(g.min_probability);
+    if (t.miss(top) >= top || t.hit(bottom) <= bottom)
+      return "grid: hit_probability / miss_probability too close to 0.5: one update does not "
+             "change an 8-bit cell at the clamps";
+  }
   if (c.submaps.scans_per_submap < 1) return "submaps: scans_per_submap must be >= 1";
   if (auto err = validate(c.match)) return "match: " + *err;
   return std::nullopt;

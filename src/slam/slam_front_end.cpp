@@ -57,55 +57,70 @@ void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points) {
 
 ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   ScanResult r;
-  if (poses_.empty()) {
-    r.pose = r.predicted = {};
-    r.outcome = scan.points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
-  } else {
-    // An increment no robot makes between two scans is a glitch of the log: predict from the
-    // previous motion instead (the map would otherwise grow to wherever it points).
-    std::optional<Pose2D> odometry = scan.odometry;
-    if (odometry && (!odometry->is_finite() ||
-                     std::hypot(odometry->x, odometry->y) > config_.window.max_odometry_step_m)) {
-      odometry.reset();
-      r.odometry_rejected = true;
+  // Only finite points count (a caller's NaN is no reading).
+  PointScan points;
+  points.reserve(scan.points.size());
+  for (const auto& p : scan.points) {
+    if (p.allFinite()) points.push_back(p);
+  }
+  // An increment no robot makes between two scans is a glitch of the log: predict from the
+  // previous motion instead (the map would otherwise grow to wherever it points).
+  std::optional<Pose2D> odometry = scan.odometry;
+  if (odometry && (!odometry->is_finite() ||
+                   std::hypot(odometry->x, odometry->y) > config_.window.max_odometry_step_m)) {
+    odometry.reset();
+    r.odometry_rejected = true;
+  }
+  if (poses_.empty() || active_.empty()) {
+    // No map yet: the first scan with points starts it, at the origin or where the prediction
+    // from the scans before it puts it.
+    if (!poses_.empty()) {
+      r.predicted = predict(poses_.back(), odometry, last_motion_, config_.window).pose;
     }
+    r.pose = r.predicted;
+    r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
+  } else {
     const Prediction pred = predict(poses_.back(), odometry, last_motion_, config_.window);
     r.pose = r.predicted = pred.pose;
-    if (scan.points.empty() || active_.empty()) {
+    if (points.empty()) {
       r.outcome = ScanOutcome::kNoPoints;
     } else {
-      // The matcher works on robot poses: points in the robot frame.
-      PointScan in_robot;
-      in_robot.reserve(scan.points.size());
-      for (const auto& p : scan.points) in_robot.push_back(laser_mount_.transform(p));
-      matcher_.set_window(pred.window);
-      const auto t0 = std::chrono::steady_clock::now();
-      r.match = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
-      auto usable = [](const MatchResult& m) {
-        return m.status == MatchStatus::kOk || m.status == MatchStatus::kDegenerate;
-      };
-      if (config_.window.refine_prediction && usable(r.match)) {
-        // Gauss-Newton from the prediction itself; the better fit to the map wins.
-        matcher_.set_window(SearchWindow{0.0, 0.0, pred.window.angular_step_rad});
-        MatchResult alt = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
-        if (usable(alt) && alt.score > r.match.score) r.match = alt;
-      }
-      r.match_us =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      if (r.match.status == MatchStatus::kOk || r.match.status == MatchStatus::kDegenerate) {
-        r.pose = r.match.pose;
-        r.outcome =
-            r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
-      } else {
-        r.outcome = ScanOutcome::kFailed;
-      }
+      match(points, pred, r);
     }
-    last_motion_ = (poses_.back().inverse() * r.pose).normalized();
   }
+  if (!poses_.empty()) last_motion_ = (poses_.back().inverse() * r.pose).normalized();
   poses_.push_back(r.pose);
-  scans_.push_back(scan.points);
-  if (!scan.points.empty()) insert(r.pose, scan.points);
+  if (!points.empty()) insert(r.pose, points);
+  scans_.push_back(std::move(points));
   return r;
+}
+
+void SlamFrontEnd::match(const PointScan& points, const Prediction& pred, ScanResult& r) {
+  // The matcher works on robot poses: points in the robot frame.
+  PointScan in_robot;
+  in_robot.reserve(points.size());
+  for (const auto& p : points) in_robot.push_back(laser_mount_.transform(p));
+  auto usable = [](const MatchResult& m) {
+    return m.status == MatchStatus::kOk || m.status == MatchStatus::kDegenerate;
+  };
+  matcher_.set_window(pred.window);
+  const auto t0 = std::chrono::steady_clock::now();
+  r.match = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+  if (config_.window.refine_prediction && usable(r.match)) {
+    // Gauss-Newton from the prediction itself; the better fit to the map wins.
+    matcher_.set_window(SearchWindow{0.0, 0.0, pred.window.angular_step_rad});
+    MatchResult alt = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+    if (usable(alt) && alt.score > r.match.score) r.match = alt;
+  }
+  r.match_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  if (usable(r.match)) {
+    r.pose = r.match.pose;
+    r.outcome =
+        r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
+  } else {
+    r.outcome = ScanOutcome::kFailed;
+  }
 }
 
 ProbabilityGrid SlamFrontEnd::render_map() const {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace nlocsm::slam {
 
@@ -49,8 +51,14 @@ void Submap::ensure_contains(Eigen::Vector2d lo, Eigen::Vector2d hi, double marg
   if (width_ > 0) {
     new_origin = origin_ - ((origin_ - lo) / block).array().ceil().matrix() * block;
   }
-  const int w = static_cast<int>(std::ceil((hi.x() - new_origin.x()) / resolution_));
-  const int h = static_cast<int>(std::ceil((hi.y() - new_origin.y()) / resolution_));
+  const double wd = std::ceil((hi.x() - new_origin.x()) / resolution_);
+  const double hd = std::ceil((hi.y() - new_origin.y()) / resolution_);
+  if (!(wd * hd <= kMaxCells)) {
+    throw std::length_error(
+        "submap: " + std::to_string(wd * resolution_) + " m x " + std::to_string(hd * resolution_) +
+        " m is more cells than a submap may hold (" + std::to_string(kMaxCells) + ")");
+  }
+  const int w = static_cast<int>(wd), h = static_cast<int>(hd);
   const int di = static_cast<int>(std::lround((origin_.x() - new_origin.x()) / resolution_));
   const int dj = static_cast<int>(std::lround((origin_.y() - new_origin.y()) / resolution_));
 

@@ -53,11 +53,12 @@ void carmen_flaser_layout(int n, double& angle_min, double& angle_increment);
 double carmen_no_return_threshold(const CarmenLog& log);
 
 /// Odometry increments: for each scan i >= 1 the robot's motion since scan i - 1, or nothing.
-/// When the ODOM chain restarts at every scan (its first message after scan i - 1 repeats that
-/// scan's odometry fields, as in the shared corrected logs, whose odometry fields are a copy of
-/// the corrected pose), the increment is between the first and the last ODOM before scan i (no
-/// increment when there is only the restart); otherwise it is between the scans' odometry
-/// fields. A log whose odometry fields never change and that has no ODOM has no odometry.
+/// When the ODOM chain restarts at (at least 90 % of) the scans (its first message after scan
+/// i - 1 repeats that scan's odometry fields, as in the shared corrected logs, whose odometry
+/// fields are a copy of the corrected pose), the increment is between the first and the last
+/// ODOM before scan i (none when the chain holds only the restart, or does not restart: a bad
+/// line); otherwise it is between the scans' odometry fields. A log whose odometry fields never
+/// change and that has no ODOM has no odometry.
 struct CarmenOdometry {
   std::vector<std::optional<Pose2D>> increments;  ///< per scan; [0] is empty
   std::string source;  ///< "ODOM chain", "scan odometry fields" or "none"

@@ -56,7 +56,8 @@ struct GridConfig {
 
 /// Submaps in the manner of Cartographer: a new one every `scans_per_submap` scans; each takes
 /// 2 x scans_per_submap scans, and scans are matched against the older of the two active
-/// submaps, which always holds at least scans_per_submap of them.
+/// submaps, which then holds scans_per_submap to 2 x scans_per_submap - 1 of them (fewer only
+/// during the first scans of the run).
 struct SubmapConfig {
   int scans_per_submap = 30;
 };

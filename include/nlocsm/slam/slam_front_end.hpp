@@ -30,9 +30,9 @@ struct ScanInput {
 };
 
 enum class ScanOutcome {
-  kFirst,       ///< the first scan: it starts the map at the origin
+  kFirst,       ///< the first scan with points: it starts the map
   kMatched,     ///< matched (status ok)
-  kDegenerate,  ///< matched in the directions the scan observes, the others predicted
+  kDegenerate,  ///< matched in the directions the scan observes, the others from the search
   kNoPoints,    ///< no valid reading: prediction kept, nothing inserted
   kFailed,      ///< the match failed (out of map): prediction kept, scan inserted
 };
@@ -52,6 +52,9 @@ class SlamFrontEnd {
   /// `laser_mount`: the sensor's pose in the robot frame. Throws std::invalid_argument on a
   /// config validate() refuses.
   explicit SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount = {});
+  // The submaps point at table_: not movable or copyable.
+  SlamFrontEnd(const SlamFrontEnd&) = delete;
+  SlamFrontEnd& operator=(const SlamFrontEnd&) = delete;
 
   ScanResult add_scan(const ScanInput& scan);
 
@@ -67,6 +70,8 @@ class SlamFrontEnd {
 
  private:
   void insert(const Pose2D& pose, const PointScan& sensor_points);
+  /// Matches `points` (sensor frame) around the prediction; fills r's match, pose and outcome.
+  void match(const PointScan& points, const Prediction& pred, ScanResult& r);
 
   SlamConfig config_;
   Pose2D laser_mount_;

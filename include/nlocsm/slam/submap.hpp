@@ -22,6 +22,10 @@ namespace nlocsm::slam {
 
 class Submap {
  public:
+  /// A grid larger than this (2^30 cells, about 1.6 km a side at 5 cm) is refused: growing to
+  /// it throws std::length_error.
+  static constexpr double kMaxCells = 1073741824.0;
+
   /// kMatchable keeps the matcher's levels; kMapOnly only the probabilities (a map to render).
   enum class Levels { kMatchable, kMapOnly };
 
