@@ -7,11 +7,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build/release
 out=out/slam
+flags=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
-    *) break ;;
+    *) flags+=("$1"); shift ;;
   esac
 done
 shared=${NLOCSM_SHARED_DIR:-../shared}
@@ -21,7 +22,7 @@ table=$(mktemp)
 trap 'rm -f "$table"' EXIT
 for log in "$shared"/datasets/*.log*; do
   name=$(basename "$log"); name=${name%%.*}
-  "$build/nlocsm" slam "$log" --out "$out/$name" -q "$@"
+  "$build/nlocsm" slam "$log" --out "$out/$name" -q ${flags[@]+"${flags[@]}"}
   echo "== $name"
   /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$name/trajectory.txt" --steps 1,10 \
     | tee "$out/$name/eval.txt"
