@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=build/release
 out=out/slam
-flags=()
+flags=()  # everything else goes to nlocsm slam, wherever it stands
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;

@@ -8,7 +8,11 @@ namespace nlocsm::slam {
 Prediction predict(const Pose2D& previous_pose, const std::optional<Pose2D>& odometry,
                    const Pose2D& previous_motion, const WindowConfig& c) {
   Prediction p;
-  const bool have = odometry && odometry->is_finite();
+  // An increment no robot makes between two scans is a glitch of the log: the previous motion
+  // instead (the map would otherwise grow to wherever it points).
+  const bool have = odometry && odometry->is_finite() &&
+                    std::hypot(odometry->x, odometry->y) <= c.max_odometry_step_m;
+  p.odometry_rejected = odometry.has_value() && !have;
   p.increment = have ? odometry->normalized() : previous_motion;
   p.pose = (previous_pose * p.increment).normalized();
   const double t = std::hypot(p.increment.x, p.increment.y), r = std::abs(p.increment.theta);

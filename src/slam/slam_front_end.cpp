@@ -37,6 +37,14 @@ SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount)
       table_(config.grid),
       matcher_(config.match) {}
 
+Eigen::Vector2d SlamFrontEnd::to_world(const Pose2D& pose, const PointScan& sensor_points,
+                                       PointScan& world) const {
+  const Pose2D sensor = pose * laser_mount_;
+  world.clear();
+  for (const auto& p : sensor_points) world.push_back(sensor.transform(p));
+  return {sensor.x, sensor.y};
+}
+
 void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points) {
   // Two active submaps: a new one every scans_per_submap scans; the older one is finished
   // (dropped from matching) when it has twice that many.
@@ -45,11 +53,8 @@ void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points) {
     active_.emplace_back(config_.grid, config_.match, table_);
     ++submaps_started_;
   }
-  const Pose2D sensor = pose * laser_mount_;
-  robot_points_.clear();
-  for (const auto& p : sensor_points) robot_points_.push_back(sensor.transform(p));
-  const Eigen::Vector2d origin(sensor.x, sensor.y);
-  for (Submap& s : active_) s.insert(origin, robot_points_);
+  const Eigen::Vector2d origin = to_world(pose, sensor_points, world_points_);
+  for (Submap& s : active_) s.insert(origin, world_points_);
   if (active_.size() > 1 && active_.front().scans() >= 2 * n) {
     active_.pop_front();
   }
@@ -63,32 +68,23 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   for (const auto& p : scan.points) {
     if (p.allFinite()) points.push_back(p);
   }
-  // An increment no robot makes between two scans is a glitch of the log: predict from the
-  // previous motion instead (the map would otherwise grow to wherever it points).
-  std::optional<Pose2D> odometry = scan.odometry;
-  if (odometry && (!odometry->is_finite() ||
-                   std::hypot(odometry->x, odometry->y) > config_.window.max_odometry_step_m)) {
-    odometry.reset();
-    r.odometry_rejected = true;
-  }
-  if (poses_.empty() || active_.empty()) {
-    // No map yet: the first scan with points starts it, at the origin or where the prediction
-    // from the scans before it puts it.
-    if (!poses_.empty()) {
-      r.predicted = predict(poses_.back(), odometry, last_motion_, config_.window).pose;
-    }
-    r.pose = r.predicted;
-    r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
-  } else {
-    const Prediction pred = predict(poses_.back(), odometry, last_motion_, config_.window);
+  if (!poses_.empty()) {
+    const Prediction pred = predict(poses_.back(), scan.odometry, last_motion_, config_.window);
     r.pose = r.predicted = pred.pose;
-    if (points.empty()) {
+    r.odometry_rejected = pred.odometry_rejected;
+    if (active_.empty()) {
+      // No map yet: this scan starts it where the prediction puts it.
+      r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
+    } else if (points.empty()) {
       r.outcome = ScanOutcome::kNoPoints;
     } else {
       match(points, pred, r);
     }
+    last_motion_ = (poses_.back().inverse() * r.pose).normalized();
+  } else {
+    // The first scan: at the origin; it starts the map when it has points.
+    r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
-  if (!poses_.empty()) last_motion_ = (poses_.back().inverse() * r.pose).normalized();
   poses_.push_back(r.pose);
   if (!points.empty()) insert(r.pose, points);
   scans_.push_back(std::move(points));
@@ -135,15 +131,9 @@ ProbabilityGrid SlamFrontEnd::render_map(const std::vector<Pose2D>& poses) const
   Submap all(config_.grid, config_.match, table_, Submap::Levels::kMapOnly);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
   PointScan world;
-  auto to_world = [&](std::size_t k) {
-    const Pose2D sensor = poses[k] * laser_mount_;
-    world.clear();
-    for (const auto& p : scans_[k]) world.push_back(sensor.transform(p));
-    return Eigen::Vector2d(sensor.x, sensor.y);
-  };
   for (std::size_t k = 0; k < poses.size(); ++k) {
     if (scans_[k].empty()) continue;
-    const Eigen::Vector2d origin = to_world(k);
+    const Eigen::Vector2d origin = to_world(poses[k], scans_[k], world);
     lo = lo.cwiseMin(origin);
     hi = hi.cwiseMax(origin);
     for (const auto& p : world) {
@@ -154,8 +144,7 @@ ProbabilityGrid SlamFrontEnd::render_map(const std::vector<Pose2D>& poses) const
   all.reserve(lo, hi);
   for (std::size_t k = 0; k < poses.size(); ++k) {
     if (scans_[k].empty()) continue;
-    const Eigen::Vector2d origin = to_world(k);
-    all.insert(origin, world);
+    all.insert(to_world(poses[k], scans_[k], world), world);
   }
   return all.probability_grid();
 }

@@ -15,10 +15,12 @@ struct Prediction {
   Pose2D pose;
   Pose2D increment;  ///< the motion assumed since the previous scan
   SearchWindow window;
+  /// The odometry given was not used: not finite, or longer than max_odometry_step_m.
+  bool odometry_rejected = false;
 };
 
 /// `odometry`: the increment since the previous scan, if the log has one; `previous_motion`:
-/// the last estimated increment (constant velocity otherwise).
+/// the last estimated increment (constant velocity otherwise, and for rejected odometry).
 Prediction predict(const Pose2D& previous_pose, const std::optional<Pose2D>& odometry,
                    const Pose2D& previous_motion, const WindowConfig& config);
 

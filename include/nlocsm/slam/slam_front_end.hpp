@@ -69,6 +69,10 @@ class SlamFrontEnd {
   const SlamConfig& config() const { return config_; }
 
  private:
+  /// `sensor_points` of a scan at robot `pose` in the map frame, into `world`; returns the
+  /// sensor's position.
+  Eigen::Vector2d to_world(const Pose2D& pose, const PointScan& sensor_points,
+                           PointScan& world) const;
   void insert(const Pose2D& pose, const PointScan& sensor_points);
   /// Matches `points` (sensor frame) around the prediction; fills r's match, pose and outcome.
   void match(const PointScan& points, const Prediction& pred, ScanResult& r);
@@ -82,7 +86,7 @@ class SlamFrontEnd {
   std::vector<Pose2D> poses_;
   std::vector<PointScan> scans_;  // sensor-frame points of every scan, for the final map
   Pose2D last_motion_;
-  PointScan robot_points_;  // reused
+  PointScan world_points_;  // reused
 };
 
 }  // namespace nlocsm::slam
