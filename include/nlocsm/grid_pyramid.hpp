@@ -2,12 +2,17 @@
 // Max-pooled copies of a probability grid (the paper's down-sampling with factor SR), stored with
 // a zero border so the search and interpolation kernels read neighbours without bounds checks.
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
 #include "nlocsm/probability_grid.hpp"
 
 namespace nlocsm {
+
+/// round(255 (v / 255)^exponent) for every 8-bit cell value v: the cell exponent's table, shared
+/// by GridLevel::sharpen and maps updated cell by cell (slam::Submap). Exponent > 0.
+std::array<std::uint8_t, 256> sharpen_table(double exponent);
 
 /// One resolution level: cell (I, J) holds the max of the factor x factor block of full-resolution
 /// cells starting at (I*factor, J*factor), clipped to the map. Same origin as the full grid.

@@ -59,12 +59,18 @@ void GridLevel::paste(const GridLevel& from, int di, int dj) {
   peak_ = std::max(peak_, from.peak_);
 }
 
-void GridLevel::sharpen(double exponent) {
+std::array<std::uint8_t, 256> sharpen_table(double exponent) {
   if (!(exponent > 0.0)) throw std::invalid_argument("cell exponent must be positive");
-  std::uint8_t lut[256];
+  std::array<std::uint8_t, 256> lut{};
   for (int v = 0; v < 256; ++v) {
-    lut[v] = static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, exponent)));
+    lut[static_cast<std::size_t>(v)] =
+        static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, exponent)));
   }
+  return lut;
+}
+
+void GridLevel::sharpen(double exponent) {
+  const auto lut = sharpen_table(exponent);
   for (auto& c : cells_) c = lut[c];
   peak_ = lut[peak_];
 }

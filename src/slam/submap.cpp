@@ -13,12 +13,8 @@ Submap::Submap(const GridConfig& grid, const MatchConfig& match, const Occupancy
     : table_(&table),
       resolution_(grid.resolution_m),
       pool_factor_(match.pool_factor),
-      matchable_(levels == Levels::kMatchable) {
-  for (int v = 0; v < 256; ++v) {
-    sharpen_[v] =
-        static_cast<std::uint8_t>(std::lround(255.0 * std::pow(v / 255.0, match.cell_exponent)));
-  }
-}
+      matchable_(levels == Levels::kMatchable),
+      sharpen_(sharpen_table(match.cell_exponent)) {}
 
 void Submap::reserve(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi) {
   if (lo.allFinite() && hi.allFinite()) ensure_contains(lo, hi, 0.0);

@@ -6,6 +6,7 @@
 // cell exponent, and their max-pooled levels, of which only the blocks a scan changed are pooled
 // again (each level from the one below it where the factors double: four reads a block).
 
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -70,7 +71,7 @@ class Submap {
   double resolution_;
   int pool_factor_;
   bool matchable_;
-  std::uint8_t sharpen_[256];
+  std::array<std::uint8_t, 256> sharpen_;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  // world position of cell (0, 0)'s corner
   int width_ = 0, height_ = 0;
   int scans_ = 0;
