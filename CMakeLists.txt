@@ -24,6 +24,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_path(STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+find_package(Ceres 2.1 REQUIRED)
 
 add_library(nlocsm_warnings INTERFACE)
 target_compile_options(nlocsm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
@@ -41,6 +42,7 @@ add_library(nlocsm_core
   src/core/probability_grid.cpp
   src/core/grid_pyramid.cpp
   src/core/correlative_search.cpp
+  src/core/branch_and_bound_search.cpp
   src/core/gauss_newton_refiner.cpp
   src/core/match_config.cpp
   src/core/match_status.cpp
@@ -76,8 +78,12 @@ add_library(nlocsm_slam
   src/slam/occupancy_update_table.cpp
   src/slam/submap.cpp
   src/slam/motion_model.cpp
-  src/slam/slam_front_end.cpp)
-target_link_libraries(nlocsm_slam PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+  src/slam/slam_front_end.cpp
+  src/slam/pose_graph.cpp
+  src/slam/loop_closure_search.cpp
+  src/slam/slam_back_end.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(nlocsm_slam PUBLIC nlocsm_core Threads::Threads PRIVATE nlocsm_warnings Ceres::ceres)
 
 # I/O: map_server maps, match-batch JSONL, PNG pictures.
 find_package(ZLIB REQUIRED)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -33,6 +34,8 @@ struct MatchOptions {
   std::optional<std::size_t> max_points;
   std::optional<double> cell_exponent;
   std::string pooled_residual;
+  std::string search = "brute";
+  bool global = false;
   std::string engine = "float";
   std::string trace;
   accel::AcceleratorConfig accel_config;
@@ -67,7 +70,18 @@ int run_match(const MatchOptions& o) {
   } else if (!o.trace.empty()) {
     throw std::runtime_error("--trace needs --engine rtl");
   }
-  ScanMatcher matcher(io::load_map(dir / "map.yaml"), *config, std::move(engine));
+  if (o.search == "bnb") config->search = SearchMethod::kBranchAndBound;
+  ProbabilityGrid grid = io::load_map(dir / "map.yaml");
+  // Global localisation: every scan searched from the map's centre over the whole map and all
+  // angles; the case's initial poses are not used.
+  const Pose2D map_centre{grid.origin().x() + 0.5 * grid.width() * grid.resolution(),
+                          grid.origin().y() + 0.5 * grid.height() * grid.resolution(), 0.0};
+  if (o.global) {
+    config->window.linear_window_m = 0.5 * std::max(grid.width(), grid.height()) * grid.resolution();
+    config->window.angular_window_rad = M_PI;
+    if (auto err = validate(*config)) throw std::runtime_error("--global: " + *err);
+  }
+  ScanMatcher matcher(std::move(grid), *config, std::move(engine));
   const double clock_hz = o.accel_config.power.clock_hz;
   std::vector<double> frame_cycles;
 
@@ -100,7 +114,7 @@ int run_match(const MatchOptions& o) {
     }
     if (fixed) fixed->driver().reset_ledger();
     const auto t0 = std::chrono::steady_clock::now();
-    const MatchResult res = matcher.match(rec.points, rec.initial);
+    const MatchResult res = matcher.match(rec.points, o.global ? map_centre : rec.initial);
     const auto t1 = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
     std::vector<std::pair<std::string, double>> extra;
@@ -168,6 +182,13 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--pooled-residual", opts->pooled_residual,
                   "Residual on the pooled levels: peak - M (default profile) or one: 1 - M")
       ->check(CLI::IsMember({"peak", "one"}));
+  cmd->add_option("--search", opts->search,
+                  "brute (every candidate of the window; default) or bnb (branch and bound at "
+                  "full resolution: the full-resolution brute force's pose, fast on wide windows)")
+      ->check(CLI::IsMember({"brute", "bnb"}));
+  cmd->add_flag("--global", opts->global,
+                "Global localisation: search every scan over the whole map and all angles from "
+                "the map's centre, ignoring the initial poses (use with --search bnb)");
   cmd->add_option("--engine", opts->engine,
                   "float (reference), fixed (the bit-accurate accelerator model) or rtl (the "
                   "Verilator simulation of rtl/nlocsm_accel.sv behind the same driver)")

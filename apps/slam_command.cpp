@@ -23,6 +23,7 @@
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/png_writer.hpp"
 #include "nlocsm/io/slam_config_io.hpp"
+#include "nlocsm/slam/slam_back_end.hpp"
 #include "nlocsm/slam/slam_front_end.hpp"
 
 namespace nlocsm::app {
@@ -36,6 +37,7 @@ struct SlamOptions {
   std::string out = "slam-out";
   std::string config;
   bool no_odometry = false;
+  bool no_loop_closure = false;
   bool quiet = false;
   bool print_config = false;
 };
@@ -115,6 +117,10 @@ int run_slam(const SlamOptions& o) {
   const double read_s = seconds_since(t0);
 
   slam::SlamFrontEnd slam(config, input.laser_mount);
+  // The back end's worker runs beside the front end from the first scan.
+  const bool loop_closure = config.loop_closure.enabled && !o.no_loop_closure;
+  std::unique_ptr<slam::SlamBackEnd> back_end;
+  if (loop_closure) back_end = std::make_unique<slam::SlamBackEnd>(config, input.laser_mount);
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<double> match_us;
   std::vector<std::string> outcomes;
@@ -123,6 +129,7 @@ int run_slam(const SlamOptions& o) {
   auto last_bar = Clock::now();
   for (std::size_t k = 0; k < input.scans.size(); ++k) {
     const slam::ScanResult r = slam.add_scan(input.scans[k]);
+    if (back_end) back_end->add_scan(r, input.scans[k].points);
     outcomes.emplace_back(slam::to_string(r.outcome));
     if (r.odometry_rejected) ++odometry_rejected;
     ++counts[outcomes.back()];
@@ -139,10 +146,12 @@ int run_slam(const SlamOptions& o) {
     std::fputc('\n', stderr);
   }
 
+  const double front_s = seconds_since(t0) - read_s;
+  const std::vector<Pose2D> poses = back_end ? back_end->finish() : slam.poses();
   const double slam_s = seconds_since(t0) - read_s;
-  io::write_trajectory(fs::path(o.out) / "trajectory.txt", slam.poses());
+  io::write_trajectory(fs::path(o.out) / "trajectory.txt", poses);
   const auto t_map = Clock::now();
-  const ProbabilityGrid map = slam.render_map();
+  const ProbabilityGrid map = slam.render_map(poses);
   const double map_s = seconds_since(t_map);
   bool png_written = false;
   if (map.empty()) {
@@ -150,7 +159,7 @@ int run_slam(const SlamOptions& o) {
   } else {
     io::save_map(map, fs::path(o.out) / "map.yaml");
     try {
-      write_preview(map, slam.poses(), fs::path(o.out) / "map.png");
+      write_preview(map, poses, fs::path(o.out) / "map.png");
       png_written = true;
     } catch (const std::exception& e) {
       std::cerr << "nlocsm slam: no map.png: " << e.what() << "\n";
@@ -165,6 +174,8 @@ int run_slam(const SlamOptions& o) {
                             {"seconds_by_stage",
                              {{"read", read_s},
                               {"slam", slam_s},
+                              {"front_end", front_s},
+                              {"back_end_wait", slam_s - front_s},
                               {"map", map_s},
                               {"write", wall - read_s - slam_s - map_s}}},
                             {"scans_per_second", rate},
@@ -187,16 +198,41 @@ int run_slam(const SlamOptions& o) {
                             {"map_cells", {map.width(), map.height()}},
                             {"png", png_written},
                             {"config", o.config.empty() ? "defaults" : o.config}};
+  nlohmann::json loops = {{"enabled", loop_closure}};
+  if (back_end) {
+    const slam::BackEndStats& b = back_end->stats();
+    loops.update({{"searches", b.searches},
+                  {"found", b.found},
+                  {"accepted", b.accepted},
+                  {"rejected", b.rejected},
+                  {"down_weighted", b.down_weighted},
+                  {"optimisations", b.optimisations},
+                  {"optimisation_seconds", b.optimisation_seconds},
+                  {"final_optimisation_seconds", b.final_optimisation_seconds},
+                  {"search_seconds", b.search_seconds},
+                  {"worker_seconds", b.worker_seconds},
+                  {"wait_seconds", b.wait_seconds},
+                  {"graph_nodes", b.nodes},
+                  {"graph_edges", b.edges}});
+  }
+  summary["loop_closure"] = loops;
   // Paths need not be UTF-8: replace what is not, rather than fail at the last step.
   std::ofstream(fs::path(o.out) / "summary.json")
       << summary.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!o.quiet) {
+    std::string closures = "off";
+    if (back_end) {
+      const slam::BackEndStats& b = back_end->stats();
+      closures = std::to_string(b.accepted) + " accepted, " + std::to_string(b.rejected) +
+                 " rejected of " + std::to_string(b.searches) + " searches";
+    }
     std::fprintf(stderr,
                  "nlocsm slam: %zu scans in %.2f s (%.0f scans/s, %.0fx real time): matched %d, "
-                 "degenerate %d, failed %d, no points %d; odometry: %s; outputs in %s\n",
+                 "degenerate %d, failed %d, no points %d; odometry: %s; loop closures: %s; "
+                 "outputs in %s\n",
                  input.scans.size(), wall, rate, span / wall, counts["matched"],
                  counts["degenerate"], counts["failed"], counts["no_points"],
-                 input.odometry_source.c_str(), o.out.c_str());
+                 input.odometry_source.c_str(), closures.c_str(), o.out.c_str());
   }
   return 0;
 }
@@ -215,6 +251,8 @@ void add_slam_command(CLI::App& app, int& exit_code) {
       ->check(CLI::ExistingFile);
   cmd->add_flag("--no-odometry", opts->no_odometry,
                 "Ignore the log's odometry: predict from the previous motion");
+  cmd->add_flag("--no-loop-closure", opts->no_loop_closure,
+                "The front end alone: no loop closure, no pose graph");
   cmd->add_flag("--quiet,-q", opts->quiet, "No progress bar, no summary line");
   cmd->add_flag("--print-config", opts->print_config,
                 "Print every parameter (the defaults, or --config's) as YAML and exit");

@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "nlocsm/branch_and_bound_search.hpp"
 #include "nlocsm/scan_matcher.hpp"
 #include "nlocsm/sim/scenes.hpp"
 
@@ -124,6 +125,64 @@ void BM_CoarseSearch_PooledGrid(benchmark::State& state) {
   }
 }
 
+// The correlative step's cost as the window grows: state.range(0) is the linear window in cm
+// (750: the whole 15 m map from its middle), range(1) the angular window in mrad (3142: all
+// angles), 0.0175 rad steps, cells p^4 as the default profile searches them, 90 points.
+enum class Searcher { kBruteForceFull, kBruteForcePooled, kBranchAndBound };
+
+void run_search(benchmark::State& state, Searcher searcher) {
+  const Workload& w = workload();
+  const nlocsm::GridPyramid pyramid(w.scene.grid, 4, 4.0);
+  const nlocsm::BoundPyramid bounds(pyramid.finest());
+  nlocsm::SearchWindow window;
+  window.linear_window_m = static_cast<double>(state.range(0)) / 100.0;
+  window.angular_window_rad = static_cast<double>(state.range(1)) / 1000.0;
+  std::vector<nlocsm::PointBuffer> bufs(w.scans.size());
+  for (std::size_t k = 0; k < w.scans.size(); ++k) {
+    bufs[k].assign(nlocsm::prepare_scan(w.scans[k], 100.0, 90).points);
+  }
+  nlocsm::CorrelativeSearch brute;
+  nlocsm::BranchAndBoundSearch bnb;
+  std::size_t k = 0;
+  double evaluated = 0.0, candidates = 0.0;
+  for (auto _ : state) {
+    nlocsm::CorrelativeSearchResult r;
+    switch (searcher) {
+      case Searcher::kBruteForceFull:
+        r = brute.search(pyramid.finest(), bufs[k], w.initials[k], window);
+        break;
+      case Searcher::kBruteForcePooled:
+        r = brute.search(pyramid.coarsest(), bufs[k], w.initials[k], window);
+        break;
+      case Searcher::kBranchAndBound:
+        r = bnb.search(bounds, bufs[k], w.initials[k], window);
+        break;
+    }
+    benchmark::DoNotOptimize(r.pose);
+    evaluated += static_cast<double>(r.evaluated);
+    candidates += static_cast<double>(r.candidates);
+    k = (k + 1) % w.scans.size();
+  }
+  state.counters["evaluated"] = benchmark::Counter(evaluated, benchmark::Counter::kAvgIterations);
+  state.counters["candidates"] = benchmark::Counter(candidates, benchmark::Counter::kAvgIterations);
+}
+
+void BM_Search_BruteForceFullResolution(benchmark::State& state) {
+  run_search(state, Searcher::kBruteForceFull);
+}
+void BM_Search_BruteForcePooled(benchmark::State& state) {
+  run_search(state, Searcher::kBruteForcePooled);
+}
+void BM_Search_BranchAndBound(benchmark::State& state) {
+  run_search(state, Searcher::kBranchAndBound);
+}
+
+void window_sizes(benchmark::internal::Benchmark* b) {
+  for (const int cm : {25, 100, 400, 750}) {
+    for (const int mrad : {120, 3142}) b->Args({cm, mrad});
+  }
+}
+
 void BM_HessianDerivs_90Points(benchmark::State& state) {
   const Workload& w = workload();
   const nlocsm::GridPyramid pyramid(w.scene.grid, 4);
@@ -142,4 +201,9 @@ BENCHMARK(BM_ConventionalCsm_FineSteps)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConventionalCsm_AsWritten)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CoarseSearch_PooledGrid)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_HessianDerivs_90Points)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_Search_BranchAndBound)->Apply(window_sizes)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Search_BruteForcePooled)->Apply(window_sizes)->Unit(benchmark::kMicrosecond);
+// The full-resolution brute force takes seconds per search past 1 m with all angles.
+BENCHMARK(BM_Search_BruteForceFullResolution)->Apply(window_sizes)->Unit(benchmark::kMillisecond)
+    ->MinTime(0.05);
 BENCHMARK_MAIN();

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs nlocsm slam on every log of ../shared/datasets and scores each trajectory with
-# ../shared/tools/eval_trajectory.py (relation errors at steps 1 and 10, ATE), then one table.
+# Runs nlocsm slam on every log of ../shared/datasets, with loop closure and without
+# (--no-loop-closure), and scores each trajectory with ../shared/tools/eval_trajectory.py
+# (relation errors at steps 1 and 10, ATE), then one table.
 #   scripts/eval-slam.sh [--build DIR] [--out DIR] [nlocsm slam flags...]
 # e.g. scripts/eval-slam.sh --no-odometry;  scripts/eval-slam.sh --config my.yaml
 set -euo pipefail
@@ -21,14 +22,18 @@ mkdir -p "$out"
 table=$(mktemp)
 trap 'rm -f "$table"' EXIT
 for log in "$shared"/datasets/*.log*; do
+  for mode in loops front-end; do
   name=$(basename "$log"); name=${name%%.*}
-  "$build/nlocsm" slam "$log" --out "$out/$name" -q ${flags[@]+"${flags[@]}"}
-  echo "== $name"
-  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$name/trajectory.txt" --steps 1,10 \
-    | tee "$out/$name/eval.txt"
-  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$name/trajectory.txt" --steps 1,10 --json \
-    > "$out/$name/eval.json"
-  /usr/bin/python3 - "$name" "$out/$name/eval.json" "$out/$name/summary.json" >> "$table" <<'PY'
+  run=$name-$mode
+  mode_flags=()
+  [ "$mode" = front-end ] && mode_flags=(--no-loop-closure)
+  "$build/nlocsm" slam "$log" --out "$out/$run" -q ${mode_flags[@]+"${mode_flags[@]}"} ${flags[@]+"${flags[@]}"}
+  echo "== $run"
+  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$run/trajectory.txt" --steps 1,10 \
+    | tee "$out/$run/eval.txt"
+  /usr/bin/python3 "$shared/tools/eval_trajectory.py" "$log" "$out/$run/trajectory.txt" --steps 1,10 --json \
+    > "$out/$run/eval.json"
+  /usr/bin/python3 - "$run" "$out/$run/eval.json" "$out/$run/summary.json" >> "$table" <<'PY'
 import json, sys
 name, ev, su = sys.argv[1], json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))
 def rel(step):
@@ -36,10 +41,14 @@ def rel(step):
     return r['abs_trans_m']['mean'], r['abs_rot_deg']['mean']
 t1, r1 = rel(1); t10, r10 = rel(10)
 ate = ev['ate']['rmse_trans_m']
-print('%-16s %6d %9.0f %8.0fx %8.4f %7.3f %8.4f %7.3f %7.3f' % (
-    name, su['scans'], su['scans_per_second'], su['real_time_factor'], t1, r1, t10, r10, ate))
+lc = su.get('loop_closure', {})
+closures = str(lc['accepted']) if lc.get('enabled') else '-'
+print('%-24s %6d %9.0f %8.0fx %8.4f %7.3f %8.4f %7.3f %7.3f %8s' % (
+    name, su['scans'], su['scans_per_second'], su['real_time_factor'], t1, r1, t10, r10, ate,
+    closures))
 PY
   echo
+  done
 done
-echo "log               scans  scans/s  realtime  step1 m  deg     step10 m  deg     ATE m"
+echo "run                       scans  scans/s  realtime  step1 m  deg     step10 m  deg     ATE m  closures"
 cat "$table"

@@ -11,6 +11,7 @@ packages=(
   libstb-dev           # PNG pictures
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
+  libceres-dev         # pose-graph optimisation (nlocsm slam's loop closure)
   python3-numpy        # ../shared/tools/eval_matches.py
   verilator zlib1g-dev # RTL simulation of rtl/ (its FST waveforms need zlib)
   yosys                # RTL synthesis (scripts/synth.sh) and the second RTL parser in CI

@@ -201,6 +201,32 @@ TEST_F(SlamCommand, NoOdometryFlagIsHonoured) {
   EXPECT_EQ(s["odometry"], "not used");
 }
 
+TEST_F(SlamCommand, LoopClosureIsReportedAndCanBeTurnedOff) {
+  const fs::path p = write("run.log", log.text);
+  ASSERT_EQ(run("slam " + p.string() + " -q --out " + (dir / "on").string()).code, 0);
+  const json on = json::parse(slurp(dir / "on" / "summary.json"));
+  const json& lc = on["loop_closure"];
+  EXPECT_TRUE(lc["enabled"].get<bool>());
+  // Every field the README names, consistent with each other.
+  for (const char* key : {"searches", "found", "accepted", "rejected", "down_weighted",
+                          "optimisations", "optimisation_seconds", "final_optimisation_seconds",
+                          "search_seconds", "worker_seconds", "wait_seconds", "graph_nodes",
+                          "graph_edges"}) {
+    EXPECT_TRUE(lc.contains(key)) << key;
+  }
+  EXPECT_EQ(lc["found"].get<int>(), lc["accepted"].get<int>() + lc["rejected"].get<int>());
+  EXPECT_GE(lc["optimisations"].get<int>(), 1);
+  EXPECT_GE(lc["graph_nodes"].get<std::size_t>(), log.truth.size());
+  EXPECT_EQ(read_table(dir / "on" / "trajectory.txt").size(), log.truth.size());
+
+  ASSERT_EQ(run("slam " + p.string() + " -q --no-loop-closure --out " + (dir / "off").string())
+                .code,
+            0);
+  const json off = json::parse(slurp(dir / "off" / "summary.json"));
+  EXPECT_FALSE(off["loop_closure"]["enabled"].get<bool>());
+  EXPECT_FALSE(off["loop_closure"].contains("searches"));
+}
+
 TEST_F(SlamCommand, QuietPrintsNothing) {
   const fs::path p = write("run.log", log.text);
   const Output o = run("slam " + p.string() + " -q --out " + (dir / "out").string());

@@ -15,6 +15,17 @@ enum class Algorithm {
   kCsm,     ///< conventional brute-force correlative search at full resolution (Algorithm 1)
 };
 
+/// How the correlative step searches its window.
+enum class SearchMethod {
+  /// Every candidate of the window on the searched level (the pooled grid for NLO-CSM, the full
+  /// grid for CSM), vectorised: the fastest for the small windows of tracking.
+  kBruteForce,
+  /// Branch and bound over max-pooled levels at full resolution: exactly the full-resolution
+  /// brute force's pose, in a fraction of the work for wide windows (global localisation, loop
+  /// closure). No search penalty.
+  kBranchAndBound,
+};
+
 /// The correlative search covers initial +- linear_window_m in x and y (in steps of the searched
 /// level's cell size) and initial +- angular_window_rad in theta (in angular_step_rad steps).
 struct SearchWindow {
@@ -68,6 +79,7 @@ struct RefinerConfig {
 
 struct MatchConfig {
   Algorithm algorithm = Algorithm::kNloCsm;
+  SearchMethod search = SearchMethod::kBruteForce;
   SearchWindow window;
   int pool_factor = 4;  ///< SR: max-pooling factor of the coarse grid
   /// Search and Gauss-Newton run on p^cell_exponent instead of p: it weights confident walls over

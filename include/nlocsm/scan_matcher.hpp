@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "nlocsm/branch_and_bound_search.hpp"
 #include "nlocsm/correlative_search.hpp"
 #include "nlocsm/gauss_newton_refiner.hpp"
 #include "nlocsm/grid_pyramid.hpp"
@@ -45,6 +46,8 @@ struct MatchResult {
 struct MatchMap {
   std::span<const GridLevel> levels;
   const GridLevel* probabilities = nullptr;
+  /// levels.front() pooled up to one cell, for SearchMethod::kBranchAndBound (else unused).
+  const BoundPyramid* bounds = nullptr;
 };
 
 class ScanMatcher {
@@ -59,7 +62,8 @@ class ScanMatcher {
   /// Never throws on bad scans or poses; the status says what went wrong. Reuses internal buffers:
   /// one matcher per thread. The first form needs the map given to the constructor.
   MatchResult match(const PointScan& scan, const Pose2D& initial);
-  /// On `map`: throws std::invalid_argument when its levels do not follow the pool factor.
+  /// On `map`: throws std::invalid_argument when its levels do not follow the pool factor or a
+  /// branch-and-bound search has no bounds.
   MatchResult match(const MatchMap& map, const PointScan& scan, const Pose2D& initial);
 
   /// The search window of the next matches (a SLAM front end sizes it per scan). Throws
@@ -76,8 +80,10 @@ class ScanMatcher {
   MatchConfig config_;
   GridPyramid pyramid_;
   GridLevel probabilities_;  ///< the full grid as given, when the search map is sharpened
+  BoundPyramid bounds_;      ///< for the branch-and-bound search
   std::unique_ptr<MatchingEngine> engine_;
   GaussNewtonRefiner refiner_;
+  BranchAndBoundSearch bnb_;
   ScanPreparation prep_;
   PointBuffer buffer_;
 };

@@ -192,6 +192,7 @@ CorrelativeSearchResult AcceleratorDriver::search(const Pose2D& center, const Se
   }
   best.raw_score = choice.raw;
   best.candidates = window_candidates(n, na);
+  best.evaluated = best.candidates;
   return best;
 }
 

@@ -45,6 +45,10 @@ std::optional<std::string> validate(const MatchConfig& c) {
       return "search penalties must be in [0, 1e6], got " + std::to_string(p);
     }
   }
+  if (c.search == SearchMethod::kBranchAndBound &&
+      (w.translation_penalty > 0.0 || w.rotation_penalty > 0.0)) {
+    return "the branch-and-bound search does not take a search penalty";
+  }
   if (w.angular_window_rad / w.angular_step_rad > 10000.0) {
     return "angular window / step gives more than 20001 angles";
   }

@@ -31,6 +31,7 @@ CorrelativeSearchResult MatchingEngine::search(const Pose2D& center, const Searc
   }
   best.raw_score = choice.raw;
   best.candidates = window_candidates(n, na);
+  best.evaluated = best.candidates;
   return best;
 }
 

@@ -14,6 +14,7 @@ ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
   if (grid_.empty()) throw std::invalid_argument("the map is empty");
   pyramid_ = GridPyramid(grid_, config_.pool_factor, config_.cell_exponent);
   if (config_.cell_exponent != 1.0) probabilities_ = GridLevel(grid_, 1);
+  if (config_.search == SearchMethod::kBranchAndBound) bounds_ = BoundPyramid(pyramid_.finest());
 }
 
 ScanMatcher::ScanMatcher(const MatchConfig& config, std::unique_ptr<MatchingEngine> engine)
@@ -32,7 +33,8 @@ void ScanMatcher::set_window(const SearchWindow& window) {
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   if (grid_.empty()) throw std::logic_error("ScanMatcher::match: this matcher has no map");
   const MatchMap map{pyramid_.levels(),
-                     config_.cell_exponent != 1.0 ? &probabilities_ : &pyramid_.finest()};
+                     config_.cell_exponent != 1.0 ? &probabilities_ : &pyramid_.finest(),
+                     bounds_.empty() ? nullptr : &bounds_};
   return match(map, scan, initial);
 }
 
@@ -43,6 +45,10 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   if (map.levels.size() != expected || !map.probabilities ||
       map.levels.back().factor() != config_.pool_factor) {
     throw std::invalid_argument("ScanMatcher::match: the map's levels do not follow pool_factor");
+  }
+  const bool bnb = config_.search == SearchMethod::kBranchAndBound;
+  if (bnb && (!map.bounds || map.bounds->empty())) {
+    throw std::invalid_argument("ScanMatcher::match: the branch-and-bound search needs bounds");
   }
   MatchResult res;
   if (!initial.is_finite()) {
@@ -80,7 +86,10 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   const GridLevel& search_level = nlo ? map.levels.back() : map.levels.front();
   engine_->set_scan(buffer_);
   engine_->set_map(search_level);
-  const CorrelativeSearchResult coarse = engine_->search(start, config_.window);
+  // Branch and bound runs on the host, on the full grid: its pose is the full-resolution brute
+  // force's.
+  const CorrelativeSearchResult coarse = bnb ? bnb_.search(*map.bounds, buffer_, start, config_.window)
+                                             : engine_->search(start, config_.window);
   if (coarse.raw_score == 0) {
     res.status = MatchStatus::kOutOfMap;
     res.message = "no point falls on an occupied cell anywhere in the search window";

@@ -72,6 +72,39 @@ std::optional<std::string> validate(const SlamConfig& c) {
              "change an 8-bit cell at the clamps";
   }
   if (c.submaps.scans_per_submap < 1) return "submaps: scans_per_submap must be >= 1";
+  const LoopClosureConfig& l = c.loop_closure;
+  if (l.scan_stride < 1) return "loop_closure: scan_stride must be >= 1";
+  if (l.min_scan_separation < 0) return "loop_closure: min_scan_separation must be >= 0";
+  if (!non_negative(l.max_distance_m)) return "loop_closure: max_distance_m must be >= 0";
+  if (!non_negative(l.linear_window_m) || l.linear_window_m > 50.0)
+    return "loop_closure: linear_window_m must be in [0, 50]";
+  if (!non_negative(l.angular_window_rad) || l.angular_window_rad > 3.2)
+    return "loop_closure: angular_window_rad must be in [0, 3.2]";
+  if (!(l.angular_step_rad >= 1e-4 && l.angular_step_rad <= 3.2))
+    return "loop_closure: angular_step_rad must be in [1e-4, 3.2]";
+  if (l.angular_window_rad / l.angular_step_rad > 10000.0)
+    return "loop_closure: angular_window_rad / angular_step_rad must be <= 10000";
+  if (l.max_points < 3 || l.max_points > 100000) return "loop_closure: max_points must be in [3, 100000]";
+  if (!(l.min_score >= 0.0 && l.min_score <= 1.0)) return "loop_closure: min_score must be in [0, 1]";
+  if (!(l.min_search_score >= 0.0 && l.min_search_score <= 1.0))
+    return "loop_closure: min_search_score must be in [0, 1]";
+  if (l.consistency_scans < 0) return "loop_closure: consistency_scans must be >= 0";
+  if (l.consistent_closures < 1 || l.consistent_closures > 100)
+    return "loop_closure: consistent_closures must be in [1, 100]";
+  if (!non_negative(l.consistency_translation_m) || !non_negative(l.consistency_rotation_rad))
+    return "loop_closure: consistency tolerances must be >= 0";
+  if (!non_negative(l.max_refinement_cells))
+    return "loop_closure: max_refinement_cells must be >= 0";
+  const PoseGraphConfig& pg = c.pose_graph;
+  if (pg.optimize_every_scans < 1) return "pose_graph: optimize_every_scans must be >= 1";
+  for (double v : {pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad,
+                   pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad,
+                   pg.loop_closure_sigma, pg.loop_closure_min_translation_sigma_m,
+                   pg.loop_closure_min_rotation_sigma_rad, pg.robust_loss_scale}) {
+    if (!positive(v) || v > 1e6) return "pose_graph: sigmas and the loss scale must be in (0, 1e6]";
+  }
+  if (pg.max_iterations < 1 || pg.max_iterations > 10000)
+    return "pose_graph: max_iterations must be in [1, 10000]";
   if (auto err = validate(c.match)) return "match: " + *err;
   return std::nullopt;
 }

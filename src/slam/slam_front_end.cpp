@@ -45,17 +45,21 @@ Eigen::Vector2d SlamFrontEnd::to_world(const Pose2D& pose, const PointScan& sens
   return {sensor.x, sensor.y};
 }
 
-void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points) {
+void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points, ScanResult& r) {
   // Two active submaps: a new one every scans_per_submap scans; the older one is finished
-  // (dropped from matching) when it has twice that many.
+  // (dropped from matching, handed out for loop closure) when it has twice that many.
   const int n = config_.submaps.scans_per_submap;
-  if (active_.empty() || active_.back().scans() >= n) {
-    active_.emplace_back(config_.grid, config_.match, table_);
+  if (active_.empty() || active_.back()->scans() >= n) {
+    active_.push_back(std::make_shared<Submap>(config_.grid, config_.match, table_));
     ++submaps_started_;
   }
   const Eigen::Vector2d origin = to_world(pose, sensor_points, world_points_);
-  for (Submap& s : active_) s.insert(origin, world_points_);
-  if (active_.size() > 1 && active_.front().scans() >= 2 * n) {
+  for (auto& s : active_) s->insert(origin, world_points_);
+  r.submap_count = static_cast<int>(active_.size());
+  r.submap_first = static_cast<int>(submaps_started_) - r.submap_count;
+  if (active_.size() > 1 && active_.front()->scans() >= 2 * n) {
+    r.finished_submap = std::move(active_.front());
+    r.finished_submap_id = r.submap_first;
     active_.pop_front();
   }
 }
@@ -86,7 +90,7 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
   poses_.push_back(r.pose);
-  if (!points.empty()) insert(r.pose, points);
+  if (!points.empty()) insert(r.pose, points, r);
   scans_.push_back(std::move(points));
   return r;
 }
@@ -101,11 +105,11 @@ void SlamFrontEnd::match(const PointScan& points, const Prediction& pred, ScanRe
   };
   matcher_.set_window(pred.window);
   const auto t0 = std::chrono::steady_clock::now();
-  r.match = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+  r.match = matcher_.match(active_.front()->match_map(), in_robot, pred.pose);
   if (config_.window.refine_prediction && usable(r.match)) {
     // Gauss-Newton from the prediction itself; the better fit to the map wins.
     matcher_.set_window(SearchWindow{0.0, 0.0, pred.window.angular_step_rad});
-    MatchResult alt = matcher_.match(active_.front().match_map(), in_robot, pred.pose);
+    MatchResult alt = matcher_.match(active_.front()->match_map(), in_robot, pred.pose);
     if (usable(alt) && alt.score > r.match.score) r.match = alt;
   }
   r.match_us =

@@ -62,11 +62,73 @@ struct SubmapConfig {
   int scans_per_submap = 30;
 };
 
+/// Loop closure: recent scans searched in finished submaps nearby with the exact
+/// branch-and-bound search, each hit checked by Gauss-Newton.
+struct LoopClosureConfig {
+  bool enabled = true;
+  /// Search every k-th scan (scans are ~0.5 m apart on keyframe logs: k = 3 still links every
+  /// 2 m of a revisit).
+  int scan_stride = 3;
+  /// A finished submap is searched when its centre, in the corrected frame, lies within this of
+  /// the scan, and its last scan is at least min_scan_separation scans older (0: every finished
+  /// submap, the recent ones too, which ties the trajectory densely).
+  double max_distance_m = 10.0;
+  int min_scan_separation = 0;
+  /// The window around the corrected pose: it must hold the drift since the last closure.
+  double linear_window_m = 1.5;
+  double angular_window_rad = 0.35;
+  double angular_step_rad = 0.0175;
+  std::size_t max_points = 90;
+  /// The search wants a pose whose mean searched cell (p^cell_exponent) reaches this; the
+  /// branch and bound drops every block below it, so that a scan with no match is cheap.
+  double min_search_score = 0.35;
+  /// A closure is kept when the refined pose's mean cell probability reaches this ...
+  double min_score = 0.50;
+  /// ... the scan observes all three directions there, and Gauss-Newton moved the searched pose
+  /// by at most this many cells (farther: the search's pose was not a basin of the map).
+  double max_refinement_cells = 2.0;
+  /// ... and it and closures of scans at most consistency_scans before it into the same
+  /// submap, consistent_closures in all, agree: their poses in the submap differ by the front
+  /// end's motion between them within these tolerances. A repeated structure (the same door,
+  /// the same room) can fool two scans alike, seldom three; the first closures of a loop cannot
+  /// be checked against the graph, whose chain is still too loose to call them outliers.
+  int consistent_closures = 3;
+  int consistency_scans = 20;
+  double consistency_translation_m = 0.15;
+  double consistency_rotation_rad = 0.05;
+};
+
+/// The pose graph: scan poses and submap origins, edges from the front end (consecutive scans,
+/// each scan in its submaps) and from loop closure, optimised with Ceres.
+struct PoseGraphConfig {
+  /// Optimise every this many scans (on the worker, after the searches before it) and at the end.
+  int optimize_every_scans = 30;
+  /// Standard deviations of the front end's relative pose of consecutive scans.
+  double front_end_translation_sigma_m = 0.05;
+  double front_end_rotation_sigma_rad = 0.01;
+  /// ... and of a scan in each submap it went into. Looser: a submap spans 2 x scans_per_submap
+  /// scans of travel and the front end's drift within it is real; these edges only tie the
+  /// submap's frame to its scans as a whole, so that a loop closure bends the trajectory rather
+  /// than moving rigid submaps.
+  double submap_translation_sigma_m = 1.0;
+  double submap_rotation_sigma_rad = 0.1;
+  /// A loop closure's covariance is sigma^2 H^-1 (H of its match), floored at these standard
+  /// deviations so that a nearly perfect fit does not become an absolute.
+  double loop_closure_sigma = 3.0;
+  double loop_closure_min_translation_sigma_m = 0.02;
+  double loop_closure_min_rotation_sigma_rad = 0.005;
+  /// The Cauchy loss's scale on loop closures, in squared sigmas (chi^2 of 3 dof).
+  double robust_loss_scale = 7.815;
+  int max_iterations = 30;
+};
+
 struct SlamConfig {
   RangeConfig range;
   WindowConfig window;
   GridConfig grid;
   SubmapConfig submaps;
+  LoopClosureConfig loop_closure;
+  PoseGraphConfig pose_graph;
   /// The scan matcher: NLO-CSM with the library's default profile, except: every reading of a
   /// scan (up to 180) rather than 90; cells squared rather than raised to the 4th (a submap's
   /// walls are young: a wall seen a few times must still count); a prior on the pooled levels

@@ -45,6 +45,13 @@ struct ScanResult {
   MatchResult match;  ///< when a match ran
   double match_us = 0.0;
   bool odometry_rejected = false;  ///< non-finite or longer than max_odometry_step_m: not used
+  /// The submaps the scan went into: ids submap_first .. submap_first + submap_count - 1
+  /// (numbered from 0 in the order they started; none for a scan without points).
+  int submap_first = -1;
+  int submap_count = 0;
+  /// A submap that this scan finished (it takes no more scans): for loop closure.
+  std::shared_ptr<const Submap> finished_submap;
+  int finished_submap_id = -1;
 };
 
 class SlamFrontEnd {
@@ -73,7 +80,7 @@ class SlamFrontEnd {
   /// sensor's position.
   Eigen::Vector2d to_world(const Pose2D& pose, const PointScan& sensor_points,
                            PointScan& world) const;
-  void insert(const Pose2D& pose, const PointScan& sensor_points);
+  void insert(const Pose2D& pose, const PointScan& sensor_points, ScanResult& r);
   /// Matches `points` (sensor frame) around the prediction; fills r's match, pose and outcome.
   void match(const PointScan& points, const Prediction& pred, ScanResult& r);
 
@@ -81,7 +88,7 @@ class SlamFrontEnd {
   Pose2D laser_mount_;
   OccupancyUpdateTable table_;
   ScanMatcher matcher_;
-  std::deque<Submap> active_;  // front: the older, matched against
+  std::deque<std::shared_ptr<Submap>> active_;  // front: the older, matched against
   std::size_t submaps_started_ = 0;
   std::vector<Pose2D> poses_;
   std::vector<PointScan> scans_;  // sensor-frame points of every scan, for the final map

@@ -49,6 +49,11 @@ class Submap {
   MatchMap match_map() const { return {levels_, &probabilities_}; }
   /// The probabilities as a map (unobserved cells 0.5); an empty submap gives an empty grid.
   ProbabilityGrid probability_grid() const;
+  /// World position of cell (0, 0)'s lower-left corner, and the grid's centre.
+  const Eigen::Vector2d& origin() const { return origin_; }
+  Eigen::Vector2d centre() const {
+    return origin_ + 0.5 * resolution_ * Eigen::Vector2d(width_, height_);
+  }
   /// Cells of the full-resolution grid (for tests and statistics).
   int width() const { return width_; }
   int height() const { return height_; }

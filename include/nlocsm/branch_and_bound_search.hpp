@@ -1,0 +1,106 @@
+#pragma once
+// Exact correlative search by branch and bound over max-pooled levels (Olson's multi-resolution
+// search; Cartographer's fast correlative matcher): the same candidates, scores and choice as the
+// brute-force CorrelativeSearch on the finest level, in a fraction of the work for wide windows.
+//
+// A node is a block of 2^h x 2^h translations at one angle. Its bound is the sum over points of
+// the largest cell the point can reach from the block. A point's cells over the block span 2^h
+// cells a side, which lie in at most 2 x 2 cells of the level-h max pool (aligned to the map,
+// not to the block); the bound levels store the max of each 2 x 2, so a bound is one lookup per
+// point. No candidate of the block can score more. Nodes are expanded depth first, best bound
+// first; a node that cannot beat the best candidate found so far is dropped with all its
+// candidates. Blocks of 8 x 8 are not split further: their 64 candidates are scored at once with
+// the brute force's vector kernel (one 8-cell row read per point and row), cheaper than 3 more
+// levels of bounds.
+//
+// The choice (the brute force's): the highest sum of cells; among equal sums the fewest squared
+// steps from the initial pose, dx^2 + dy^2 + da^2 in steps; among those the first in the brute
+// force's order (angle, then y, then x, each from low to high).
+
+#include <cstdint>
+#include <vector>
+
+#include "nlocsm/correlative_search.hpp"
+#include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/match_config.hpp"
+#include "nlocsm/point_buffer.hpp"
+#include "nlocsm/pose2d.hpp"
+
+namespace nlocsm {
+
+/// The levels the search bounds with. Level 0 is the finest level. Level h >= 1 has one cell
+/// more a side than the level-h max pool P (2^h x 2^h finest cells per cell): its cell (I, J)
+/// holds the max of P's cells (I-1..I, J-1..J), i.e. of the finest cells
+/// [(I-1) 2^h, (I+1) 2^h) x [(J-1) 2^h, (J+1) 2^h). Levels until P is one cell (and at least up
+/// to the 8 x 8 blocks); about the memory of the max-pooled levels.
+class BoundPyramid {
+ public:
+  BoundPyramid() = default;
+  /// `finest` with the cells the search scores (p^cell_exponent), copied.
+  explicit BoundPyramid(const GridLevel& finest);
+
+  bool empty() const { return levels_.empty(); }
+  int depth() const { return static_cast<int>(levels_.size()) - 1; }
+  const GridLevel& level(int h) const { return levels_[static_cast<std::size_t>(h)]; }
+  const GridLevel& finest() const { return levels_.front(); }
+
+ private:
+  std::vector<GridLevel> levels_;
+};
+
+/// Pools `below` by 2 x 2 (max): the level of twice its factor.
+GridLevel pool_by_two(const GridLevel& below);
+/// One cell more a side than `level`: cell (i, j) = the max of its cells (i-1..i, j-1..j) (0 past
+/// its edges).
+GridLevel max_of_two_by_two(const GridLevel& level);
+
+class BranchAndBoundSearch {
+ public:
+  /// The brute force's result on pyramid.finest() (pose, sum of cells, candidates), with
+  /// `evaluated` counting bounds and scores. The window must have no penalty (throws
+  /// std::invalid_argument). Keeps its buffers between calls; not thread-safe.
+  /// With `min_raw` > 0 only candidates whose sum reaches it are wanted, and every block whose
+  /// bound is below it is dropped at once (a loop-closure search that finds nothing is then
+  /// cheap): the result is the brute force's when its best sum reaches min_raw; otherwise
+  /// raw_score 0 at `center`.
+  CorrelativeSearchResult search(const BoundPyramid& pyramid, const PointBuffer& points,
+                                 const Pose2D& center, const SearchWindow& window,
+                                 std::uint64_t min_raw = 0);
+
+ private:
+  struct Node {
+    int angle = 0;               ///< 0 .. 2 na
+    int q0 = 0, r0 = 0;          ///< lower-left candidate of the block, from the window's corner
+    std::uint32_t bound = 0;     ///< no candidate of the block scores more
+    long min_rank = 0;           ///< fewest squared steps from the initial pose in the block
+  };
+  struct Best {
+    std::uint32_t raw = 0;
+    long rank = 0;
+    long index = 0;  ///< position in the brute force's order
+    int angle = 0, q = 0, r = 0;
+  };
+
+  void expand(const BoundPyramid& pyramid, const Node& node, int h);
+  /// Scores the candidates of the 8 x 8 block at (q0, r0) and offers them.
+  void score_block(const GridLevel& finest, int angle, int q0, int r0);
+  void offer(std::uint32_t raw, int angle, int q, int r);
+  std::uint32_t bound(const GridLevel& level, int h, int angle, int q0, int r0) const;
+  std::uint32_t score(const GridLevel& finest, int angle, int q, int r) const;
+  long min_rank(int angle, int q0, int r0, int size) const;
+  bool can_beat(const Node& node) const {
+    return node.bound > best_.raw || (node.bound == best_.raw && node.min_rank <= best_.rank);
+  }
+
+  // Per search: the window and each angle's point cells (cells_u_[angle * points + k]).
+  int n_ = 0, na_ = 0, side_ = 0;
+  std::size_t points_ = 0;
+  std::vector<int> cells_u_;
+  std::vector<int> cells_v_;
+  std::vector<Node> top_;
+  std::vector<std::ptrdiff_t> offsets_;
+  Best best_;
+  std::size_t evaluated_ = 0;
+};
+
+}  // namespace nlocsm

@@ -1,0 +1,227 @@
+#include "nlocsm/slam/slam_back_end.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+namespace nlocsm::slam {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+const SlamConfig& checked(const SlamConfig& c) {
+  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
+  return c;
+}
+
+}  // namespace
+
+SlamBackEnd::SlamBackEnd(const SlamConfig& config, const Pose2D& laser_mount)
+    : config_(checked(config)), laser_mount_(laser_mount), search_(config) {
+  options_.robust_loss_scale = config_.pose_graph.robust_loss_scale;
+  options_.max_iterations = config_.pose_graph.max_iterations;
+  worker_ = std::thread([this] { run(); });
+}
+
+SlamBackEnd::~SlamBackEnd() {
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+  }
+  wake_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void SlamBackEnd::add_scan(const ScanResult& r, const PointScan& sensor_points) {
+  if (finished_) throw std::logic_error("SlamBackEnd::add_scan after finish()");
+  Job job;
+  job.pose = r.pose;
+  job.robot_points.reserve(sensor_points.size());
+  for (const auto& p : sensor_points) {
+    if (p.allFinite()) job.robot_points.push_back(laser_mount_.transform(p));
+  }
+  job.submap_first = r.submap_first;
+  job.submap_count = r.submap_count;
+  job.finished = r.finished_submap;
+  job.finished_id = r.finished_submap_id;
+  {
+    std::lock_guard lock(mutex_);
+    job.scan = static_cast<int>(queued_++);
+    queue_.push_back(std::move(job));
+  }
+  wake_.notify_one();
+}
+
+std::vector<Pose2D> SlamBackEnd::finish() {
+  if (finished_) throw std::logic_error("SlamBackEnd::finish called twice");
+  finished_ = true;
+  const auto t0 = Clock::now();
+  {
+    std::lock_guard lock(mutex_);
+    closing_ = true;
+  }
+  wake_.notify_all();
+  worker_.join();
+  optimise(true);
+  stats_.wait_seconds = seconds_since(t0);
+  stats_.rejected = stats_.found - stats_.accepted;
+  for (std::size_t e : loop_edges_) {
+    if (graph_.robust_weight(e, options_) < 0.5) ++stats_.down_weighted;
+  }
+  stats_.nodes = graph_.node_count();
+  stats_.edges = graph_.edge_count();
+  std::vector<Pose2D> poses;
+  poses.reserve(scan_nodes_.size());
+  for (int node : scan_nodes_) poses.push_back(graph_.pose(node));
+  return poses;
+}
+
+void SlamBackEnd::run() {
+  for (;;) {
+    Job job;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // closing and drained
+      job = std::move(queue_.front());
+      queue_.pop_front();
+    }
+    const auto t0 = Clock::now();
+    process(job);
+    stats_.worker_seconds += seconds_since(t0);
+  }
+}
+
+Eigen::Matrix3d SlamBackEnd::diagonal_information(double t, double r) {
+  return Eigen::Vector3d(1.0 / (t * t), 1.0 / (t * t), 1.0 / (r * r)).asDiagonal();
+}
+
+Eigen::Matrix3d SlamBackEnd::loop_information(const Eigen::Matrix3d& hessian) const {
+  // Covariance sigma^2 H^-1 plus the floor, inverted: the floor caps the information of a
+  // match that fits its submap very well.
+  const PoseGraphConfig& pg = config_.pose_graph;
+  const double ft = pg.loop_closure_min_translation_sigma_m;
+  const double fr = pg.loop_closure_min_rotation_sigma_rad;
+  const Eigen::Matrix3d cov = pg.loop_closure_sigma * pg.loop_closure_sigma * hessian.inverse() +
+                              Eigen::Vector3d(ft * ft, ft * ft, fr * fr).asDiagonal().toDenseMatrix();
+  Eigen::Matrix3d info = cov.inverse();
+  return 0.5 * (info + info.transpose());
+}
+
+void SlamBackEnd::process(Job& job) {
+  const int scan = static_cast<int>(front_end_poses_.size());
+  const int node = graph_.add_node((correction_ * job.pose).normalized());
+  if (scan == 0) graph_.set_fixed(node);  // the gauge: the first scan stays where it is
+  const PoseGraphConfig& pg = config_.pose_graph;
+  const Eigen::Matrix3d info =
+      diagonal_information(pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad);
+  const Eigen::Matrix3d in_submap =
+      diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad);
+  if (scan > 0) {
+    graph_.add_edge({scan_nodes_.back(), node,
+                     (front_end_poses_.back().inverse() * job.pose).normalized(), info,
+                     EdgeKind::kFrontEnd, false});
+  }
+  scan_nodes_.push_back(node);
+  front_end_poses_.push_back(job.pose);
+  for (int id = job.submap_first; id >= 0 && id < job.submap_first + job.submap_count; ++id) {
+    if (id >= static_cast<int>(submaps_.size())) submaps_.resize(static_cast<std::size_t>(id) + 1);
+    SubmapRecord& s = submaps_[static_cast<std::size_t>(id)];
+    if (s.node < 0) {
+      s.anchor = job.pose;
+      s.node = graph_.add_node((correction_ * job.pose).normalized());
+    }
+    s.last_scan = scan;
+    s.scans.push_back(scan);
+    graph_.add_edge({s.node, node, (s.anchor.inverse() * job.pose).normalized(), in_submap,
+                     EdgeKind::kSubmap, false});
+  }
+  if (job.finished && job.finished_id >= 0 &&
+      job.finished_id < static_cast<int>(submaps_.size())) {
+    SubmapRecord& s = submaps_[static_cast<std::size_t>(job.finished_id)];
+    s.centre = job.finished->centre();
+    s.frozen = std::make_unique<FrozenSubmap>(std::move(job.finished));
+  }
+  if (config_.loop_closure.enabled && scan % config_.loop_closure.scan_stride == 0 &&
+      !job.robot_points.empty()) {
+    search_loops(job, node);
+  }
+  if ((scan + 1) % config_.pose_graph.optimize_every_scans == 0) optimise(false);
+}
+
+void SlamBackEnd::search_loops(const Job& job, int scan_node) {
+  const LoopClosureConfig& lc = config_.loop_closure;
+  const int scan = static_cast<int>(front_end_poses_.size()) - 1;
+  const Pose2D corrected = graph_.pose(scan_node);
+  for (SubmapRecord& s : submaps_) {
+    if (!s.frozen || s.last_scan > scan - lc.min_scan_separation) continue;
+    // The submap in the corrected frame: its node's pose stands for its anchor.
+    const Pose2D to_submap_frame = s.anchor * graph_.pose(s.node).inverse();
+    const Pose2D in_fe{s.centre.x(), s.centre.y(), 0.0};
+    const Pose2D centre = graph_.pose(s.node) * (s.anchor.inverse() * in_fe);
+    if (std::hypot(centre.x - corrected.x, centre.y - corrected.y) > lc.max_distance_m) continue;
+    const auto t0 = Clock::now();
+    const LoopClosureMatch m =
+        search_.match(*s.frozen, job.robot_points, (to_submap_frame * corrected).normalized());
+    stats_.search_seconds += seconds_since(t0);
+    ++stats_.searches;
+    if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) continue;
+    ++stats_.found;
+    if (m.verdict != LoopVerdict::kAccepted) continue;
+    // Kept once a recent closure into the same submap agrees with it.
+    std::erase_if(s.candidates, [&](const Candidate& p) {
+      return p.scan < scan - lc.consistency_scans;
+    });
+    // The edge is in the anchor's frame: H (of the world-frame pose) rotated into it.
+    const double ca = std::cos(s.anchor.theta), sa = std::sin(s.anchor.theta);
+    Eigen::Matrix3d to_anchor = Eigen::Matrix3d::Identity();
+    to_anchor.topLeftCorner<2, 2>() << ca, -sa, sa, ca;
+    Candidate c{scan, scan_node, m.pose,
+                to_anchor.transpose() * loop_information(m.hessian) * to_anchor, false};
+    auto agrees = [&](const Candidate& p) {
+      const Pose2D by_loops = p.pose.inverse() * c.pose;
+      const Pose2D by_front_end = front_end_poses_[static_cast<std::size_t>(p.scan)].inverse() *
+                                  front_end_poses_[static_cast<std::size_t>(scan)];
+      const Pose2D e = by_front_end.inverse() * by_loops;
+      return std::hypot(e.x, e.y) <= lc.consistency_translation_m &&
+             std::abs(normalize_angle(e.theta)) <= lc.consistency_rotation_rad;
+    };
+    const auto agreeing = static_cast<int>(std::count_if(s.candidates.begin(), s.candidates.end(), agrees));
+    if (agreeing + 1 >= lc.consistent_closures) {
+      for (Candidate& p : s.candidates) {
+        if (!p.added && agrees(p)) add_closure(s, p);
+      }
+      add_closure(s, c);
+    }
+    s.candidates.push_back(c);
+  }
+}
+
+void SlamBackEnd::add_closure(SubmapRecord& s, Candidate& c) {
+  c.added = true;
+  ++stats_.accepted;
+  loop_edges_.push_back(graph_.edge_count());
+  graph_.add_edge({s.node, c.scan_node, (s.anchor.inverse() * c.pose).normalized(), c.information,
+                   EdgeKind::kLoopClosure, true});
+}
+
+void SlamBackEnd::optimise(bool final) {
+  const PoseGraphSolveSummary summary = graph_.optimise(options_);
+  ++stats_.optimisations;
+  stats_.optimisation_seconds += summary.seconds;
+  if (final) stats_.final_optimisation_seconds = summary.seconds;
+  if (!scan_nodes_.empty()) {
+    correction_ =
+        (graph_.pose(scan_nodes_.back()) * front_end_poses_.back().inverse()).normalized();
+  }
+}
+
+}  // namespace nlocsm::slam
