@@ -71,6 +71,7 @@ int run_match(const MatchOptions& o) {
     throw std::runtime_error("--trace needs --engine rtl");
   }
   if (o.search == "bnb") config->search = SearchMethod::kBranchAndBound;
+  if (o.search == "bnb-pooled") config->search = SearchMethod::kBranchAndBoundOnSearchLevel;
   ProbabilityGrid grid = io::load_map(dir / "map.yaml");
   // Global localisation: every scan searched from the map's centre over the whole map and all
   // angles; the case's initial poses are not used.
@@ -183,9 +184,10 @@ void add_match_command(CLI::App& app, int& exit_code) {
                   "Residual on the pooled levels: peak - M (default profile) or one: 1 - M")
       ->check(CLI::IsMember({"peak", "one"}));
   cmd->add_option("--search", opts->search,
-                  "brute (every candidate of the window; default) or bnb (branch and bound at "
-                  "full resolution: the full-resolution brute force's pose, fast on wide windows)")
-      ->check(CLI::IsMember({"brute", "bnb"}));
+                  "brute (every candidate of the window; default), bnb (branch and bound at "
+                  "full resolution: the full-resolution brute force's pose) or bnb-pooled (branch "
+                  "and bound on the searched level: brute's pose, faster on wide windows)")
+      ->check(CLI::IsMember({"brute", "bnb", "bnb-pooled"}));
   cmd->add_flag("--global", opts->global,
                 "Global localisation: search every scan over the whole map and all angles from "
                 "the map's centre, ignoring the initial poses (use with --search bnb)");

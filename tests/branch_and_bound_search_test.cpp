@@ -10,6 +10,7 @@
 
 #include "nlocsm/correlative_search.hpp"
 #include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/scan_matcher.hpp"
 #include "nlocsm/sim/scenes.hpp"
 #include "test_support.hpp"
 
@@ -200,6 +201,37 @@ TEST(BranchAndBoundSearch, FindsAScanFromAnywhereOnTheMap) {
   }
   EXPECT_THROW(bnb.search(pyramid, PointBuffer{}, Pose2D{}, SearchWindow{1.0, 0.1, 0.1, 1.0, 0.0}),
                std::invalid_argument);
+}
+
+// As the matcher's coarse step on the pooled level: every result identical to the brute force's
+// (the same coarse pose, hence the same Gauss-Newton), on narrow and wide windows.
+TEST(BranchAndBoundSearch, OnTheSearchLevelTheMatcherGivesTheBruteForcesResults) {
+  const sim::Scene scene = sim::indoor_scene();
+  const std::uint64_t seed = test_seed(5);
+  std::cout << "seed " << seed << "\n";
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> d(-0.6, 0.6), dt(-0.3, 0.3);
+  for (const double window : {0.25, 1.0}) {
+    MatchConfig brute_config = default_profile();
+    brute_config.window.linear_window_m = window;
+    brute_config.window.angular_window_rad = 2 * window;
+    MatchConfig bnb_config = brute_config;
+    bnb_config.search = SearchMethod::kBranchAndBoundOnSearchLevel;
+    ScanMatcher brute(scene.grid, brute_config), bnb(scene.grid, bnb_config);
+    for (int t = 0; t < 10; ++t) {
+      const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+      const PointScan pts = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
+      const Pose2D init{truth.x + d(rng) * window, truth.y + d(rng) * window,
+                        truth.theta + dt(rng) * window};
+      const MatchResult a = brute.match(pts, init), b = bnb.match(pts, init);
+      ASSERT_EQ(a.coarse_pose.x, b.coarse_pose.x);
+      ASSERT_EQ(a.coarse_pose.y, b.coarse_pose.y);
+      ASSERT_EQ(a.coarse_pose.theta, b.coarse_pose.theta);
+      ASSERT_EQ(a.pose.x, b.pose.x);
+      ASSERT_EQ(a.pose.theta, b.pose.theta);
+      ASSERT_EQ(a.status, b.status);
+    }
+  }
 }
 
 }  // namespace

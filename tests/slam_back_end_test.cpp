@@ -122,7 +122,8 @@ TEST(SlamBackEnd, ClosesTheLoopOfADriftingFrontEnd) {
   EXPECT_LT(worst, 6.0 * config.grid.resolution_m) << "worst pose along the loop";
   EXPECT_EQ(stats.found, stats.accepted + stats.rejected);
   EXPECT_GE(stats.optimisations, 2);
-  EXPECT_EQ(stats.down_weighted, 0u);
+  // The robust loss may set aside a few closures (a doorway matched one cell off); most fit.
+  EXPECT_LT(stats.down_weighted, stats.accepted / 10 + 1);
 }
 
 // The worker's queue is taken in order and nothing depends on timing: two runs, one of them

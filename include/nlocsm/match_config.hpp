@@ -21,9 +21,12 @@ enum class SearchMethod {
   /// grid for CSM), vectorised: the fastest for the small windows of tracking.
   kBruteForce,
   /// Branch and bound over max-pooled levels at full resolution: exactly the full-resolution
-  /// brute force's pose, in a fraction of the work for wide windows (global localisation, loop
+  /// brute force's pose, in a fraction of its work for wide windows (global localisation, loop
   /// closure). No search penalty.
   kBranchAndBound,
+  /// The same branch and bound on the level the brute force searches (the pooled grid for
+  /// NLO-CSM): exactly kBruteForce's pose, faster than it on wide windows.
+  kBranchAndBoundOnSearchLevel,
 };
 
 /// The correlative search covers initial +- linear_window_m in x and y (in steps of the searched

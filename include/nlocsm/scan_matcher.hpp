@@ -46,7 +46,8 @@ struct MatchResult {
 struct MatchMap {
   std::span<const GridLevel> levels;
   const GridLevel* probabilities = nullptr;
-  /// levels.front() pooled up to one cell, for SearchMethod::kBranchAndBound (else unused).
+  /// The bounds of the searched level: levels.front() for SearchMethod::kBranchAndBound, the
+  /// search level (levels.back() for NLO-CSM) for kBranchAndBoundOnSearchLevel; else unused.
   const BoundPyramid* bounds = nullptr;
 };
 

@@ -45,7 +45,7 @@ std::optional<std::string> validate(const MatchConfig& c) {
       return "search penalties must be in [0, 1e6], got " + std::to_string(p);
     }
   }
-  if (c.search == SearchMethod::kBranchAndBound &&
+  if (c.search != SearchMethod::kBruteForce &&
       (w.translation_penalty > 0.0 || w.rotation_penalty > 0.0)) {
     return "the branch-and-bound search does not take a search penalty";
   }

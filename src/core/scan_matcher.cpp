@@ -15,6 +15,10 @@ ScanMatcher::ScanMatcher(ProbabilityGrid grid, const MatchConfig& config,
   pyramid_ = GridPyramid(grid_, config_.pool_factor, config_.cell_exponent);
   if (config_.cell_exponent != 1.0) probabilities_ = GridLevel(grid_, 1);
   if (config_.search == SearchMethod::kBranchAndBound) bounds_ = BoundPyramid(pyramid_.finest());
+  if (config_.search == SearchMethod::kBranchAndBoundOnSearchLevel) {
+    bounds_ = BoundPyramid(config_.algorithm == Algorithm::kNloCsm ? pyramid_.coarsest()
+                                                                     : pyramid_.finest());
+  }
 }
 
 ScanMatcher::ScanMatcher(const MatchConfig& config, std::unique_ptr<MatchingEngine> engine)
@@ -46,7 +50,7 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
       map.levels.back().factor() != config_.pool_factor) {
     throw std::invalid_argument("ScanMatcher::match: the map's levels do not follow pool_factor");
   }
-  const bool bnb = config_.search == SearchMethod::kBranchAndBound;
+  const bool bnb = config_.search != SearchMethod::kBruteForce;
   if (bnb && (!map.bounds || map.bounds->empty())) {
     throw std::invalid_argument("ScanMatcher::match: the branch-and-bound search needs bounds");
   }
@@ -86,8 +90,13 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   const GridLevel& search_level = nlo ? map.levels.back() : map.levels.front();
   engine_->set_scan(buffer_);
   engine_->set_map(search_level);
-  // Branch and bound runs on the host, on the full grid: its pose is the full-resolution brute
+  // Branch and bound runs on the host, on its bounds' level: its pose is that level's brute
   // force's.
+  const GridLevel& bound_level =
+      config_.search == SearchMethod::kBranchAndBound ? map.levels.front() : search_level;
+  if (bnb && map.bounds->finest().factor() != bound_level.factor()) {
+    throw std::invalid_argument("ScanMatcher::match: the bounds are not of the searched level");
+  }
   const CorrelativeSearchResult coarse = bnb ? bnb_.search(*map.bounds, buffer_, start, config_.window)
                                              : engine_->search(start, config_.window);
   if (coarse.raw_score == 0) {

@@ -9,8 +9,9 @@ namespace {
 
 MatchConfig refinement_config(const SlamConfig& c) {
   if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
+  // The front end's matcher with its points (all, up to 180): the search only has to find the
+  // basin, with loop_closure.max_points; the closure's pose and H come from here.
   MatchConfig m = c.match;
-  m.max_points = c.loop_closure.max_points;
   // One candidate: Gauss-Newton from the given pose.
   m.window = SearchWindow{0.0, 0.0, c.loop_closure.angular_step_rad};
   return m;
@@ -51,13 +52,17 @@ LoopClosureSearch::LoopClosureSearch(const SlamConfig& config)
       max_point_range_m_(config.match.max_point_range_m),
       window_{config.loop_closure.linear_window_m, config.loop_closure.angular_window_rad,
               config.loop_closure.angular_step_rad},
+      recent_window_{config.loop_closure.recent_linear_window_m,
+                     config.loop_closure.recent_angular_window_rad,
+                     config.loop_closure.angular_step_rad},
       matcher_(refinement_config(config)) {}
 
 LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
-                                          const PointScan& robot_points, const Pose2D& guess) {
+                                          const PointScan& robot_points, const Pose2D& guess,
+                                          bool recent) {
   LoopClosureMatch out;
   out.pose = guess;
-  // The points Gauss-Newton will use (same range and decimation as the matcher's).
+  // The search's points: the matcher's range, fewer of them.
   prepare_scan(robot_points, max_point_range_m_, config_.max_points, prep_);
   if (prep_.points.empty() || !guess.is_finite()) return out;
   buffer_.assign(prep_.points);
@@ -65,7 +70,8 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
       std::ceil(config_.min_search_score * ProbabilityGrid::kCellScale *
                 static_cast<double>(buffer_.size())));
   const CorrelativeSearchResult found =
-      search_.search(submap.bounds(), buffer_, guess, window_, std::max<std::uint64_t>(wanted, 1));
+      search_.search(submap.bounds(), buffer_, guess, recent ? recent_window_ : window_,
+                     std::max<std::uint64_t>(wanted, 1));
   if (found.raw_score == 0) {
     out.verdict = LoopVerdict::kLowScore;
     return out;

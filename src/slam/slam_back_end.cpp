@@ -137,6 +137,7 @@ void SlamBackEnd::process(Job& job) {
     SubmapRecord& s = submaps_[static_cast<std::size_t>(id)];
     if (s.node < 0) {
       s.anchor = job.pose;
+      s.first_scan = scan;
       s.node = graph_.add_node((correction_ * job.pose).normalized());
     }
     s.last_scan = scan;
@@ -144,69 +145,92 @@ void SlamBackEnd::process(Job& job) {
     graph_.add_edge({s.node, node, (s.anchor.inverse() * job.pose).normalized(), in_submap,
                      EdgeKind::kSubmap, false});
   }
+  SubmapRecord* finished = nullptr;
   if (job.finished && job.finished_id >= 0 &&
       job.finished_id < static_cast<int>(submaps_.size())) {
-    SubmapRecord& s = submaps_[static_cast<std::size_t>(job.finished_id)];
-    s.centre = job.finished->centre();
-    s.frozen = std::make_unique<FrozenSubmap>(std::move(job.finished));
+    finished = &submaps_[static_cast<std::size_t>(job.finished_id)];
+    finished->centre = job.finished->centre();
+    finished->frozen = std::make_unique<FrozenSubmap>(std::move(job.finished));
   }
-  if (config_.loop_closure.enabled && scan % config_.loop_closure.scan_stride == 0 &&
-      !job.robot_points.empty()) {
-    search_loops(job, node);
+  robot_points_.push_back(std::move(job.robot_points));
+  if (config_.loop_closure.enabled) {
+    if (finished) search_older_scans(*finished);
+    if (scan % config_.loop_closure.scan_stride == 0) search_loops(scan);
   }
   if ((scan + 1) % config_.pose_graph.optimize_every_scans == 0) optimise(false);
 }
 
-void SlamBackEnd::search_loops(const Job& job, int scan_node) {
+void SlamBackEnd::search_loops(int scan) {
   const LoopClosureConfig& lc = config_.loop_closure;
-  const int scan = static_cast<int>(front_end_poses_.size()) - 1;
-  const Pose2D corrected = graph_.pose(scan_node);
   for (SubmapRecord& s : submaps_) {
-    if (!s.frozen || s.last_scan > scan - lc.min_scan_separation) continue;
-    // The submap in the corrected frame: its node's pose stands for its anchor.
-    const Pose2D to_submap_frame = s.anchor * graph_.pose(s.node).inverse();
-    const Pose2D in_fe{s.centre.x(), s.centre.y(), 0.0};
-    const Pose2D centre = graph_.pose(s.node) * (s.anchor.inverse() * in_fe);
-    if (std::hypot(centre.x - corrected.x, centre.y - corrected.y) > lc.max_distance_m) continue;
-    const auto t0 = Clock::now();
-    const LoopClosureMatch m =
-        search_.match(*s.frozen, job.robot_points, (to_submap_frame * corrected).normalized());
-    stats_.search_seconds += seconds_since(t0);
-    ++stats_.searches;
-    if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) continue;
-    ++stats_.found;
-    if (m.verdict != LoopVerdict::kAccepted) continue;
-    // Kept once a recent closure into the same submap agrees with it.
-    std::erase_if(s.candidates, [&](const Candidate& p) {
-      return p.scan < scan - lc.consistency_scans;
-    });
-    // The edge is in the anchor's frame: H (of the world-frame pose) rotated into it.
-    const double ca = std::cos(s.anchor.theta), sa = std::sin(s.anchor.theta);
-    Eigen::Matrix3d to_anchor = Eigen::Matrix3d::Identity();
-    to_anchor.topLeftCorner<2, 2>() << ca, -sa, sa, ca;
-    Candidate c{scan, scan_node, m.pose,
-                to_anchor.transpose() * loop_information(m.hessian) * to_anchor, false};
-    auto agrees = [&](const Candidate& p) {
-      const Pose2D by_loops = p.pose.inverse() * c.pose;
-      const Pose2D by_front_end = front_end_poses_[static_cast<std::size_t>(p.scan)].inverse() *
-                                  front_end_poses_[static_cast<std::size_t>(scan)];
-      const Pose2D e = by_front_end.inverse() * by_loops;
-      return std::hypot(e.x, e.y) <= lc.consistency_translation_m &&
-             std::abs(normalize_angle(e.theta)) <= lc.consistency_rotation_rad;
-    };
-    const auto agreeing = static_cast<int>(std::count_if(s.candidates.begin(), s.candidates.end(), agrees));
-    if (agreeing + 1 >= lc.consistent_closures) {
-      for (Candidate& p : s.candidates) {
-        if (!p.added && agrees(p)) add_closure(s, p);
-      }
-      add_closure(s, c);
-    }
-    s.candidates.push_back(c);
+    if (s.frozen && s.last_scan <= scan - lc.min_scan_separation) try_closure(s, scan);
   }
+}
+
+void SlamBackEnd::search_older_scans(SubmapRecord& s) {
+  // A submap just finished: the scans before it that pass by it are closures too, in the other
+  // direction in time (as Cartographer matches every finished submap against the old scans).
+  const LoopClosureConfig& lc = config_.loop_closure;
+  for (int scan = 0; scan <= s.first_scan - lc.min_scan_separation; scan += lc.scan_stride) {
+    try_closure(s, scan);
+  }
+}
+
+void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
+  const LoopClosureConfig& lc = config_.loop_closure;
+  const PointScan& points = robot_points_[static_cast<std::size_t>(scan)];
+  if (points.empty() || (s.first_scan <= scan && scan <= s.last_scan)) return;  // its own scans
+  const int scan_node = scan_nodes_[static_cast<std::size_t>(scan)];
+  const Pose2D corrected = graph_.pose(scan_node);
+  // The submap in the corrected frame: its node's pose stands for its anchor.
+  const Pose2D to_submap_frame = s.anchor * graph_.pose(s.node).inverse();
+  const Pose2D in_fe{s.centre.x(), s.centre.y(), 0.0};
+  const Pose2D centre = graph_.pose(s.node) * (s.anchor.inverse() * in_fe);
+  if (std::hypot(centre.x - corrected.x, centre.y - corrected.y) > lc.max_distance_m) return;
+  const auto t0 = Clock::now();
+  // The newer of the scan and the submap soon after an accepted closure: the correction
+  // between them is fresh, the small window holds the error.
+  const int newer = std::max(scan, s.last_scan);
+  const bool recent = last_closure_scan_ >= 0 && newer >= last_closure_scan_ &&
+                      newer - last_closure_scan_ <= lc.recent_closure_scans;
+  const LoopClosureMatch m =
+      search_.match(*s.frozen, points, (to_submap_frame * corrected).normalized(), recent);
+  stats_.search_seconds += seconds_since(t0);
+  ++stats_.searches;
+  if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) return;
+  ++stats_.found;
+  if (m.verdict != LoopVerdict::kAccepted) return;
+  // Kept once recent closures into the same submap agree with it.
+  std::erase_if(s.candidates,
+                [&](const Candidate& p) { return std::abs(p.scan - scan) > lc.consistency_scans; });
+  // The edge is in the anchor's frame: H (of the world-frame pose) rotated into it.
+  const double ca = std::cos(s.anchor.theta), sa = std::sin(s.anchor.theta);
+  Eigen::Matrix3d to_anchor = Eigen::Matrix3d::Identity();
+  to_anchor.topLeftCorner<2, 2>() << ca, -sa, sa, ca;
+  Candidate c{scan, scan_node, m.pose,
+              to_anchor.transpose() * loop_information(m.hessian) * to_anchor, false};
+  auto agrees = [&](const Candidate& p) {
+    const Pose2D by_loops = p.pose.inverse() * c.pose;
+    const Pose2D by_front_end = front_end_poses_[static_cast<std::size_t>(p.scan)].inverse() *
+                                front_end_poses_[static_cast<std::size_t>(scan)];
+    const Pose2D e = by_front_end.inverse() * by_loops;
+    return std::hypot(e.x, e.y) <= lc.consistency_translation_m &&
+           std::abs(normalize_angle(e.theta)) <= lc.consistency_rotation_rad;
+  };
+  const auto agreeing =
+      static_cast<int>(std::count_if(s.candidates.begin(), s.candidates.end(), agrees));
+  if (agreeing + 1 >= lc.consistent_closures) {
+    for (Candidate& p : s.candidates) {
+      if (!p.added && agrees(p)) add_closure(s, p);
+    }
+    add_closure(s, c);
+  }
+  s.candidates.push_back(c);
 }
 
 void SlamBackEnd::add_closure(SubmapRecord& s, Candidate& c) {
   c.added = true;
+  last_closure_scan_ = std::max(last_closure_scan_, c.scan);
   ++stats_.accepted;
   loop_edges_.push_back(graph_.edge_count());
   graph_.add_edge({s.node, c.scan_node, (s.anchor.inverse() * c.pose).normalized(), c.information,

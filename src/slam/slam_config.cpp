@@ -80,6 +80,11 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "loop_closure: linear_window_m must be in [0, 50]";
   if (!non_negative(l.angular_window_rad) || l.angular_window_rad > 3.2)
     return "loop_closure: angular_window_rad must be in [0, 3.2]";
+  if (l.recent_closure_scans < 0) return "loop_closure: recent_closure_scans must be >= 0";
+  if (!non_negative(l.recent_linear_window_m) || l.recent_linear_window_m > 50.0)
+    return "loop_closure: recent_linear_window_m must be in [0, 50]";
+  if (!non_negative(l.recent_angular_window_rad) || l.recent_angular_window_rad > 3.2)
+    return "loop_closure: recent_angular_window_rad must be in [0, 3.2]";
   if (!(l.angular_step_rad >= 1e-4 && l.angular_step_rad <= 3.2))
     return "loop_closure: angular_step_rad must be in [1e-4, 3.2]";
   if (l.angular_window_rad / l.angular_step_rad > 10000.0)

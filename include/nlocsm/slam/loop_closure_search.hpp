@@ -50,15 +50,17 @@ class LoopClosureSearch {
  public:
   /// Throws std::invalid_argument on a config validate() refuses.
   explicit LoopClosureSearch(const SlamConfig& config);
-  /// `robot_points`: the scan in the robot frame; `guess`: the robot pose in the submap's frame.
+  /// `robot_points`: the scan in the robot frame; `guess`: the robot pose in the submap's frame;
+  /// `recent`: the recent_* window (a closure was accepted a few scans ago) instead of the wide.
   LoopClosureMatch match(const FrozenSubmap& submap, const PointScan& robot_points,
-                         const Pose2D& guess);
+                         const Pose2D& guess, bool recent = false);
 
  private:
   LoopClosureConfig config_;
   double resolution_m_;
   double max_point_range_m_;
   SearchWindow window_;
+  SearchWindow recent_window_;
   ScanMatcher matcher_;  ///< Gauss-Newton from the search's pose (no search of its own)
   BranchAndBoundSearch search_;
   ScanPreparation prep_;

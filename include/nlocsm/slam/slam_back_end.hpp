@@ -86,7 +86,7 @@ class SlamBackEnd {
   struct SubmapRecord {
     int node = -1;
     Pose2D anchor;  ///< the front end's pose of its first scan: the submap's frame
-    int last_scan = -1;
+    int first_scan = -1, last_scan = -1;
     Eigen::Vector2d centre = Eigen::Vector2d::Zero();  ///< in the front end's frame
     std::unique_ptr<FrozenSubmap> frozen;
     std::vector<Candidate> candidates;  ///< of the last consistency_scans scans
@@ -95,7 +95,11 @@ class SlamBackEnd {
 
   void run();
   void process(Job& job);
-  void search_loops(const Job& job, int scan_node);
+  /// Closures of `scan` into every finished submap near it.
+  void search_loops(int scan);
+  /// Closures of the scans before a just finished submap into it.
+  void search_older_scans(SubmapRecord& submap);
+  void try_closure(SubmapRecord& submap, int scan);
   void add_closure(SubmapRecord& submap, Candidate& c);
   void optimise(bool final);
   static Eigen::Matrix3d diagonal_information(double translation_sigma, double rotation_sigma);
@@ -109,8 +113,10 @@ class SlamBackEnd {
   LoopClosureSearch search_;
   std::vector<int> scan_nodes_;
   std::vector<Pose2D> front_end_poses_;
+  std::vector<PointScan> robot_points_;  ///< every scan's, for closures into later submaps
   std::vector<SubmapRecord> submaps_;
   std::vector<std::size_t> loop_edges_;
+  int last_closure_scan_ = -1;  ///< the newest scan with an accepted closure
   Pose2D correction_;  ///< corrected = correction_ * front end, from the last optimisation
   BackEndStats stats_;
   // The queue.

@@ -66,18 +66,24 @@ struct SubmapConfig {
 /// branch-and-bound search, each hit checked by Gauss-Newton.
 struct LoopClosureConfig {
   bool enabled = true;
-  /// Search every k-th scan (scans are ~0.5 m apart on keyframe logs: k = 3 still links every
-  /// 2 m of a revisit).
-  int scan_stride = 3;
+  /// Search every k-th scan (scans are ~0.5 m apart on keyframe logs: k = 2 links every metre
+  /// of a revisit).
+  int scan_stride = 2;
   /// A finished submap is searched when its centre, in the corrected frame, lies within this of
   /// the scan, and its last scan is at least min_scan_separation scans older (0: every finished
   /// submap, the recent ones too, which ties the trajectory densely).
-  double max_distance_m = 10.0;
+  double max_distance_m = 12.0;
   int min_scan_separation = 0;
   /// The window around the corrected pose: it must hold the drift since the last closure.
-  double linear_window_m = 1.5;
+  double linear_window_m = 2.0;
   double angular_window_rad = 0.35;
+  /// Within recent_closure_scans scans of an accepted closure the corrected pose is fresh: a
+  /// smaller window then (4x to 10x fewer candidates; the search's cost follows).
+  int recent_closure_scans = 30;
+  double recent_linear_window_m = 0.5;
+  double recent_angular_window_rad = 0.15;
   double angular_step_rad = 0.0175;
+  /// Points of the search (the refinement after it uses the matcher's, match.max_points).
   std::size_t max_points = 90;
   /// The search wants a pose whose mean searched cell (p^cell_exponent) reaches this; the
   /// branch and bound drops every block below it, so that a scan with no match is cheap.
