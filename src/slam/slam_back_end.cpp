@@ -54,7 +54,6 @@ void SlamBackEnd::add_scan(const ScanResult& r, const PointScan& sensor_points) 
   job.finished_id = r.finished_submap_id;
   {
     std::lock_guard lock(mutex_);
-    job.scan = static_cast<int>(queued_++);
     queue_.push_back(std::move(job));
   }
   wake_.notify_one();

@@ -67,8 +67,7 @@ class SlamBackEnd {
   const PoseGraph& graph() const { return graph_; }
 
  private:
-  struct Job {
-    int scan = 0;
+  struct Job {  ///< one scan, as the front end gave it
     Pose2D pose;
     PointScan robot_points;
     int submap_first = -1, submap_count = 0;
@@ -123,7 +122,6 @@ class SlamBackEnd {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<Job> queue_;
-  std::size_t queued_ = 0;
   bool closing_ = false;
   bool finished_ = false;
   std::thread worker_;
