@@ -70,6 +70,10 @@ int run_match(const MatchOptions& o) {
   } else if (!o.trace.empty()) {
     throw std::runtime_error("--trace needs --engine rtl");
   }
+  if (o.search != "brute" && o.engine != "float") {
+    // The branch and bound runs on the host: an accelerator's cycles would leave the search out.
+    throw std::runtime_error("--search " + o.search + " runs on the host: use --engine float");
+  }
   if (o.search == "bnb") config->search = SearchMethod::kBranchAndBound;
   if (o.search == "bnb-pooled") config->search = SearchMethod::kBranchAndBoundOnSearchLevel;
   ProbabilityGrid grid = io::load_map(dir / "map.yaml");
@@ -190,7 +194,8 @@ void add_match_command(CLI::App& app, int& exit_code) {
       ->check(CLI::IsMember({"brute", "bnb", "bnb-pooled"}));
   cmd->add_flag("--global", opts->global,
                 "Global localisation: search every scan over the whole map and all angles from "
-                "the map's centre, ignoring the initial poses (use with --search bnb)");
+                "the map's centre, ignoring the initial poses and any window option (use with "
+                "--search bnb or bnb-pooled)");
   cmd->add_option("--engine", opts->engine,
                   "float (reference), fixed (the bit-accurate accelerator model) or rtl (the "
                   "Verilator simulation of rtl/nlocsm_accel.sv behind the same driver)")

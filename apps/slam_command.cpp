@@ -213,7 +213,9 @@ int run_slam(const SlamOptions& o) {
                   {"worker_seconds", b.worker_seconds},
                   {"wait_seconds", b.wait_seconds},
                   {"graph_nodes", b.nodes},
-                  {"graph_edges", b.edges}});
+                  {"graph_edges", b.edges},
+                  {"error", b.error}});
+    if (!b.error.empty()) std::cerr << "nlocsm slam: " << b.error << "; front end's poses kept\n";
   }
   summary["loop_closure"] = loops;
   // Paths need not be UTF-8: replace what is not, rather than fail at the last step.

@@ -47,7 +47,7 @@ PointBuffer random_scan(std::mt19937_64& rng, double radius) {
   PointScan pts;
   const int n = count(rng);
   for (int k = 0; k < n; ++k) {
-    const double d = unit(rng) < 0.05 ? 1000.0 : r(rng);  // a few far off the map
+    const double d = unit(rng) < 0.05 ? (unit(rng) < 0.5 ? 1000.0 : 1e30) : r(rng);  // far off
     const double t = a(rng);
     pts.emplace_back(d * std::cos(t), d * std::sin(t));
   }
@@ -127,6 +127,18 @@ TEST(BranchAndBoundSearch, EqualsTheBruteForceAtFullResolution) {
 
     const CorrelativeSearchResult want = brute.search(finest, scan, center, w);
     const CorrelativeSearchResult got = bnb.search(pyramid, scan, center, w);
+    // A wanted minimum at the best sum changes nothing; one above it finds nothing.
+    if (want.raw_score > 0) {
+      const CorrelativeSearchResult at = bnb.search(pyramid, scan, center, w, want.raw_score);
+      ASSERT_EQ(at.raw_score, want.raw_score) << "trial " << t;
+      ASSERT_EQ(at.pose.x, want.pose.x) << "trial " << t;
+      ASSERT_EQ(at.pose.y, want.pose.y) << "trial " << t;
+      ASSERT_EQ(at.pose.theta, want.pose.theta) << "trial " << t;
+      const CorrelativeSearchResult above =
+          bnb.search(pyramid, scan, center, w, want.raw_score + 1);
+      ASSERT_EQ(above.raw_score, 0u) << "trial " << t;
+      ASSERT_EQ(above.pose.x, center.x);
+    }
     ASSERT_EQ(got.raw_score, want.raw_score) << "trial " << t;
     ASSERT_EQ(got.pose.x, want.pose.x) << "trial " << t;
     ASSERT_EQ(got.pose.y, want.pose.y) << "trial " << t;
@@ -228,6 +240,7 @@ TEST(BranchAndBoundSearch, OnTheSearchLevelTheMatcherGivesTheBruteForcesResults)
       ASSERT_EQ(a.coarse_pose.y, b.coarse_pose.y);
       ASSERT_EQ(a.coarse_pose.theta, b.coarse_pose.theta);
       ASSERT_EQ(a.pose.x, b.pose.x);
+      ASSERT_EQ(a.pose.y, b.pose.y);
       ASSERT_EQ(a.pose.theta, b.pose.theta);
       ASSERT_EQ(a.status, b.status);
     }

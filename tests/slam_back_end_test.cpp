@@ -5,12 +5,14 @@
 
 #include "nlocsm/slam/slam_back_end.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <deque>
 #include <iostream>
 #include <memory>
 #include <random>
+#include <thread>
 
 #include <gtest/gtest.h>
 
@@ -105,6 +107,7 @@ TEST(SlamBackEnd, ClosesTheLoopOfADriftingFrontEnd) {
   for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
   const std::vector<Pose2D> poses = back_end.finish();
   ASSERT_EQ(poses.size(), run.truth.size());
+  ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
   const double before = end_error(run.drifted, run.truth);
   const double after = end_error(poses, run.truth);
   const BackEndStats& stats = back_end.stats();
@@ -120,6 +123,7 @@ TEST(SlamBackEnd, ClosesTheLoopOfADriftingFrontEnd) {
     worst = std::max(worst, testing::translation_error(poses[k], run.truth[k]));
   }
   EXPECT_LT(worst, 6.0 * config.grid.resolution_m) << "worst pose along the loop";
+  // Each found closure counted once, where it was accepted or refused.
   EXPECT_EQ(stats.found, stats.accepted + stats.rejected);
   EXPECT_GE(stats.optimisations, 2);
   // The robust loss may set aside a few closures (a doorway matched one cell off); most fit.
@@ -139,6 +143,8 @@ TEST(SlamBackEnd, IsDeterministicHoweverTheThreadsAreScheduled) {
       if (pass == 1 && k % 20 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     results.push_back(back_end.finish());
+    ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
+    ASSERT_GT(back_end.stats().accepted, 0u);
   }
   ASSERT_EQ(results[0].size(), results[1].size());
   for (std::size_t k = 0; k < results[0].size(); ++k) {
@@ -155,12 +161,27 @@ TEST(SlamBackEnd, WithoutClosuresKeepsTheFrontEndsPoses) {
   SlamBackEnd back_end(config, Pose2D{});
   for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
   const std::vector<Pose2D> poses = back_end.finish();
+  ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
   EXPECT_EQ(back_end.stats().searches, 0u);
   // The graph of front-end edges alone is consistent: its optimum is the input.
   for (std::size_t k = 0; k < poses.size(); ++k) {
     EXPECT_LT(testing::translation_error(poses[k], run.drifted[k]), 1e-6);
   }
   EXPECT_THROW(back_end.finish(), std::logic_error);
+}
+
+// Destroyed without finish() (the caller failed mid-run): returns promptly, the queue dropped.
+TEST(SlamBackEnd, CanBeAbandonedWithScansQueued) {
+  const SlamConfig config = test_config();
+  const DriftingRun run = drive_with_drift(config, 0.0, 9);
+  const auto t0 = std::chrono::steady_clock::now();
+  {
+    SlamBackEnd back_end(config, Pose2D{});
+    for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
+  }
+  std::cout << "abandoned in "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+            << " s\n";
 }
 
 }  // namespace

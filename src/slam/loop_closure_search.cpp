@@ -12,6 +12,7 @@ MatchConfig refinement_config(const SlamConfig& c) {
   // The front end's matcher with its points (all, up to 180): the search only has to find the
   // basin, with loop_closure.max_points; the closure's pose and H come from here.
   MatchConfig m = c.match;
+  m.search = SearchMethod::kBruteForce;
   // One candidate: Gauss-Newton from the given pose.
   m.window = SearchWindow{0.0, 0.0, c.loop_closure.angular_step_rad};
   return m;
@@ -86,7 +87,7 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
     out.verdict = LoopVerdict::kLowScore;
   } else if (r.status == MatchStatus::kDegenerate || r.rank < 3) {
     out.verdict = LoopVerdict::kDegenerate;
-  } else if (std::hypot(r.pose.x - found.pose.x, r.pose.y - found.pose.y) >
+  } else if (std::hypot(r.pose.x - found.pose.x, r.pose.y - found.pose.y) >  // translation
              config_.max_refinement_cells * resolution_m_) {
     out.verdict = LoopVerdict::kUnstable;
   } else {

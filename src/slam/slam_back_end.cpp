@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -35,6 +36,7 @@ SlamBackEnd::~SlamBackEnd() {
   {
     std::lock_guard lock(mutex_);
     closing_ = true;
+    abort_ = !finished_;  // destroyed without finish() (an error upstream): drop the queue
   }
   wake_.notify_all();
   if (worker_.joinable()) worker_.join();
@@ -69,9 +71,15 @@ std::vector<Pose2D> SlamBackEnd::finish() {
   }
   wake_.notify_all();
   worker_.join();
+  if (!stats_.error.empty()) {
+    stats_.wait_seconds = seconds_since(t0);
+    return received_poses_;  // every scan at the front end's pose
+  }
   optimise(true);
   stats_.wait_seconds = seconds_since(t0);
-  stats_.rejected = stats_.found - stats_.accepted;
+  for (const SubmapRecord& sub : submaps_) {
+    for (const Candidate& c : sub.candidates) stats_.rejected += c.added ? 0 : 1;  // never confirmed
+  }
   for (std::size_t e : loop_edges_) {
     if (graph_.robust_weight(e, options_) < 0.5) ++stats_.down_weighted;
   }
@@ -89,12 +97,21 @@ void SlamBackEnd::run() {
     {
       std::unique_lock lock(mutex_);
       wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });
-      if (queue_.empty()) return;  // closing and drained
+      if (abort_ || queue_.empty()) return;  // abandoned, or closing and drained
       job = std::move(queue_.front());
       queue_.pop_front();
     }
     const auto t0 = Clock::now();
-    process(job);
+    received_poses_.push_back(job.pose);
+    if (stats_.error.empty()) {
+      try {
+        process(job);
+      } catch (const std::exception& e) {
+        // The graph may be half updated: from here on the front end's poses are the answer.
+        stats_.error = std::string("back end stopped at scan ") +
+                       std::to_string(received_poses_.size() - 1) + ": " + e.what();
+      }
+    }
     stats_.worker_seconds += seconds_since(t0);
   }
 }
@@ -156,7 +173,14 @@ void SlamBackEnd::process(Job& job) {
     if (finished) search_older_scans(*finished);
     if (scan % config_.loop_closure.scan_stride == 0) search_loops(scan);
   }
-  if ((scan + 1) % config_.pose_graph.optimize_every_scans == 0) optimise(false);
+  // Periodically; and at once when a loop's first closures arrive (far from those already in
+  // the correction), so that the next searches, in the small window, start from the correction
+  // they bring.
+  const bool new_loop =
+      last_closure_scan_ > corrected_closure_scan_ &&
+      (corrected_closure_scan_ < 0 ||
+       last_closure_scan_ - corrected_closure_scan_ > config_.loop_closure.recent_closure_scans);
+  if (new_loop || (scan + 1) % config_.pose_graph.optimize_every_scans == 0) optimise(false);
 }
 
 void SlamBackEnd::search_loops(int scan) {
@@ -198,10 +222,17 @@ void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
   ++stats_.searches;
   if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) return;
   ++stats_.found;
-  if (m.verdict != LoopVerdict::kAccepted) return;
-  // Kept once recent closures into the same submap agree with it.
-  std::erase_if(s.candidates,
-                [&](const Candidate& p) { return std::abs(p.scan - scan) > lc.consistency_scans; });
+  if (m.verdict != LoopVerdict::kAccepted) {
+    ++stats_.rejected;
+    return;
+  }
+  // Kept once recent closures into the same submap agree with it; one that leaves the window
+  // unconfirmed is rejected.
+  std::erase_if(s.candidates, [&](const Candidate& p) {
+    const bool old = std::abs(p.scan - scan) > lc.consistency_scans;
+    if (old && !p.added) ++stats_.rejected;
+    return old;
+  });
   // The edge is in the anchor's frame: H (of the world-frame pose) rotated into it.
   const double ca = std::cos(s.anchor.theta), sa = std::sin(s.anchor.theta);
   Eigen::Matrix3d to_anchor = Eigen::Matrix3d::Identity();
@@ -228,12 +259,26 @@ void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
 }
 
 void SlamBackEnd::add_closure(SubmapRecord& s, Candidate& c) {
+  // An H the refinement called full rank can still be too ill-conditioned to invert usefully:
+  // such a closure is left out rather than handed to the graph, which would refuse it.
+  // Either way it leaves the candidates: it is counted (accepted or rejected) once.
   c.added = true;
-  last_closure_scan_ = std::max(last_closure_scan_, c.scan);
+  const Eigen::LLT<Eigen::Matrix3d> llt(c.information);
+  if (!c.information.allFinite() || llt.info() != Eigen::Success) {
+    ++stats_.rejected;
+    return;
+  }
+  const std::size_t edge = graph_.edge_count();
+  try {
+    graph_.add_edge({s.node, c.scan_node, (s.anchor.inverse() * c.pose).normalized(),
+                     c.information, EdgeKind::kLoopClosure, true});
+  } catch (const std::invalid_argument&) {
+    ++stats_.rejected;  // e.g. a condition number past the graph's limit
+    return;
+  }
   ++stats_.accepted;
-  loop_edges_.push_back(graph_.edge_count());
-  graph_.add_edge({s.node, c.scan_node, (s.anchor.inverse() * c.pose).normalized(), c.information,
-                   EdgeKind::kLoopClosure, true});
+  last_closure_scan_ = std::max(last_closure_scan_, c.scan);
+  loop_edges_.push_back(edge);
 }
 
 void SlamBackEnd::optimise(bool final) {
@@ -241,6 +286,7 @@ void SlamBackEnd::optimise(bool final) {
   ++stats_.optimisations;
   stats_.optimisation_seconds += summary.seconds;
   if (final) stats_.final_optimisation_seconds = summary.seconds;
+  corrected_closure_scan_ = last_closure_scan_;  // now in the correction
   if (!scan_nodes_.empty()) {
     correction_ =
         (graph_.pose(scan_nodes_.back()) * front_end_poses_.back().inverse()).normalized();

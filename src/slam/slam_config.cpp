@@ -85,6 +85,8 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "loop_closure: recent_linear_window_m must be in [0, 50]";
   if (!non_negative(l.recent_angular_window_rad) || l.recent_angular_window_rad > 3.2)
     return "loop_closure: recent_angular_window_rad must be in [0, 3.2]";
+  if (l.recent_angular_window_rad / l.angular_step_rad > 10000.0)
+    return "loop_closure: recent_angular_window_rad / angular_step_rad must be <= 10000";
   if (!(l.angular_step_rad >= 1e-4 && l.angular_step_rad <= 3.2))
     return "loop_closure: angular_step_rad must be in [1e-4, 3.2]";
   if (l.angular_window_rad / l.angular_step_rad > 10000.0)
@@ -108,8 +110,16 @@ std::optional<std::string> validate(const SlamConfig& c) {
                    pg.loop_closure_min_rotation_sigma_rad, pg.robust_loss_scale}) {
     if (!positive(v) || v > 1e6) return "pose_graph: sigmas and the loss scale must be in (0, 1e6]";
   }
+  // Diagonal information 1/t^2, 1/t^2, 1/r^2: the graph refuses condition numbers past 1e12.
+  for (const auto& [ts, rs] : {std::pair{pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad},
+                             std::pair{pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad}}) {
+    if (ts / rs > 1e5 || rs / ts > 1e5)
+      return "pose_graph: a translation and rotation sigma more than 1e5 apart";
+  }
   if (pg.max_iterations < 1 || pg.max_iterations > 10000)
     return "pose_graph: max_iterations must be in [1, 10000]";
+  if (c.match.search != SearchMethod::kBruteForce)
+    return "match: the front end's matcher searches by brute force (search: brute)";
   if (auto err = validate(c.match)) return "match: " + *err;
   return std::nullopt;
 }

@@ -16,6 +16,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -32,7 +33,8 @@ struct BackEndStats {
   std::size_t searches = 0;  ///< scan-submap pairs searched
   std::size_t found = 0;     ///< searches whose refined pose reached the score threshold
   std::size_t accepted = 0;  ///< found, passed the checks and confirmed: loop-closure edges
-  /// Found but refused: degenerate, Gauss-Newton moved far, or no second closure agreed.
+  /// Found but refused: degenerate, Gauss-Newton moved far, never confirmed by two more
+  /// closures that agree with it, or an information matrix the graph cannot take.
   std::size_t rejected = 0;
   /// Accepted closures that the robust loss weighs below 0.5 after the final optimisation.
   std::size_t down_weighted = 0;
@@ -45,6 +47,8 @@ struct BackEndStats {
   double wait_seconds = 0.0;
   std::size_t nodes = 0;
   std::size_t edges = 0;
+  /// Empty, or why the worker stopped (an exception): the trajectory is then the front end's.
+  std::string error;
 };
 
 class SlamBackEnd {
@@ -115,7 +119,9 @@ class SlamBackEnd {
   std::vector<PointScan> robot_points_;  ///< every scan's, for closures into later submaps
   std::vector<SubmapRecord> submaps_;
   std::vector<std::size_t> loop_edges_;
-  int last_closure_scan_ = -1;  ///< the newest scan with an accepted closure
+  std::vector<Pose2D> received_poses_;  ///< the front end's, every scan (kept after an error)
+  int last_closure_scan_ = -1;       ///< the newest scan with an accepted closure
+  int corrected_closure_scan_ = -1;  ///< ... as of the last optimisation (in correction_)
   Pose2D correction_;  ///< corrected = correction_ * front end, from the last optimisation
   BackEndStats stats_;
   // The queue.
@@ -123,6 +129,7 @@ class SlamBackEnd {
   std::condition_variable wake_;
   std::deque<Job> queue_;
   bool closing_ = false;
+  bool abort_ = false;
   bool finished_ = false;
   std::thread worker_;
 };
