@@ -2,6 +2,7 @@
 // Max-pooled copies of a probability grid (the paper's down-sampling with factor SR), stored with
 // a zero border so the search and interpolation kernels read neighbours without bounds checks.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -54,6 +55,13 @@ class GridLevel {
   /// Pointer to cell (i, j); valid for -kPad <= i < width + kPad, same for j.
   const std::uint8_t* cell_ptr(int i, int j) const {
     return cells_.data() + static_cast<std::ptrdiff_t>(j + kPad) * stride_ + (i + kPad);
+  }
+  /// The largest of cells (i..i+1, j..j+1), the zero border past the edges: one cell of a 2 x 2
+  /// max pool. Valid for -kPad <= i, j and i, j < width, height + kPad - 1.
+  std::uint8_t max_2x2(int i, int j) const {
+    const std::uint8_t* r0 = cell_ptr(i, j);
+    const std::uint8_t* r1 = cell_ptr(i, j + 1);
+    return std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1]));
   }
   /// Bounds-checked read; 0 outside the map.
   std::uint8_t at(int i, int j) const {

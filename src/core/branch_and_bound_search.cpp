@@ -41,12 +41,7 @@ GridLevel pool_by_two(const GridLevel& below) {
   GridLevel up(below.factor() * 2, below.cell_size() * 2.0, below.origin(),
                (below.width() + 1) / 2, (below.height() + 1) / 2);
   for (int j = 0; j < up.height(); ++j) {
-    // Rows 2j and 2j + 1 of `below`; the zero border stands in for a missing last row or column.
-    const std::uint8_t* r0 = below.cell_ptr(0, 2 * j);
-    const std::uint8_t* r1 = below.cell_ptr(0, 2 * j + 1);
-    for (int i = 0; i < up.width(); ++i) {
-      up.set(i, j, std::max(std::max(r0[2 * i], r0[2 * i + 1]), std::max(r1[2 * i], r1[2 * i + 1])));
-    }
+    for (int i = 0; i < up.width(); ++i) up.set(i, j, below.max_2x2(2 * i, 2 * j));
   }
   return up;
 }
@@ -55,11 +50,7 @@ GridLevel max_of_two_by_two(const GridLevel& level) {
   GridLevel out(level.factor(), level.cell_size(), level.origin(), level.width() + 1,
                 level.height() + 1);
   for (int j = 0; j <= level.height(); ++j) {
-    const std::uint8_t* r0 = level.cell_ptr(0, j - 1);
-    const std::uint8_t* r1 = level.cell_ptr(0, j);
-    for (int i = 0; i <= level.width(); ++i) {
-      out.set(i, j, std::max(std::max(r0[i - 1], r0[i]), std::max(r1[i - 1], r1[i])));
-    }
+    for (int i = 0; i <= level.width(); ++i) out.set(i, j, level.max_2x2(i - 1, j - 1));
   }
   return out;
 }

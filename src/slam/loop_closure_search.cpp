@@ -8,10 +8,9 @@ namespace nlocsm::slam {
 namespace {
 
 MatchConfig refinement_config(const SlamConfig& c) {
-  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
   // The front end's matcher with its points (all, up to 180): the search only has to find the
   // basin, with loop_closure.max_points; the closure's pose and H come from here.
-  MatchConfig m = c.match;
+  MatchConfig m = validated(c).match;
   m.search = SearchMethod::kBruteForce;
   // One candidate: Gauss-Newton from the given pose.
   m.window = SearchWindow{0.0, 0.0, c.loop_closure.angular_step_rad};
@@ -39,12 +38,6 @@ const char* to_string(LoopVerdict v) {
 FrozenSubmap::FrozenSubmap(std::shared_ptr<const Submap> submap) : submap_(std::move(submap)) {
   if (!submap_ || submap_->empty()) throw std::invalid_argument("FrozenSubmap: no submap");
   bounds_ = BoundPyramid(submap_->match_map().levels.front());
-}
-
-MatchMap FrozenSubmap::match_map() const {
-  MatchMap m = submap_->match_map();
-  m.bounds = &bounds_;
-  return m;
 }
 
 LoopClosureSearch::LoopClosureSearch(const SlamConfig& config)
@@ -77,7 +70,7 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
     out.verdict = LoopVerdict::kLowScore;
     return out;
   }
-  const MatchResult r = matcher_.match(submap.match_map(), robot_points, found.pose);
+  const MatchResult r = matcher_.match(submap.submap().match_map(), robot_points, found.pose);
   out.pose = r.pose;
   out.score = r.score;
   out.hessian = r.hessian;

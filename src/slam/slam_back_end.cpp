@@ -18,15 +18,10 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-const SlamConfig& checked(const SlamConfig& c) {
-  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
-  return c;
-}
-
 }  // namespace
 
 SlamBackEnd::SlamBackEnd(const SlamConfig& config, const Pose2D& laser_mount)
-    : config_(checked(config)), laser_mount_(laser_mount), search_(config) {
+    : config_(validated(config)), laser_mount_(laser_mount), search_(config) {
   options_.robust_loss_scale = config_.pose_graph.robust_loss_scale;
   options_.max_iterations = config_.pose_graph.max_iterations;
   worker_ = std::thread([this] { run(); });

@@ -1,6 +1,7 @@
 #include "nlocsm/slam/slam_config.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "nlocsm/probability_grid.hpp"
@@ -122,6 +123,11 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "match: the front end's matcher searches by brute force (search: brute)";
   if (auto err = validate(c.match)) return "match: " + *err;
   return std::nullopt;
+}
+
+const SlamConfig& validated(const SlamConfig& c) {
+  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
+  return c;
 }
 
 }  // namespace nlocsm::slam

@@ -22,17 +22,8 @@ const char* to_string(ScanOutcome o) {
   return "unknown";
 }
 
-namespace {
-
-const SlamConfig& checked(const SlamConfig& c) {
-  if (auto err = validate(c)) throw std::invalid_argument("slam config: " + *err);
-  return c;
-}
-
-}  // namespace
-
 SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount)
-    : config_(checked(config)),
+    : config_(validated(config)),
       laser_mount_(laser_mount),
       table_(config.grid),
       matcher_(config.match) {}

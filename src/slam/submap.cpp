@@ -130,10 +130,7 @@ void Submap::finish_scan() {
       const int i = c.i, j = c.j;
       pooled_mark_[k][static_cast<std::size_t>(j) * level.width() + i] = 0;
       if (doubles) {
-        // The zero border makes the reads past the edge safe.
-        const std::uint8_t* r0 = below.cell_ptr(2 * i, 2 * j);
-        const std::uint8_t* r1 = below.cell_ptr(2 * i, 2 * j + 1);
-        level.set(i, j, std::max(std::max(r0[0], r0[1]), std::max(r1[0], r1[1])));
+        level.set(i, j, below.max_2x2(2 * i, 2 * j));
       } else {
         level.repool(levels_[0], i, j);
       }

@@ -21,7 +21,6 @@ namespace nlocsm::slam {
 class FrozenSubmap {
  public:
   explicit FrozenSubmap(std::shared_ptr<const Submap> submap);
-  MatchMap match_map() const;
   const Submap& submap() const { return *submap_; }
   const BoundPyramid& bounds() const { return bounds_; }
 

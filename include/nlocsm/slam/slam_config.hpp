@@ -152,5 +152,7 @@ struct SlamConfig {
 
 /// Empty when usable, else a message naming the bad parameter.
 std::optional<std::string> validate(const SlamConfig& config);
+/// `config` itself; throws std::invalid_argument ("slam config: ...") when validate() refuses it.
+const SlamConfig& validated(const SlamConfig& config);
 
 }  // namespace nlocsm::slam
