@@ -5,11 +5,21 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+include(GNUInstallDirs)
+# The static libraries also go into the Python module (a shared object). Without semantic
+# interposition GCC inlines position-independent code as it does the executable's (-fPIC alone
+# cost the demo's match 4 %).
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 
 option(NLOCSM_NATIVE "Compile for the build machine's CPU (-march=native)" OFF)
 option(NLOCSM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NLOCSM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(NLOCSM_BUILD_RTL "Simulate rtl/ with Verilator (nlocsm match --engine rtl, RTL tests)" ON)
+option(NLOCSM_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
+option(NLOCSM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; the fuzz preset)" OFF)
 set(NLOCSM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the benchmark cases (optional; tests that need it skip without it)")
 
@@ -48,14 +58,17 @@ add_library(nlocsm_core
   src/core/match_status.cpp
   src/core/matching_engine.cpp
   src/core/scan_matcher.cpp)
-target_include_directories(nlocsm_core PUBLIC include)
-target_link_libraries(nlocsm_core PUBLIC Eigen3::Eigen PRIVATE nlocsm_warnings)
+target_include_directories(nlocsm_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(nlocsm_core PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:nlocsm_warnings>)
+# The headers use C++20 (std::span, defaulted comparisons): so must every user of the package.
+target_compile_features(nlocsm_core PUBLIC cxx_std_20)
 
 # Synthetic scenes (polygon worlds, ray casting): used by the demo, tests and benchmarks.
 add_library(nlocsm_sim
   src/sim/polygon_world.cpp
   src/sim/scenes.cpp)
-target_link_libraries(nlocsm_sim PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+target_link_libraries(nlocsm_sim PUBLIC nlocsm_core PRIVATE $<BUILD_INTERFACE:nlocsm_warnings>)
 
 # Accelerator model: bit-accurate fixed-point datapath, CORDIC, cycle-accurate pipeline,
 # register-level interface and its driver (a MatchingEngine).
@@ -66,11 +79,11 @@ add_library(nlocsm_accel
   src/accel/pipeline_timing.cpp
   src/accel/accelerator_model.cpp
   src/accel/fixed_point_engine.cpp)
-target_link_libraries(nlocsm_accel PUBLIC nlocsm_core PRIVATE nlocsm_warnings)
+target_link_libraries(nlocsm_accel PUBLIC nlocsm_core PRIVATE $<BUILD_INTERFACE:nlocsm_warnings>)
 
 # The paper's accelerator experiments on the model (NRMSE, corner match, bit sweep, timing).
 add_library(nlocsm_accel_experiments src/accel/experiments.cpp)
-target_link_libraries(nlocsm_accel_experiments PUBLIC nlocsm_accel nlocsm_sim PRIVATE nlocsm_warnings)
+target_link_libraries(nlocsm_accel_experiments PUBLIC nlocsm_accel nlocsm_sim PRIVATE $<BUILD_INTERFACE:nlocsm_warnings>)
 
 # SLAM front end: submaps, log-odds insertion, motion model (no I/O).
 add_library(nlocsm_slam
@@ -83,7 +96,7 @@ add_library(nlocsm_slam
   src/slam/loop_closure_search.cpp
   src/slam/slam_back_end.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(nlocsm_slam PUBLIC nlocsm_core Threads::Threads PRIVATE nlocsm_warnings Ceres::ceres)
+target_link_libraries(nlocsm_slam PUBLIC nlocsm_core Threads::Threads PRIVATE $<BUILD_INTERFACE:nlocsm_warnings> Ceres::ceres)
 
 # I/O: map_server maps, match-batch JSONL, PNG pictures.
 find_package(ZLIB REQUIRED)
@@ -95,8 +108,8 @@ add_library(nlocsm_io
   src/io/match_batch_io.cpp
   src/io/png_writer.cpp
   src/io/plot.cpp)
-target_link_libraries(nlocsm_io PUBLIC nlocsm_core nlocsm_slam PRIVATE nlocsm_warnings yaml-cpp nlohmann_json::nlohmann_json
-                      ZLIB::ZLIB)
+target_link_libraries(nlocsm_io PUBLIC nlocsm_core nlocsm_slam PRIVATE $<BUILD_INTERFACE:nlocsm_warnings> yaml-cpp
+                      $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> ZLIB::ZLIB)
 target_include_directories(nlocsm_io PRIVATE ${STB_INCLUDE_DIR})
 
 # RTL simulation: Verilator models of rtl/ and the bus that drives them.
@@ -123,6 +136,35 @@ if(TARGET nlocsm_rtlsim)
   target_link_libraries(nlocsm PRIVATE nlocsm_rtlsim)
 endif()
 
+# The installed package: nlocsm::core (Eigen only), nlocsm::accel, nlocsm::slam, nlocsm::io,
+# the headers, the nlocsm executable and lib/cmake/nlocsm/ (find_package(nlocsm)).
+foreach(part core accel slam io)
+  add_library(nlocsm::${part} ALIAS nlocsm_${part})
+  set_target_properties(nlocsm_${part} PROPERTIES EXPORT_NAME ${part})
+endforeach()
+set(NLOCSM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/nlocsm)
+# One export per library, so that find_package(nlocsm COMPONENTS core) needs Eigen alone.
+foreach(part core accel slam io)
+  install(TARGETS nlocsm_${part} EXPORT nlocsm-${part}-targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(EXPORT nlocsm-${part}-targets NAMESPACE nlocsm:: DESTINATION ${NLOCSM_CMAKE_DIR})
+endforeach()
+install(TARGETS nlocsm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The simulation and the Verilator bus stay inside the build: no installed target carries them.
+install(DIRECTORY include/nlocsm DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN sim EXCLUDE PATTERN rtlsim EXCLUDE
+        PATTERN experiments.hpp EXCLUDE)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/nlocsmConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/nlocsmConfig.cmake
+                              INSTALL_DESTINATION ${NLOCSM_CMAKE_DIR})
+# 0.x: a minor release may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/nlocsmConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nlocsmConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/nlocsmConfigVersion.cmake
+        DESTINATION ${NLOCSM_CMAKE_DIR})
+
 if(NLOCSM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -130,4 +172,10 @@ endif()
 if(NLOCSM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(NLOCSM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(NLOCSM_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -1,6 +1,8 @@
 // nlocsm match CASE_DIR: matches every scan of a match-batch case and writes results.jsonl.
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "commands.hpp"
@@ -39,6 +42,7 @@ struct MatchOptions {
   std::string engine = "float";
   std::string trace;
   accel::AcceleratorConfig accel_config;
+  int threads = 1;
   bool quiet = false;
 };
 
@@ -86,9 +90,17 @@ int run_match(const MatchOptions& o) {
     config->window.angular_window_rad = M_PI;
     if (auto err = validate(*config)) throw std::runtime_error("--global: " + *err);
   }
+  if (o.threads != 1 && fixed) {
+    throw std::runtime_error("--threads needs --engine float (the accelerator model is one device)");
+  }
+  const int threads = o.threads == 0 ? std::max(1, static_cast<int>(std::thread::hardware_concurrency()))
+                                     : o.threads;
   ScanMatcher matcher(std::move(grid), *config, std::move(engine));
+  // The other threads match on the first matcher's map: one pyramid in memory.
+  std::vector<std::unique_ptr<ScanMatcher>> helpers;
+  for (int t = 1; t < threads; ++t) helpers.push_back(std::make_unique<ScanMatcher>(*config));
+  const MatchMap shared_map = matcher.map();
   const double clock_hz = o.accel_config.power.clock_hz;
-  std::vector<double> frame_cycles;
 
   std::ifstream scans(dir / "scans.jsonl");
   if (!scans) throw std::runtime_error((dir / "scans.jsonl").string() + ": cannot open");
@@ -99,39 +111,100 @@ int run_match(const MatchOptions& o) {
   }
   std::ostream& out = o.out == "-" ? std::cout : file;
 
-  std::map<std::string, int> statuses;
-  std::vector<double> times;
-  int bad_lines = 0;
-  std::string line;
-  for (int line_no = 1; std::getline(scans, line); ++line_no) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    std::string id = "line-" + std::to_string(line_no);
+  // One line's outcome, computed on any thread and written in input order.
+  struct LineOutcome {
+    int line_no = 0;
+    std::string line;
+    std::string result;
+    std::string error;  ///< why the line could not be read (empty: matched)
+    std::string status;
+    double time_us = 0.0;
+    double cycles = -1.0;
+  };
+  const auto match_line = [&](ScanMatcher& m, LineOutcome& l) {
+    std::string id = "line-" + std::to_string(l.line_no);
     io::ScanRecord rec;
     try {
-      rec = io::parse_scan_line(line, &id);
+      rec = io::parse_scan_line(l.line, &id);
     } catch (const std::exception& e) {
-      std::cerr << "nlocsm match: " << (dir / "scans.jsonl").string() << ":" << line_no << ": "
-                << e.what() << "\n";
-      out << io::format_error_line(id, e.what()) << "\n";
-      ++statuses["bad_input"];
-      ++bad_lines;
-      continue;
+      l.error = e.what();
+      l.result = io::format_error_line(id, e.what());
+      l.status = "bad_input";
+      return;
     }
     if (fixed) fixed->driver().reset_ledger();
+    const Pose2D initial = o.global ? map_centre : rec.initial;
     const auto t0 = std::chrono::steady_clock::now();
-    const MatchResult res = matcher.match(rec.points, o.global ? map_centre : rec.initial);
+    const MatchResult res = &m == &matcher ? m.match(rec.points, initial)
+                                           : m.match(shared_map, rec.points, initial);
     const auto t1 = std::chrono::steady_clock::now();
-    const double us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    l.time_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
     std::vector<std::pair<std::string, double>> extra;
     if (fixed) {
-      const auto cycles = static_cast<double>(fixed->driver().ledger().total());
-      extra = {{"accel_cycles", cycles}, {"accel_time_us", cycles / clock_hz * 1e6}};
-      frame_cycles.push_back(cycles);
+      l.cycles = static_cast<double>(fixed->driver().ledger().total());
+      extra = {{"accel_cycles", l.cycles}, {"accel_time_us", l.cycles / clock_hz * 1e6}};
     }
-    out << io::format_result_line(rec.id, res, us, extra) << "\n";
-    ++statuses[std::string(to_string(res.status))];
-    times.push_back(us);
+    l.result = io::format_result_line(rec.id, res, l.time_us, extra);
+    l.status = std::string(to_string(res.status));
+    l.line.clear();
+  };
+
+  std::map<std::string, int> statuses;
+  std::vector<double> times;
+  std::vector<double> frame_cycles;
+  int bad_lines = 0;
+  // Blocks of lines keep the memory bounded on long files; each block is matched by every
+  // thread taking the next line, then written in order. One thread writes each line at once.
+  const std::size_t block_lines = threads == 1 ? 1 : 2048;
+  std::vector<LineOutcome> block;
+  const auto wall0 = std::chrono::steady_clock::now();
+  int line_no = 0;
+  for (bool more = true; more;) {
+    block.clear();
+    std::string line;
+    while (block.size() < block_lines && (more = static_cast<bool>(std::getline(scans, line)))) {
+      ++line_no;
+      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      block.push_back({line_no, std::move(line), {}, {}, {}, 0.0, -1.0});
+    }
+    std::atomic<std::size_t> next{0};
+    std::vector<std::exception_ptr> failures(helpers.size() + 1);
+    const auto work = [&](ScanMatcher& m, std::exception_ptr& failure) {
+      try {
+        for (std::size_t i; (i = next.fetch_add(1)) < block.size();) match_line(m, block[i]);
+      } catch (...) {
+        failure = std::current_exception();
+        next = block.size();  // the others stop at their next line
+      }
+    };
+    {
+      // jthreads join when this scope ends, also when starting one of them throws.
+      std::vector<std::jthread> pool;
+      if (block.size() > 1) {
+        for (std::size_t t = 0; t < helpers.size(); ++t) {
+          pool.emplace_back([&, t] { work(*helpers[t], failures[t + 1]); });
+        }
+      }
+      work(matcher, failures[0]);
+    }
+    for (const auto& f : failures) {
+      if (f) std::rethrow_exception(f);
+    }
+    for (const LineOutcome& l : block) {
+      if (!l.error.empty()) {
+        std::cerr << "nlocsm match: " << (dir / "scans.jsonl").string() << ":" << l.line_no
+                  << ": " << l.error << "\n";
+        ++bad_lines;
+      } else {
+        times.push_back(l.time_us);
+        if (l.cycles >= 0.0) frame_cycles.push_back(l.cycles);
+      }
+      out << l.result << "\n";
+      ++statuses[l.status];
+    }
   }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   out.flush();
   if (!out) throw std::runtime_error("writing results failed");
   if (!o.quiet) {
@@ -140,6 +213,8 @@ int run_match(const MatchOptions& o) {
               << o.profile << " profile):";
     for (const auto& [name, count] : statuses) std::cerr << " " << name << "=" << count;
     if (!times.empty()) std::cerr << "; median time " << times[times.size() / 2] << " us";
+    std::cerr << "; " << wall_s << " s in all on " << threads
+              << (threads == 1 ? " thread" : " threads");
     if (!frame_cycles.empty()) {
       std::sort(frame_cycles.begin(), frame_cycles.end());
       const double c = frame_cycles[frame_cycles.size() / 2];
@@ -203,6 +278,11 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--trace", opts->trace,
                   "With --engine rtl: write every clock of the simulation to this FST file");
   add_accelerator_options(*cmd, opts->accel_config);
+  cmd->add_option("--threads,-j", opts->threads,
+                  "Match scans on this many threads (0: one per core). Results come in input "
+                  "order and equal one thread's in everything but time_us; the default 1 keeps "
+                  "time_us comparable with single-threaded matchers")
+      ->check(CLI::Range(0, 1024));
   cmd->add_flag("--quiet,-q", opts->quiet, "No summary on standard error");
   cmd->callback([opts, &exit_code] { exit_code = run_match(*opts); });
 }

@@ -12,7 +12,10 @@ packages=(
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
   libceres-dev         # pose-graph optimisation (nlocsm slam's loop closure)
-  python3-numpy        # ../shared/tools/eval_matches.py
+  python3-numpy        # ../shared/tools/eval_matches.py, the Python module's arrays
+  python3-dev pybind11-dev  # the Python module (python/)
+  python3-pytest       # the Python module's tests
+  clang libclang-rt-14-dev  # libFuzzer with ASan/UBSan (fuzz/, scripts/fuzz.sh)
   verilator zlib1g-dev # RTL simulation of rtl/ (its FST waveforms need zlib)
   yosys                # RTL synthesis (scripts/synth.sh) and the second RTL parser in CI
   nextpnr-ice40 fpga-icestorm  # iCE40 place and route, timing (scripts/synth-ice40.sh)

@@ -180,6 +180,16 @@ TEST(AbsurdParameters, AreRejectedWithAMessage) {
   c = default_profile();
   c.max_point_range_m = 0.0;
   expect_rejected(c, "zero range");
+  // Enum values that name nothing (a cast, or the Python binding's Algorithm(7)).
+  c = default_profile();
+  c.algorithm = static_cast<Algorithm>(7);
+  expect_rejected(c, "algorithm 7");
+  c = default_profile();
+  c.search = static_cast<SearchMethod>(9);
+  expect_rejected(c, "search method 9");
+  c = default_profile();
+  c.refiner.gradient = static_cast<GradientFormula>(-1);
+  expect_rejected(c, "gradient formula -1");
   EXPECT_FALSE(validate(default_profile()).has_value());
   EXPECT_FALSE(validate(paper_profile()).has_value());
 }

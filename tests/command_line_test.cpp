@@ -42,6 +42,13 @@ std::string scan_id(int k) {
   return id;
 }
 
+// Appended rather than "a" + to_string(n): GCC 12's -Wrestrict misfires on the latter.
+std::string line_id(const char* prefix, int n) {
+  std::string id = prefix;
+  id += std::to_string(n);
+  return id;
+}
+
 class CommandLine : public ::testing::Test {
  protected:
   // One folder per test: CTest runs the tests of this file in parallel processes.
@@ -135,6 +142,61 @@ TEST_F(CommandLine, FatalErrorsExitOneWithAMessage) {
   fs::remove(dir / "case" / "map.pgm");
   EXPECT_EQ(run("match " + (dir / "case").string() + " -q 2>/dev/null"), 1);
   EXPECT_NE(run("frobnicate 2>/dev/null"), 0);
+}
+
+// Threads share the scans but not the answers: every line but time_us equals one thread's, in
+// input order, over more lines than one block of the command (2048) and with bad lines among them.
+TEST_F(CommandLine, ThreadsGiveOneThreadsResultsInOrder) {
+  std::ofstream scans(dir / "case" / "scans.jsonl");
+  std::mt19937_64 rng(11);
+  std::vector<std::string> lines;
+  for (int k = 0; k < 40; ++k) {
+    const Pose2D t = testing::random_free_pose(scene.grid, 0.3, rng);
+    json pts = json::array();
+    const auto all = scene.world.simulate_scan(t, sim::LaserModel{}, &rng);
+    for (std::size_t i = 0; i < all.size(); i += 8) pts.push_back({all[i].x(), all[i].y()});
+    json j;
+    j["points"] = pts;
+    j["initial"] = {t.x - 0.08, t.y + 0.1, t.theta - 0.04};
+    lines.push_back(j.dump());
+  }
+  constexpr int kLines = 2300;
+  for (int n = 0; n < kLines; ++n) {
+    if (n % 700 == 350) {
+      scans << "{\"id\": \"bad" << n << "\", \"points\": [[1, 2]]}\n";  // no initial pose
+      continue;
+    }
+    json j = json::parse(lines[static_cast<std::size_t>(n) % lines.size()]);
+    j["id"] = line_id("n", n);
+    scans << j.dump() << "\n";
+  }
+  scans.close();
+  const auto without_time = [](const fs::path& p) {
+    std::vector<json> rs = read_jsonl(p);
+    for (auto& r : rs) r.erase("time_us");
+    return rs;
+  };
+  const std::string c = "match " + (dir / "case").string() + " -q 2>/dev/null --out ";
+  ASSERT_EQ(run(c + (dir / "one.jsonl").string()), 2);
+  const auto one = without_time(dir / "one.jsonl");
+  ASSERT_EQ(one.size(), static_cast<std::size_t>(kLines));
+  for (int n = 0; n < kLines; ++n) {
+    const auto& id = one[static_cast<std::size_t>(n)]["id"];
+    EXPECT_EQ(id, line_id(n % 700 == 350 ? "bad" : "n", n));
+  }
+  for (const std::string threads : {"3", "0"}) {
+    const fs::path out = dir / ("threads" + threads + ".jsonl");
+    ASSERT_EQ(run(c + out.string() + " --threads " + threads), 2) << threads;
+    EXPECT_EQ(without_time(out), one) << "--threads " << threads;
+  }
+  // The branch and bound reads the first matcher's bounds from the other threads.
+  ASSERT_EQ(run(c + (dir / "bnb1.jsonl").string() + " --search bnb"), 2);
+  ASSERT_EQ(run(c + (dir / "bnb2.jsonl").string() + " --search bnb --threads 2"), 2);
+  EXPECT_EQ(without_time(dir / "bnb2.jsonl"), without_time(dir / "bnb1.jsonl"));
+  // The accelerator model is one device.
+  EXPECT_EQ(run(c + (dir / "fixed.jsonl").string() + " --engine fixed --threads 2"), 1);
+  EXPECT_NE(run(c + (dir / "neg.jsonl").string() + " --threads -1"), 0);
+  EXPECT_FALSE(fs::exists(dir / "neg.jsonl"));
 }
 
 TEST_F(CommandLine, AccelNrmseJsonHasTheKeys) {

@@ -31,6 +31,13 @@ struct CorrelativeSearchResult {
 /// Number of steps on each side of the centre: round(window / step).
 int search_half_steps(double window, double step);
 
+/// The most translation steps a side that ScanMatcher searches: the brute force keeps a score
+/// for each of the (2n + 1)^2 translations of an angle (270 MB at this many). A linear window
+/// of more cells of the searched level is refused (MatchStatus::kInvalidInput), for the branch
+/// and bound too (at 5 cm that is +-205 m, past validate()'s 50 m window; it matters only for
+/// maps finer than 1.2 cm).
+inline constexpr int kMaxWindowSteps = 4096;
+
 /// floor(u) for |u| < 2^31, as an int (truncate, then step down where truncation rounded up:
 /// vectorises without SSE4.1's floor).
 inline int floor_to_int(float u) {

@@ -89,7 +89,7 @@ struct MatchConfig {
   /// half-known cells of real maps (measured: 4 beats 1 on the intel and aces cases, see README).
   double cell_exponent = 4.0;
   std::size_t max_points = 90;       ///< decimate to at most this many points (0: keep all)
-  double max_point_range_m = 100.0;  ///< points farther from the sensor are dropped
+  double max_point_range_m = 100.0;  ///< points farther from the sensor are dropped (<= 1e6)
   RefinerConfig refiner;
 };
 

@@ -25,8 +25,8 @@ class ProbabilityGrid {
   static constexpr float kCellScale = 255.0f;
 
   ProbabilityGrid() = default;
-  /// All cells set to `fill` (clamped to [0, 1]). Throws std::invalid_argument on a non-positive
-  /// or non-finite resolution, a non-finite origin or a non-positive size.
+  /// All cells set to `fill` (clamped to [0, 1]). Throws std::invalid_argument on a resolution
+  /// outside [1e-6, 1e6] m (or not finite), a non-finite origin or a non-positive size.
   ProbabilityGrid(double resolution, Eigen::Vector2d origin, int width, int height,
                   double fill = 0.0);
   /// From 8-bit cells (row-major, row 0 at the bottom); throws on a size mismatch.

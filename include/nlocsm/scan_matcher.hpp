@@ -67,6 +67,11 @@ class ScanMatcher {
   /// branch-and-bound search has no bounds.
   MatchResult match(const MatchMap& map, const PointScan& scan, const Pose2D& initial);
 
+  /// The map given to the constructor, prepared for matching: other matchers of the same config
+  /// (one per thread) match on it with match(map, ...) while this matcher lives. Throws
+  /// std::logic_error on a matcher without a map.
+  MatchMap map() const;
+
   /// The search window of the next matches (a SLAM front end sizes it per scan). Throws
   /// std::invalid_argument on a window validate() refuses.
   void set_window(const SearchWindow& window);

@@ -13,7 +13,9 @@ using detail::sum_rows;
 
 int search_half_steps(double window, double step) {
   if (!(step > 0.0) || !(window > 0.0)) return 0;
-  return static_cast<int>(std::floor(window / step + 0.5));
+  // Capped below int overflow (undefined behaviour); no search takes that many anyway
+  // (ScanMatcher refuses more than kMaxWindowSteps).
+  return static_cast<int>(std::min(std::floor(window / step + 0.5), 1e9));
 }
 
 CorrelativeSearchResult CorrelativeSearch::search(const GridLevel& level, const PointBuffer& points,

@@ -29,6 +29,18 @@ std::optional<MatchConfig> profile_by_name(std::string_view name) {
 }
 
 std::optional<std::string> validate(const MatchConfig& c) {
+  // Enums can hold any value of their type (a cast, a binding): name the ones that exist.
+  if (c.algorithm != Algorithm::kNloCsm && c.algorithm != Algorithm::kCsm) {
+    return "unknown algorithm " + std::to_string(static_cast<int>(c.algorithm));
+  }
+  if (c.search != SearchMethod::kBruteForce && c.search != SearchMethod::kBranchAndBound &&
+      c.search != SearchMethod::kBranchAndBoundOnSearchLevel) {
+    return "unknown search method " + std::to_string(static_cast<int>(c.search));
+  }
+  if (c.refiner.gradient != GradientFormula::kCorrected &&
+      c.refiner.gradient != GradientFormula::kPaperLiteral) {
+    return "unknown gradient formula " + std::to_string(static_cast<int>(c.refiner.gradient));
+  }
   const SearchWindow& w = c.window;
   if (!std::isfinite(w.linear_window_m) || w.linear_window_m < 0.0 || w.linear_window_m > 50.0) {
     return "linear window must be in [0, 50] m, got " + std::to_string(w.linear_window_m);
@@ -62,6 +74,9 @@ std::optional<std::string> validate(const MatchConfig& c) {
   if (!std::isfinite(c.max_point_range_m) || c.max_point_range_m <= 0.0) {
     return "max point range must be positive";
   }
+  // Points go to float for the kernels: beyond this, rotated points and their Jacobians
+  // (gradient x distance) can overflow float and the Hessian.
+  if (c.max_point_range_m > 1e6) return "max point range must be at most 1e6 m";
   const RefinerConfig& r = c.refiner;
   if (r.max_iterations < 0 || r.max_iterations > 10000) {
     return "iterations must be in [0, 10000], got " + std::to_string(r.max_iterations);

@@ -14,6 +14,12 @@ void check_geometry(double resolution, const Eigen::Vector2d& origin, int width,
     throw std::invalid_argument("grid resolution must be a positive number, got " +
                                 std::to_string(resolution));
   }
+  // The matching kernels compute in float: finer cells overflow the gradients (1 / cell) and
+  // the Hessian, coarser ones the pooled levels' cell sizes and the cell centres.
+  if (resolution < 1e-6 || resolution > 1e6) {
+    throw std::invalid_argument("grid resolution must be in [1e-6, 1e6] m, got " +
+                                std::to_string(resolution));
+  }
   if (!origin.allFinite()) throw std::invalid_argument("grid origin must be finite");
   if (width <= 0 || height <= 0) {
     throw std::invalid_argument("grid size must be positive, got " + std::to_string(width) + "x" +

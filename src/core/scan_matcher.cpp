@@ -36,10 +36,14 @@ void ScanMatcher::set_window(const SearchWindow& window) {
 
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   if (grid_.empty()) throw std::logic_error("ScanMatcher::match: this matcher has no map");
-  const MatchMap map{pyramid_.levels(),
-                     config_.cell_exponent != 1.0 ? &probabilities_ : &pyramid_.finest(),
-                     bounds_.empty() ? nullptr : &bounds_};
-  return match(map, scan, initial);
+  return match(map(), scan, initial);
+}
+
+MatchMap ScanMatcher::map() const {
+  if (grid_.empty()) throw std::logic_error("ScanMatcher::map: this matcher has no map");
+  return MatchMap{pyramid_.levels(),
+                  config_.cell_exponent != 1.0 ? &probabilities_ : &pyramid_.finest(),
+                  bounds_.empty() ? nullptr : &bounds_};
 }
 
 MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const Pose2D& initial) {
@@ -65,6 +69,17 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   }
   const Pose2D start = initial.normalized();
   res.pose = res.coarse_pose = start;
+  // A window validate() accepts can still span too many cells of a fine map to search.
+  const GridLevel& searched =
+      config_.algorithm == Algorithm::kNloCsm && config_.search != SearchMethod::kBranchAndBound
+          ? map.levels.back()
+          : map.levels.front();
+  if (search_half_steps(config_.window.linear_window_m, searched.cell_size()) > kMaxWindowSteps) {
+    res.status = MatchStatus::kInvalidInput;
+    res.message = "the linear window spans more than " + std::to_string(kMaxWindowSteps) +
+                  " cells of the searched map on each side";
+    return res;
+  }
 
   ScanPreparation& prep = prep_;
   // An engine with a scan memory (the accelerator) takes at most that many points: the scan is

@@ -69,14 +69,20 @@ PgmImage parse_pgm(const std::string& s, const std::string& name) {
   img.height = header_int(s, pos, name, "height", 1 << 16);
   img.maxval = header_int(s, pos, name, "maxval", 65535);
   const std::size_t count = static_cast<std::size_t>(img.width) * img.height;
+  // The data must be there before the pixels are allocated: a header of a few bytes may ask
+  // for 65536 x 65536 pixels (8 GB).
+  const std::size_t bpp = img.maxval > 255 ? 2 : 1;
+  const std::size_t left = s.size() - std::min(s.size(), pos + 1);
+  // Binary: bpp bytes per pixel; ASCII: a digit and a separator per pixel, the last one's
+  // separator optional.
+  const std::size_t least = binary ? count * bpp : 2 * count - 1;
+  if (left < least) {
+    fail(name, "truncated pixel data: " + std::to_string(left) + " bytes for " +
+                   std::to_string(count) + " pixels");
+  }
   img.pixels.resize(count);
   if (binary) {
     ++pos;  // exactly one whitespace byte ends the header
-    const std::size_t bpp = img.maxval > 255 ? 2 : 1;
-    if (s.size() < pos + count * bpp) {
-      fail(name, "truncated pixel data: " + std::to_string(s.size() - std::min(s.size(), pos)) +
-                     " bytes for " + std::to_string(count * bpp));
-    }
     for (std::size_t k = 0; k < count; ++k) {
       const auto* p = reinterpret_cast<const unsigned char*>(s.data() + pos + k * bpp);
       img.pixels[k] = static_cast<std::uint16_t>(bpp == 2 ? (p[0] << 8) | p[1] : p[0]);
@@ -102,11 +108,10 @@ PgmImage read_pgm(const std::filesystem::path& path) {
   return parse_pgm(read_file(path), path.string());
 }
 
-ProbabilityGrid load_map(const std::filesystem::path& yaml_path) {
-  const std::string name = yaml_path.string();
+MapYaml parse_map_yaml(const std::string& text, const std::string& name) {
   YAML::Node root;
   try {
-    root = YAML::Load(read_file(yaml_path));
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     fail(name, std::string("invalid YAML: ") + e.what());
   }
@@ -115,19 +120,20 @@ ProbabilityGrid load_map(const std::filesystem::path& yaml_path) {
     if (!root[key]) fail(name, std::string("missing key '") + key + "'");
     return root[key];
   };
-  std::string image;
-  double resolution = 0.0;
+  MapYaml out;
   std::vector<double> origin;
   int negate = 0;
   try {
-    image = need("image").as<std::string>();
-    resolution = need("resolution").as<double>();
+    out.image = need("image").as<std::string>();
+    out.resolution = need("resolution").as<double>();
     origin = need("origin").as<std::vector<double>>();
     if (root["negate"]) negate = root["negate"].as<int>();
   } catch (const YAML::Exception& e) {
     fail(name, std::string("bad value: ") + e.what());
   }
-  if (!std::isfinite(resolution) || resolution <= 0.0) fail(name, "resolution must be positive");
+  if (!std::isfinite(out.resolution) || out.resolution <= 0.0) {
+    fail(name, "resolution must be positive");
+  }
   if (origin.size() < 2 || origin.size() > 3) fail(name, "origin must be [x, y, yaw]");
   for (double v : origin) {
     if (!std::isfinite(v)) fail(name, "origin must be finite");
@@ -136,25 +142,34 @@ ProbabilityGrid load_map(const std::filesystem::path& yaml_path) {
     fail(name, "rotated map origins (yaw != 0) are not supported");
   }
   if (negate != 0 && negate != 1) fail(name, "negate must be 0 or 1");
-  std::filesystem::path img_path = image;
-  if (img_path.is_relative()) img_path = yaml_path.parent_path() / img_path;
-  const PgmImage img = read_pgm(img_path);
+  out.origin = {origin[0], origin[1]};
+  out.negate = negate == 1;
+  return out;
+}
+
+ProbabilityGrid map_from_pgm(const MapYaml& yaml, const PgmImage& img, const std::string& name) {
   std::vector<std::uint8_t> cells(img.pixels.size());
   const double m = img.maxval;
   for (int r = 0; r < img.height; ++r) {
     const int j = img.height - 1 - r;  // image row 0 is the top of the map
     for (int i = 0; i < img.width; ++i) {
       const double v = img.pixels[static_cast<std::size_t>(r) * img.width + i];
-      const double p = negate ? v / m : (m - v) / m;
+      const double p = yaml.negate ? v / m : (m - v) / m;
       cells[static_cast<std::size_t>(j) * img.width + i] = probability_to_cell(p);
     }
   }
   try {
-    return ProbabilityGrid(resolution, {origin[0], origin[1]}, img.width, img.height,
-                           std::move(cells));
+    return ProbabilityGrid(yaml.resolution, yaml.origin, img.width, img.height, std::move(cells));
   } catch (const std::invalid_argument& e) {
     fail(name, e.what());
   }
+}
+
+ProbabilityGrid load_map(const std::filesystem::path& yaml_path) {
+  const MapYaml yaml = parse_map_yaml(read_file(yaml_path), yaml_path.string());
+  std::filesystem::path img_path = yaml.image;
+  if (img_path.is_relative()) img_path = yaml_path.parent_path() / img_path;
+  return map_from_pgm(yaml, read_pgm(img_path), yaml_path.string());
 }
 
 void save_map(const ProbabilityGrid& grid, const std::filesystem::path& yaml_path) {

@@ -1,7 +1,10 @@
 #include "nlocsm/io/match_batch_io.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
@@ -18,6 +21,17 @@ double finite_number(const json& v, const std::string& what) {
   return d;
 }
 
+// An integer that fits an int; nlohmann's get<int>() would cut a larger one silently.
+int int_number(const json& v, const std::string& what) {
+  const bool fits =
+      v.is_number_unsigned()
+          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<int>::max())
+          : v.is_number_integer() && v.get<std::int64_t>() >= std::numeric_limits<int>::min() &&
+                v.get<std::int64_t>() <= std::numeric_limits<int>::max();
+  if (!fits) throw std::runtime_error(what + " must be an integer that fits an int");
+  return static_cast<int>(v.get<std::int64_t>());
+}
+
 Pose2D read_pose(const json& v, const std::string& what) {
   if (!v.is_array() || v.size() != 3) throw std::runtime_error(what + " must be [x, y, theta]");
   return {finite_number(v[0], what + "[0]"), finite_number(v[1], what + "[1]"),
@@ -28,19 +42,24 @@ json pose_json(const Pose2D& p) {
   return json::array({p.x, p.y, p.theta});
 }
 
+// One line of JSON whatever its strings hold: a message may quote the invalid UTF-8 of the line
+// it is about (nlohmann's parse errors do), which dump() would refuse with an exception and end
+// the batch; invalid bytes become U+FFFD instead.
+std::string dump_line(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 }  // namespace
 
-CaseSettings read_case_settings(const std::filesystem::path& path) {
+CaseSettings parse_case_settings(const std::string& text, const std::string& name) {
   CaseSettings s;
-  std::ifstream in(path);
-  if (!in) return s;
   json j;
   try {
-    j = json::parse(in);
+    j = json::parse(text);
   } catch (const json::exception& e) {
-    throw std::runtime_error(path.string() + ": invalid JSON: " + e.what());
+    throw std::runtime_error(name + ": invalid JSON: " + e.what());
   }
-  if (!j.is_object()) throw std::runtime_error(path.string() + ": expected a JSON object");
+  if (!j.is_object()) throw std::runtime_error(name + ": expected a JSON object");
   try {
     if (j.contains("linear_window_m"))
       s.linear_window_m = finite_number(j["linear_window_m"], "linear_window_m");
@@ -48,20 +67,24 @@ CaseSettings read_case_settings(const std::filesystem::path& path) {
       s.angular_window_rad = finite_number(j["angular_window_rad"], "angular_window_rad");
     if (j.contains("angular_step_rad"))
       s.angular_step_rad = finite_number(j["angular_step_rad"], "angular_step_rad");
-    if (j.contains("pool_factor")) {
-      if (!j["pool_factor"].is_number_integer())
-        throw std::runtime_error("pool_factor must be an integer");
-      s.pool_factor = j["pool_factor"].get<int>();
-    }
+    if (j.contains("pool_factor")) s.pool_factor = int_number(j["pool_factor"], "pool_factor");
     if (j.contains("max_points")) {
       if (!j["max_points"].is_number_unsigned())
         throw std::runtime_error("max_points must be a non-negative integer");
       s.max_points = j["max_points"].get<std::size_t>();
     }
   } catch (const std::exception& e) {
-    throw std::runtime_error(path.string() + ": " + e.what());
+    throw std::runtime_error(name + ": " + e.what());
   }
   return s;
+}
+
+CaseSettings read_case_settings(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_case_settings(text.str(), path.string());
 }
 
 void apply(const CaseSettings& s, MatchConfig& c) {
@@ -154,7 +177,7 @@ std::string format_result_line(const std::string& id, const MatchResult& r, doub
   j["hessian"] = h;
   if (!r.message.empty()) j["message"] = r.message;
   for (const auto& [key, value] : extra) j[key] = value;
-  return j.dump();
+  return dump_line(j);
 }
 
 std::string format_error_line(const std::string& id, const std::string& error) {
@@ -165,7 +188,7 @@ std::string format_error_line(const std::string& id, const std::string& error) {
   j["time_us"] = 0.0;
   j["status"] = "bad_input";
   j["message"] = error;
-  return j.dump();
+  return dump_line(j);
 }
 
 }  // namespace nlocsm::io

@@ -93,8 +93,13 @@ std::vector<Field> fields(slam::SlamConfig& c) {
   };
 }
 
-std::string key_of(const Field& f) {
-  return std::string(f.section) + "." + f.name;
+// Whether `key` is "section.name" of `f`; compared in place, since every key of a file is
+// looked up among all fields.
+bool has_key(const Field& f, std::string_view key) {
+  const std::string_view section = f.section, name = f.name;
+  return key.size() == section.size() + 1 + name.size() &&
+         key.substr(0, section.size()) == section && key[section.size()] == '.' &&
+         key.substr(section.size() + 1) == name;
 }
 
 // Flattens the mapping into "a.b.c" -> node; a non-mapping, non-scalar node is an error.
@@ -132,10 +137,13 @@ slam::SlamConfig parse_slam_config(const std::string& yaml, const std::string& n
     throw std::runtime_error(name + ": " + e.what());
   }
   auto all = fields(c);
-  for (const auto& [key, node] : values) {
+  for (const auto& entry : values) {
+    // Named references, not a structured binding: clang 14 cannot capture one in a lambda.
+    const std::string& key = entry.first;
+    const YAML::Node& node = entry.second;
     const Field* f = nullptr;
     for (const Field& candidate : all) {
-      if (key_of(candidate) == key) f = &candidate;
+      if (has_key(candidate, key)) f = &candidate;
     }
     if (!f) throw std::runtime_error(name + ": unknown parameter '" + key + "'");
     try {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "nlocsm/probability_grid.hpp"
 
 namespace nlocsm::io {
@@ -22,8 +24,23 @@ struct PgmImage {
 PgmImage read_pgm(const std::filesystem::path& path);
 PgmImage parse_pgm(const std::string& bytes, const std::string& name = "PGM data");
 
-/// Reads map.yaml and the image it names (relative to the YAML's folder). p = (max - v) / max,
-/// or v / max with negate: 1. Throws std::runtime_error with the file and key at fault.
+/// What a map.yaml says: the image it names and where the grid lies.
+struct MapYaml {
+  std::string image;  ///< as written (load_map resolves a relative one against the YAML's folder)
+  double resolution = 0.0;
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();
+  bool negate = false;
+};
+
+/// Parses map.yaml text; throws std::runtime_error naming `name` and the key at fault.
+MapYaml parse_map_yaml(const std::string& text, const std::string& name = "map YAML");
+/// The grid of `image` placed as `yaml` says: p = (max - v) / max, or v / max with negate.
+/// Throws std::runtime_error naming `name` when no grid can hold it.
+ProbabilityGrid map_from_pgm(const MapYaml& yaml, const PgmImage& image,
+                             const std::string& name = "map");
+
+/// Reads map.yaml and the image it names (relative to the YAML's folder): parse_map_yaml, then
+/// read_pgm and map_from_pgm. Throws std::runtime_error with the file and key at fault.
 ProbabilityGrid load_map(const std::filesystem::path& yaml_path);
 
 /// Writes `grid` as map.yaml + PGM (image named after the YAML, negate 0): load_map reads the

@@ -26,6 +26,8 @@ struct CaseSettings {
 /// Reads case.json; a missing file gives empty settings, a malformed one throws
 /// std::runtime_error.
 CaseSettings read_case_settings(const std::filesystem::path& case_json);
+/// The same from the file's text; `name` prefixes the errors.
+CaseSettings parse_case_settings(const std::string& json_text, const std::string& name);
 /// Overwrites the config's values with those present in `settings`.
 void apply(const CaseSettings& settings, MatchConfig& config);
 

@@ -1,0 +1,261 @@
+#!/usr/bin/env python3
+"""Regenerates the seed corpora fuzz/corpus/<target>/ from the shared cases and Carmen logs.
+
+    fuzz/make_corpus.py [--shared ../shared] [--nlocsm build/release/nlocsm]
+
+Seeds are small on purpose (crops of the maps, a few scan lines, short log slices): libFuzzer
+mutates them, it does not need the whole data. --nlocsm adds `nlocsm slam --print-config` as a
+slam_config seed (without it the committed dump stays). The hand-written seeds below cover
+what the shared data never holds (a P2 image, ROBOTLASER1 lines, partial configs).
+"""
+
+import argparse
+import gzip
+import hashlib
+import json
+import math
+import pathlib
+import struct
+import subprocess
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+CORPUS = ROOT / "fuzz" / "corpus"
+
+
+def write_seed(target, name, data):
+    folder = CORPUS / target
+    folder.mkdir(parents=True, exist_ok=True)
+    if isinstance(data, str):
+        data = data.encode()
+    (folder / name).write_bytes(data)
+
+
+def read_pgm(path):
+    """P5 with maxval 255, as the shared maps are: (width, height, rows top first)."""
+    data = path.read_bytes()
+    fields, pos = [], 2
+    while len(fields) < 3:
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos)
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        fields.append(int(data[pos:end]))
+        pos = end
+    width, height, _ = fields
+    pixels = data[pos + 1:pos + 1 + width * height]
+    return width, height, [pixels[r * width:(r + 1) * width] for r in range(height)]
+
+
+def read_map_yaml(path):
+    meta = {}
+    for line in path.read_text().splitlines():
+        key, _, value = line.partition(":")
+        meta[key.strip()] = value.strip()
+    origin = [float(v) for v in meta["origin"].strip("[]").split(",")]
+    return float(meta["resolution"]), origin
+
+
+def crop(case, cx, cy, half):
+    """Cells of the case's map around world (cx, cy): (origin, width, height, rows top first)."""
+    resolution, origin = read_map_yaml(case / "map.yaml")
+    width, height, rows = read_pgm(case / "map.pgm")
+    # A pose off the map (a bad-input scan) crops the nearest part of it.
+    i = min(max(int(math.floor((cx - origin[0]) / resolution)), 0), width - 1)
+    j = min(max(int(math.floor((cy - origin[1]) / resolution)), 0), height - 1)
+    i0, i1 = max(0, i - half), min(width, i + half)
+    j0, j1 = max(0, j - half), min(height, j + half)
+    # Row r of the image is map row height - 1 - r.
+    picked = [rows[height - 1 - jj][i0:i1] for jj in range(j1 - 1, j0 - 1, -1)]
+    return ([origin[0] + i0 * resolution, origin[1] + j0 * resolution], resolution, i1 - i0,
+            j1 - j0, picked)
+
+
+def busiest_spot(case):
+    """The world point of the map whose neighbourhood holds the most occupied pixels."""
+    resolution, origin = read_map_yaml(case / "map.yaml")
+    width, height, rows = read_pgm(case / "map.pgm")
+    best, spot = -1, (0, 0)
+    for r in range(0, height, 16):
+        for c in range(0, width, 16):
+            count = sum(1 for rr in range(r, min(height, r + 32), 4)
+                        for v in rows[rr][c:c + 32:4] if v < 100)
+            if count > best:
+                best, spot = count, (c + 16, r + 16)
+    c, r = spot
+    return origin[0] + c * resolution, origin[1] + (height - 1 - r) * resolution
+
+
+def map_seeds(cases):
+    seen = set()
+    for case in cases:
+        digest = hashlib.sha1((case / "map.pgm").read_bytes()).hexdigest()
+        if digest in seen:
+            continue
+        seen.add(digest)
+        origin, resolution, w, h, rows = crop(case, *busiest_spot(case), 24)
+        yaml = (f"image: map.pgm\nmode: scale\nresolution: {resolution}\n"
+                f"origin: [{origin[0]:.6f}, {origin[1]:.6f}, 0.0]\nnegate: 0\n"
+                "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+        pgm = f"P5\n{w} {h}\n255\n".encode() + b"".join(rows)
+        write_seed("map", case.name.split("-")[0] + "-crop", yaml.encode() + b"\0" + pgm)
+    # P2 (ASCII), a comment, negate, a two-value origin and 16-bit pixels: the other branches.
+    write_seed("map", "p2-negate",
+               "image: m.pgm\nresolution: 0.1\norigin: [1.5, -2]\nnegate: 1\n\0"
+               "P2\n# comment\n4 3\n15\n0 1 2 3\n4 5 6 7\n8 9 10 15\n")
+    write_seed("map", "p5-16bit",
+               b"image: m.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n\0P5 2 2 65535\n" +
+               struct.pack(">4H", 0, 1000, 40000, 65535))
+
+
+def case_seeds(cases):
+    seen = set()
+    for case in cases:
+        text = (case / "case.json").read_bytes()
+        if text not in seen:
+            seen.add(text)
+            write_seed("case_settings", case.name, text)
+
+
+def scan_lines(case):
+    return (case / "scans.jsonl").read_text().splitlines()
+
+
+def scan_line_seeds(cases):
+    for case in cases:
+        lines = scan_lines(case)
+        if case.name == "synth-bad":
+            for k, line in enumerate(lines):  # each a different kind of bad input
+                if len(line) <= 16384:
+                    write_seed("scan_line", f"{case.name}-{k}", line)
+        else:
+            write_seed("scan_line", f"{case.name}-0", lines[0])
+
+
+def scan_points(record):
+    if "points" in record:
+        return [tuple(p) for p in record["points"]]
+    points = []
+    for k, r in enumerate(record["ranges"]):
+        if isinstance(r, (int, float)) and record["range_min"] <= r <= record["range_max"] and r > 0:
+            a = record["angle_min"] + k * record["angle_increment"]
+            points.append((r * math.cos(a), r * math.sin(a)))
+    return points
+
+
+# The byte layout of scan_matcher_target.hpp: a tagged double is tag 2 + 8 bytes.
+def real(v):
+    return b"\x02" + struct.pack("<d", v)
+
+
+def override_real(v):
+    return b"\x01" + real(v)
+
+
+def scan_matcher_seed(case, record, header, settings, half=40):
+    x, y, _ = record["initial"]
+    origin, resolution, w, h, rows = crop(case, x, y, half)
+    out = bytes([header])
+    # Config overrides in read_config_overrides' order: the case's window, pool factor and
+    # max points, the rest kept (0).
+    out += override_real(settings.get("linear_window_m", 0.25))
+    out += override_real(settings.get("angular_window_rad", 0.12))
+    out += override_real(settings.get("angular_step_rad", 0.0175))
+    out += b"\x00\x00"  # penalties
+    out += b"\x01\x01" + struct.pack("<i", settings.get("pool_factor", 4))
+    out += b"\x00"  # cell exponent
+    out += b"\x01\x01" + struct.pack("<Q", settings.get("max_points", 90))
+    out += b"\x00" * 13  # max range, refiner fields
+    # Grid: size, resolution, origin, mode 0 (cells from the input), fill, cells bottom row first.
+    out += bytes([w - 1, h - 1]) + real(resolution) + real(origin[0]) + real(origin[1])
+    out += b"\x00\x00"
+    for row in reversed(rows):
+        out += bytes(255 - v for v in row)
+    out += b"".join(real(v) for v in record["initial"])
+    points = scan_points(record)[:1024]
+    out += struct.pack("<H", len(points))
+    for px, py in points:
+        out += real(px) + real(py)
+    return out
+
+
+def scan_matcher_seeds(cases):
+    # Header bits: 1 paper profile, 2 CSM, 4/8 search (1 branch and bound, 2 on the search level).
+    plans = {"synth-indoor": [0, 1, 4, 8], "synth-corner": [0, 2 | 4], "synth-corridor": [0, 2],
+             "intel-perturbed": [0, 8], "aces-perturbed": [0, 1], "synth-bad": []}
+    for case in cases:
+        if case.name not in plans:
+            continue
+        settings = json.loads((case / "case.json").read_text())
+        records = [json.loads(line) for line in scan_lines(case)[:12]]
+        if case.name == "synth-bad":
+            for k, rec in enumerate(records):
+                if len(scan_points(rec)) <= 400:
+                    write_seed("scan_matcher", f"{case.name}-{k}",
+                               scan_matcher_seed(case, rec, 0, settings))
+            continue
+        for k, header in enumerate(plans[case.name]):
+            write_seed("scan_matcher", f"{case.name}-h{header}",
+                       scan_matcher_seed(case, records[k], header, settings))
+
+
+def carmen_seeds(shared):
+    for log in sorted((shared / "datasets").glob("*.log.gz")):
+        lines = gzip.decompress(log.read_bytes()).decode(errors="replace").splitlines()
+        name = log.name.split("-")[0]
+        scans = [k for k, line in enumerate(lines) if line.startswith(("FLASER", "ROBOTLASER1"))]
+        # The head (comments, PARAM, the ODOM chain before the first scan) up to the second scan.
+        head = [line for line in lines[:scans[1] + 1] if not line.startswith("ODOM")][:8]
+        odom = [line for line in lines[:scans[0]] if line.startswith("ODOM")][-3:]
+        write_seed("carmen_log", f"{name}-head", "\n".join(head + odom + [lines[scans[0]]]) + "\n")
+        # Three scans from the middle with what lies between them.
+        mid = scans[len(scans) // 2]
+        end = scans[len(scans) // 2 + 2]
+        write_seed("carmen_log", f"{name}-middle", "\n".join(lines[mid:end + 1]) + "\n")
+    write_seed("carmen_log", "robotlaser",
+               "PARAM robot_frontlaser_offset 0.1 nohost 0\n"
+               "PARAM robot_frontlaser_side_offset -0.05 nohost 0\n"
+               "PARAM robot_frontlaser_angular_offset 0.02 nohost 0\n"
+               "ROBOTLASER1 0 -1.5 3.0 0.75 8.0 0.01 0 5 1 2 3 8 4 2 0.5 0.5 "
+               "1.1 2.05 0.32 1 2 0.3 0 0 0.1 0.05 0.02 12.5 host 12.5\n"
+               "ODOM 1 2 0.3 0 0 0 12.6 host 12.6\n"
+               "ODOM 1.2 2.1 0.35 0 0 0 12.7 host 12.7\n"
+               "ROBOTLASER1 0 -1.5 3.0 0.75 8.0 0.01 0 5 1.1 2 3.2 8 4 0 "
+               "1.3 2.15 0.37 1.2 2.1 0.35 0 0 0.1 0.05 0.02 12.8 host 12.8\n")
+
+
+def slam_config_seeds(nlocsm):
+    if nlocsm:
+        dump = subprocess.run([nlocsm, "slam", "--print-config"], check=True,
+                              capture_output=True, text=True).stdout
+        write_seed("slam_config", "default-dump", dump)
+    write_seed("slam_config", "partial",
+               "range:\n  max_range_m: 20\nwindow:\n  translation_penalty: 0\n"
+               "match:\n  pool_factor: 8\n  refiner:\n    step_control: false\n")
+    write_seed("slam_config", "flow-style",
+               "{grid: {resolution_m: 0.1, hit_probability: 0.8}, "
+               "loop_closure: {enabled: no, max_points: 200}}\n")
+    write_seed("slam_config", "empty", "")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--shared", type=pathlib.Path, default=ROOT.parent / "shared")
+    parser.add_argument("--nlocsm", help="the nlocsm binary, for the default config's dump")
+    args = parser.parse_args()
+    cases = sorted(p for p in (args.shared / "cases").iterdir() if (p / "map.yaml").exists())
+    map_seeds(cases)
+    case_seeds(cases)
+    scan_line_seeds(cases)
+    scan_matcher_seeds(cases)
+    carmen_seeds(args.shared)
+    slam_config_seeds(args.nlocsm)
+    total = sum(f.stat().st_size for f in CORPUS.rglob("*") if f.is_file())
+    print(f"make_corpus: {sum(1 for f in CORPUS.rglob('*') if f.is_file())} seeds, {total} bytes")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+"""nlocsm: 2D LiDAR scan matching against occupancy probability grids.
+
+NLO-CSM: a correlative coarse search on a max-pooled grid, then Gauss-Newton fine matching
+(conventional CSM too). The work is done by the C++ library; this package is a thin binding.
+
+    import numpy as np, nlocsm
+    grid = nlocsm.load_map("map.yaml")                 # or nlocsm.Grid(array, resolution, origin)
+    matcher = nlocsm.ScanMatcher(grid, nlocsm.MatchConfig.default())
+    result = matcher.match(points, initial=(x, y, theta))   # points: (N, 2) float array
+    print(result.status, result.pose, result.score)
+
+Conventions: metres and radians; scan points in the sensor frame (x forward, y left); poses in
+the map frame. Grid arrays are indexed [j, i] with row 0 at the BOTTOM of the map (y = origin y),
+as the C++ ProbabilityGrid stores them; a map_server PGM image has row 0 at the top
+(image = numpy.flipud(grid.cells())). The GIL is released while matching; one ScanMatcher
+serialises concurrent calls, so use one per thread to match in parallel.
+"""
+
+from ._nlocsm import (
+    Algorithm,
+    GradientFormula,
+    Grid,
+    MatchConfig,
+    MatchResult,
+    Pose2D,
+    RefinerConfig,
+    ScanMatcher,
+    SearchMethod,
+    SearchWindow,
+    __version__,
+    default_profile,
+    load_map,
+    normalize_angle,
+    paper_profile,
+    points_from_ranges,
+    profile_by_name,
+    save_map,
+)
+
+__all__ = [
+    "Algorithm",
+    "GradientFormula",
+    "Grid",
+    "MatchConfig",
+    "MatchResult",
+    "Pose2D",
+    "RefinerConfig",
+    "ScanMatcher",
+    "SearchMethod",
+    "SearchWindow",
+    "__version__",
+    "default_profile",
+    "load_map",
+    "normalize_angle",
+    "paper_profile",
+    "points_from_ranges",
+    "profile_by_name",
+    "save_map",
+]

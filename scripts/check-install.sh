@@ -1,0 +1,87 @@
+#!/usr/bin/env bash
+# Installs a build into a temporary prefix, then builds and runs the projects of examples/
+# against that prefix only, as a user of the package would:
+#   scripts/check-install.sh [BUILD_DIR]     (default build/release, already built)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build/release}
+prefix=$(mktemp -d)
+trap 'rm -rf "$prefix"' EXIT
+cmake --install "$build" --prefix "$prefix" >/dev/null
+for f in bin/nlocsm lib/cmake/nlocsm/nlocsmConfig.cmake lib/cmake/nlocsm/nlocsmConfigVersion.cmake \
+         include/nlocsm/scan_matcher.hpp; do
+  [ -e "$prefix/$f" ] || { echo "check-install: $f not installed" >&2; exit 1; }
+done
+# nlocsm::core must need nothing beyond Eigen (the build-only warning flags leave an empty
+# $<LINK_ONLY:> behind).
+core_links=$(grep -A3 'set_target_properties(nlocsm::core' "$prefix"/lib/cmake/nlocsm/nlocsm-core-targets.cmake \
+             | grep INTERFACE_LINK_LIBRARIES | sed 's/;\\\$<LINK_ONLY:>//g' || true)
+[ "$core_links" = '  INTERFACE_LINK_LIBRARIES "Eigen3::Eigen"' ] \
+  || { echo "check-install: nlocsm::core links more than Eigen: $core_links" >&2; exit 1; }
+
+# A project that asks for the core alone builds with Ceres, yaml-cpp and zlib out of reach and
+# without choosing a C++ standard itself (the targets carry C++20).
+mkdir -p "$prefix/core-only"
+cat > "$prefix/core-only/CMakeLists.txt" <<'CM'
+cmake_minimum_required(VERSION 3.25)
+project(core_only LANGUAGES CXX)
+find_package(nlocsm 0.1 REQUIRED COMPONENTS core)
+add_executable(core_only main.cpp)
+target_link_libraries(core_only PRIVATE nlocsm::core)
+CM
+cat > "$prefix/core-only/main.cpp" <<'CPP'
+#include <cstdio>
+#include "nlocsm/scan_matcher.hpp"
+int main() {
+  nlocsm::ProbabilityGrid grid(0.05, {0.0, 0.0}, 40, 40, 0.1);
+  nlocsm::ScanMatcher matcher(grid, nlocsm::default_profile());
+  const nlocsm::MatchResult r = matcher.match({}, {1.0, 1.0, 0.0});
+  std::printf("%s\n", std::string(nlocsm::to_string(r.status)).c_str());
+  return r.status == nlocsm::MatchStatus::kNoPoints ? 0 : 1;
+}
+CPP
+cmake -S "$prefix/core-only" -B "$prefix/core-only/build" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_DISABLE_FIND_PACKAGE_Ceres=ON -DCMAKE_DISABLE_FIND_PACKAGE_yaml-cpp=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_ZLIB=ON >/dev/null
+cmake --build "$prefix/core-only/build" >/dev/null
+"$prefix/core-only/build/core_only" >/dev/null
+# An unknown component is refused.
+sed -i 's/COMPONENTS core/COMPONENTS core nope/' "$prefix/core-only/CMakeLists.txt"
+if cmake -S "$prefix/core-only" -B "$prefix/core-only/bad" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null 2>&1; then
+  echo "check-install: find_package(nlocsm COMPONENTS nope) was accepted" >&2; exit 1
+fi
+echo "check-install: find_package(nlocsm COMPONENTS core) needs Eigen alone"
+
+cmake -S examples/cpp -B "$prefix/example-build" -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build "$prefix/example-build" -j "$(nproc)" >/dev/null
+out=$("$prefix/example-build/match_scan" examples/cpp/data/map.yaml examples/cpp/data/scans.jsonl)
+echo "$out"
+# The scan's line carries the corrected pose of the log: the match must land within a cell of it.
+/usr/bin/python3 - "$out" examples/cpp/data/scans.jsonl <<'PY'
+import json, math, re, sys
+m = re.search(r'x (\S+) m  y (\S+) m  theta (\S+) rad .* ok$', sys.argv[1])
+if not m:
+    sys.exit('check-install: match_scan printed no ok pose')
+x, y, t = map(float, m.groups())
+tx, ty, tt = json.loads(open(sys.argv[2]).readline())['truth']
+d, a = math.hypot(x - tx, y - ty), abs(math.remainder(t - tt, 2 * math.pi))
+if d > 0.05 or a > 0.01:
+    sys.exit('check-install: %.4f m / %.4f rad from the reference pose' % (d, a))
+print('check-install: C++ example within %.1f mm / %.2f deg of the reference pose' % (d * 1e3, math.degrees(a)))
+PY
+"$prefix/bin/nlocsm" match examples/cpp/data --out "$prefix/results.jsonl" -q
+echo "check-install: installed nlocsm ran"
+# The Python module from the prefix alone (the system interpreter: Debian's numpy).
+pkg="$prefix/lib/python3/dist-packages"
+[ -e "$pkg/nlocsm/__init__.py" ] || { echo "check-install: the Python module is not installed" >&2; exit 1; }
+(cd "$prefix" && PYTHONPATH="$pkg" PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 \
+   "$OLDPWD/examples/python/match_case.py" "$OLDPWD/examples/cpp/data" --out "$prefix/py-results.jsonl")
+/usr/bin/python3 - "$prefix/results.jsonl" "$prefix/py-results.jsonl" <<'PY'
+import json, sys
+cli, py = ([json.loads(l) for l in open(p)] for p in sys.argv[1:3])
+for r in cli + py:
+    r.pop('time_us')
+if cli != py:
+    sys.exit('check-install: the Python example and nlocsm match differ: %s / %s' % (cli, py))
+print('check-install: the Python example from the prefix gives nlocsm match\'s results')
+PY
