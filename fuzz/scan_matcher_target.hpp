@@ -70,12 +70,13 @@ inline SearchWindow read_window(FuzzInput& in) {
   return w;
 }
 
-/// Up to 256 x 256 cells. Cells from the input (mode 0), a room with walls that the fuzzer
+/// Up to 128 x 128 cells (a larger grid costs the constructor's pyramid time, not new paths).
+/// Cells from the input (mode 0), a room with walls that the fuzzer
 /// reaches without spelling out cells (1), or one value (2). A resolution or origin no grid
 /// takes is replaced: the grid is the matcher's input, not the reader's.
 inline ProbabilityGrid read_grid(FuzzInput& in) {
-  const int width = 1 + in.byte();
-  const int height = 1 + in.byte();
+  const int width = 1 + (in.byte() & 127);
+  const int height = 1 + (in.byte() & 127);
   const double resolution = in.real();
   Eigen::Vector2d origin;
   origin.x() = in.real();  // one statement each: the order of reads is fixed
@@ -106,7 +107,9 @@ inline ProbabilityGrid read_grid(FuzzInput& in) {
   }
 }
 
-inline constexpr double kMatchWorkBudget = 1e6;
+// Point-cell visits a match may cost. Larger windows take the same paths, only more often, and
+// at 1e6 the target ran at ~350 exec/s under ASan; windows too wide for the matcher still run.
+inline constexpr double kMatchWorkBudget = 2e5;
 
 /// The promises of MatchResult for a scan of `raw_points` points under `config`.
 inline void check_match(const MatchResult& r, std::size_t raw_points, const MatchConfig& config) {

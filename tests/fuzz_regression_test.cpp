@@ -9,7 +9,9 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <optional>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -18,9 +20,11 @@
 #include <nlohmann/json.hpp>
 
 #include "../fuzz/fuzz_targets.hpp"
+#include "nlocsm/io/carmen_log.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/match_batch_io.hpp"
 #include "nlocsm/match_config.hpp"
+#include "nlocsm/point_scan.hpp"
 #include "nlocsm/probability_grid.hpp"
 #include "nlocsm/scan_matcher.hpp"
 
@@ -158,6 +162,32 @@ TEST(fuzz, FindingWindowOfTooManyCellsIsInvalidInputNotAnAllocation) {
   c.window.linear_window_m = 0.25;
   ScanMatcher coarse(ProbabilityGrid(0.05, {0.0, 0.0}, 8, 8, 0.9), c);
   EXPECT_NE(coarse.match({{0.1, 0.0}}, {0.2, 0.2, 0.0}).status, MatchStatus::kInvalidInput);
+}
+
+TEST(fuzz, FindingRobotlaserAnglesThatOverflowAreAProblemNotNaNPoints) {
+  // Resolution 7.51e307: the fifth beam's angle is inf, its point was NaN.
+  std::istringstream in(
+      "ROBOTLASER1 0 -1.5 3.0 0.751e308 8.0 0.01 0 5 1 2 3 8 4 0 "
+      "1.1 2.05 0.32 1 2 0.3 0 0 0.1 0.05 0.02 12.5 host 12.5\n");
+  const io::CarmenLog log = io::parse_carmen_log(in, "log");
+  EXPECT_TRUE(log.scans.empty());
+  ASSERT_EQ(log.problems.size(), 1u);
+  EXPECT_NE(log.problems[0].find("angles overflow"), std::string::npos) << log.problems[0];
+  // A scan built by hand keeps its beams with finite angles only.
+  io::CarmenScan s;
+  s.ranges = {1.0, 1.0, 1.0};
+  s.angle_increment = 1e308;
+  const PointScan points = io::carmen_points(s, 0.0, 10.0, 10.0);
+  EXPECT_EQ(points.size(), 2u);
+  for (const auto& p : points) EXPECT_TRUE(p.allFinite());
+}
+
+TEST(fuzz, FindingRangesWhoseAnglesOverflowGiveNoNaNPoints) {
+  // Found by review beside the Carmen finding: the same sum in points_from_ranges.
+  const std::vector<std::optional<double>> ranges = {1.0, 1.0, 1.0};
+  const PointScan points = points_from_ranges({0.0, 1e308, 0.0, 10.0}, ranges);
+  EXPECT_EQ(points.size(), 2u);
+  for (const auto& p : points) EXPECT_TRUE(p.allFinite());
 }
 
 TEST(fuzz, FindingWindowStepsDoNotOverflowInt) {

@@ -21,7 +21,8 @@ struct LaserScanGeometry {
 };
 
 /// Converts ranges to sensor-frame points. A missing (nullopt), NaN, infinite or out-of-interval
-/// reading is skipped. Non-finite geometry yields an empty scan.
+/// reading is skipped, and so is one whose angle angle_min + i * angle_increment overflows.
+/// Non-finite geometry yields an empty scan.
 PointScan points_from_ranges(const LaserScanGeometry& geometry,
                              std::span<const std::optional<double>> ranges);
 

@@ -17,6 +17,7 @@ PointScan points_from_ranges(const LaserScanGeometry& g,
     const double r = *ranges[i];
     if (!std::isfinite(r) || r < g.range_min || r > g.range_max || r <= 0.0) continue;
     const double a = g.angle_min + static_cast<double>(i) * g.angle_increment;
+    if (!std::isfinite(a)) continue;  // finite geometry, but the angle overflowed
     out.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   return out;

@@ -88,6 +88,11 @@ CarmenScan parse_robotlaser(const std::vector<std::string_view>& t) {
   s.angle_increment = number(t[4], "ROBOTLASER1 angular resolution");
   s.max_range = number(t[5], "ROBOTLASER1 maximum range");
   const int n = count(t[8], "ROBOTLASER1 reading count");
+  // Each number finite is not enough: the last beam's angle may still overflow.
+  if (n > 0 && !std::isfinite(s.angle_min + static_cast<double>(n - 1) * s.angle_increment)) {
+    throw Bad{"ROBOTLASER1 angles overflow: start " + std::string(t[2]) + ", resolution " +
+              std::string(t[4])};
+  }
   need(t, 10 + static_cast<std::size_t>(n), "ROBOTLASER1");
   for (int k = 0; k < n; ++k) s.ranges.push_back(number(t[9 + k], "ROBOTLASER1 range"));
   const std::size_t m_at = 9 + static_cast<std::size_t>(n);
@@ -271,6 +276,7 @@ PointScan carmen_points(const CarmenScan& scan, double min_range, double max_ran
     const double r = scan.ranges[k];
     if (!(r >= min_range && r < hi)) continue;
     const double a = scan.angle_min + scan.angle_increment * static_cast<double>(k);
+    if (!std::isfinite(a)) continue;  // a scan not from the parser, whose angles overflow
     pts.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   return pts;

@@ -70,7 +70,8 @@ CarmenOdometry carmen_odometry(const CarmenLog& log);
 Pose2D carmen_laser_mount(const CarmenLog& log);
 
 /// A scan's valid readings as sensor-frame points: min_range <= r < min(no_return, max_range),
-/// and below the scan's own maximum range when it states one.
+/// and below the scan's own maximum range when it states one; a reading whose angle overflows
+/// (not from the parser, which refuses such scans) is skipped.
 PointScan carmen_points(const CarmenScan& scan, double min_range, double max_range,
                         double no_return);
 
