@@ -19,8 +19,10 @@ cmake --preset fuzz --no-warn-unused-cli >/dev/null
 cmake --build --preset fuzz -j "$(nproc)" | sed "/Built target/d"
 
 # A smaller quarantine than ASan's 256 MB: resident memory stays flat over millions of runs and
-# the runs are faster; use-after-free is still caught for the last 64 MB freed.
-export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=64}
+# the runs are faster; use-after-free is still caught for the last 64 MB freed. Allocation stacks
+# of 5 frames, not 30: ASan's stack depot grew with yaml-cpp's many stacks (perf: 19% of map's
+# time after ~0.7 M runs; 8% with 5 after ~0.3 M); a report's own stack is still whole.
+export ASAN_OPTIONS=${ASAN_OPTIONS:-quarantine_size_mb=64:malloc_context_size=5}
 
 failed=()
 for target in $targets; do
