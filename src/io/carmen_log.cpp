@@ -1,5 +1,7 @@
 #include "nlocsm/io/carmen_log.hpp"
 
+#include "beam_angles.hpp"
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -88,8 +90,7 @@ CarmenScan parse_robotlaser(const std::vector<std::string_view>& t) {
   s.angle_increment = number(t[4], "ROBOTLASER1 angular resolution");
   s.max_range = number(t[5], "ROBOTLASER1 maximum range");
   const int n = count(t[8], "ROBOTLASER1 reading count");
-  // Each number finite is not enough: the last beam's angle may still overflow.
-  if (n > 0 && !std::isfinite(s.angle_min + static_cast<double>(n - 1) * s.angle_increment)) {
+  if (!beam_angles_finite(s.angle_min, s.angle_increment, static_cast<std::size_t>(n))) {
     throw Bad{"ROBOTLASER1 angles overflow: start " + std::string(t[2]) + ", resolution " +
               std::string(t[4])};
   }

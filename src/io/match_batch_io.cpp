@@ -1,5 +1,7 @@
 #include "nlocsm/io/match_batch_io.hpp"
 
+#include "beam_angles.hpp"
+
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -150,6 +152,10 @@ ScanRecord parse_scan_line(const std::string& line, std::string* id_out) {
       } else {
         throw std::runtime_error("ranges[" + std::to_string(k) + "] must be a number or null");
       }
+    }
+    if (!beam_angles_finite(g.angle_min, g.angle_increment, ranges.size())) {
+      throw std::runtime_error("the beams' angles overflow: angle_min + i * angle_increment is not "
+                               "finite for the last reading");
     }
     rec.raw_readings = ranges.size();
     rec.points = points_from_ranges(g, ranges);
