@@ -183,15 +183,8 @@ TEST(fuzz, FindingRobotlaserAnglesThatOverflowAreAProblemNotNaNPoints) {
 }
 
 TEST(fuzz, FindingRangesWhoseAnglesOverflowGiveNoNaNPoints) {
-  // Found by review beside the Carmen finding: the same sum in points_from_ranges. The reader
-  // refuses such a line, as the Carmen parser does; the conversion itself stays safe.
-  try {
-    io::parse_scan_line(R"({"id":"a","initial":[0,0,0],"ranges":[1,1,1],"angle_min":0,)"
-                        R"("angle_increment":1e308,"range_min":0,"range_max":10})");
-    ADD_FAILURE() << "a line whose beam angles overflow was accepted";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("overflow"), std::string::npos) << e.what();
-  }
+  // Found by review beside the Carmen finding: the same sum in points_from_ranges. The
+  // scans.jsonl reader refuses such a line (match_batch_io_test); the conversion stays safe.
   const std::vector<std::optional<double>> ranges = {1.0, 1.0, 1.0};
   const PointScan points = points_from_ranges({0.0, 1e308, 0.0, 10.0}, ranges);
   EXPECT_EQ(points.size(), 2u);

@@ -59,6 +59,10 @@ TEST(ScanLine, MalformedLinesSayWhatIsWrong) {
   expect_error(
       R"({"id":"x","ranges":[1,"z"],"angle_min":0,"angle_increment":0.1,"range_min":0,"range_max":9,"initial":[0,0,0]})",
       "ranges[1] must be a number or null", "x");
+  // Finite geometry whose last beam's angle overflows (found beside a Carmen fuzz finding).
+  expect_error(
+      R"({"id":"x","ranges":[1,1,1],"angle_min":0,"angle_increment":1e308,"range_min":0,"range_max":10,"initial":[0,0,0]})",
+      "the beams' angles overflow", "x");
   expect_error(R"({"id":"x","points":[[1,1e999]],"initial":[0,0,0]})", "", "");  // overflow
 }
 
