@@ -94,7 +94,11 @@ add_library(nlocsm_slam
   src/slam/slam_front_end.cpp
   src/slam/pose_graph.cpp
   src/slam/loop_closure_search.cpp
-  src/slam/slam_back_end.cpp)
+  src/slam/submap_trimmer.cpp
+  src/slam/slam_state.cpp
+  src/slam/slam_back_end.cpp
+  src/slam/trajectory_store.cpp
+  src/slam/slam.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(nlocsm_slam PUBLIC nlocsm_core Threads::Threads PRIVATE $<BUILD_INTERFACE:nlocsm_warnings> Ceres::ceres)
 
@@ -104,6 +108,7 @@ add_library(nlocsm_io
   src/io/carmen_log.cpp
   src/io/carmen_slam.cpp
   src/io/slam_config_io.cpp
+  src/io/slam_state_io.cpp
   src/io/map_io.cpp
   src/io/match_batch_io.cpp
   src/io/png_writer.cpp

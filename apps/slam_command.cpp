@@ -1,16 +1,18 @@
-// nlocsm slam LOG: online 2D SLAM on a Carmen log with NLO-CSM as the scan matcher.
+// nlocsm slam LOG: streaming 2D SLAM on a Carmen log with NLO-CSM as the scan matcher. One pass
+// over the file finds the log-wide rules (no-return code, odometry source, laser mount); the
+// second feeds the scans one at a time to slam::Slam, as a robot would.
 
 #include <malloc.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,12 +21,13 @@
 
 #include "commands.hpp"
 #include "nlocsm/grid_pyramid.hpp"
+#include "nlocsm/io/carmen_log.hpp"
 #include "nlocsm/io/carmen_slam.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/png_writer.hpp"
 #include "nlocsm/io/slam_config_io.hpp"
-#include "nlocsm/slam/slam_back_end.hpp"
-#include "nlocsm/slam/slam_front_end.hpp"
+#include "nlocsm/io/slam_state_io.hpp"
+#include "nlocsm/slam/slam.hpp"
 
 namespace nlocsm::app {
 namespace {
@@ -36,6 +39,8 @@ struct SlamOptions {
   std::string log;
   std::string out = "slam-out";
   std::string config;
+  std::string save_state;
+  std::string resume;
   bool no_odometry = false;
   bool no_loop_closure = false;
   bool quiet = false;
@@ -46,19 +51,19 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// "[=====     ] 450/910 scans  1234 scans/s  ETA 0.4 s", rewritten in place.
-void progress(std::size_t done, std::size_t total, double elapsed) {
+// "[=====     ] 450/910 scans  1234 scans/s  ETA 0.4 s  back end 3 nodes behind", in place.
+void progress(std::size_t done, std::size_t total, double elapsed, std::size_t behind) {
   const int width = 30;
-  const int filled = total ? static_cast<int>(width * done / total) : width;
+  const int filled = total ? static_cast<int>(width * std::min(done, total) / total) : width;
   const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
-  const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
-  std::fprintf(stderr, "\r[%s%s] %zu/%zu scans  %.0f scans/s  ETA %.1f s ",
+  const double eta = rate > 0 && total > done ? static_cast<double>(total - done) / rate : 0.0;
+  std::fprintf(stderr, "\r[%s%s] %zu/%zu scans  %.0f scans/s  ETA %.1f s  back end %zu behind ",
                std::string(filled, '=').c_str(), std::string(width - filled, ' ').c_str(), done,
-               total, rate, eta);
+               total, rate, eta, behind);
   std::fflush(stderr);
 }
 
-double percentile(std::vector<double> v, double q) {
+double percentile(std::vector<float> v, double q) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
@@ -91,11 +96,57 @@ void write_preview(const ProbabilityGrid& map, const std::vector<Pose2D>& poses,
   io::write_png(path, img);
 }
 
+void report_problems(const std::vector<std::string>& problems) {
+  const std::size_t shown = std::min<std::size_t>(problems.size(), 20);
+  for (std::size_t k = 0; k < shown; ++k) std::cerr << "nlocsm slam: " << problems[k] << "\n";
+  if (problems.size() > shown) {
+    std::cerr << "nlocsm slam: ... and " << problems.size() - shown << " more bad lines\n";
+  }
+}
+
+// The scans' odometry as poses in one odometry frame. The scans' odometry fields are such
+// poses. An ODOM chain that restarts at every scan (the corrected logs) gives increments: they
+// are chained, and a scan without one (a bad line) is bridged by the front end's own motion so
+// that the chain goes on.
+class OdometryPoses {
+ public:
+  OdometryPoses(bool use, bool chain) : use_(use), chain_(chain) {}
+  std::optional<Pose2D> pose(const io::CarmenScan& scan, const std::vector<Pose2D>& odom_before) {
+    if (!use_) return std::nullopt;
+    if (!chain_) return scan.odometry;
+    std::optional<Pose2D> out;
+    if (!have_previous_) {
+      out = chained_;  // the first scan: the chain's origin
+    } else if (const auto inc =
+                   io::CarmenOdometryRule::chain_increment(previous_fields_, odom_before)) {
+      out = (chained_ * *inc).normalized();
+    }
+    have_previous_ = true;
+    previous_fields_ = scan.odometry;
+    pending_ = out;
+    return out;
+  }
+  /// After the scan: its front end motion carries the chain over a scan without an increment.
+  void matched(const Pose2D& local_pose) {
+    if (!use_ || !chain_) return;
+    chained_ = pending_ ? *pending_ : (chained_ * (last_local_.inverse() * local_pose)).normalized();
+    last_local_ = local_pose;
+  }
+
+ private:
+  bool use_, chain_;
+  bool have_previous_ = false;
+  Pose2D previous_fields_;
+  Pose2D chained_;
+  Pose2D last_local_;
+  std::optional<Pose2D> pending_;
+};
+
 int run_slam(const SlamOptions& o) {
-  const slam::SlamConfig config =
-      o.config.empty() ? slam::SlamConfig{} : io::read_slam_config(o.config);
+  std::optional<slam::SlamConfig> given;
+  if (!o.config.empty()) given = io::read_slam_config(o.config);
   if (o.print_config) {
-    std::cout << io::dump_slam_config(config);
+    std::cout << io::dump_slam_config(given ? *given : slam::SlamConfig{});
     return 0;
   }
   if (o.log.empty()) throw std::runtime_error("a LOG is needed");
@@ -105,53 +156,79 @@ int run_slam(const SlamOptions& o) {
   mallopt(M_MMAP_THRESHOLD, 1 << 30);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const auto t0 = Clock::now();
-  const io::CarmenLog log = io::read_carmen_log(o.log);
-  const std::size_t shown = std::min<std::size_t>(log.problems.size(), 20);
-  for (std::size_t k = 0; k < shown; ++k) std::cerr << "nlocsm slam: " << log.problems[k] << "\n";
-  if (log.problems.size() > shown) {
-    std::cerr << "nlocsm slam: ... and " << log.problems.size() - shown << " more bad lines\n";
-  }
-  if (log.scans.empty()) throw std::runtime_error(o.log + ": no FLASER or ROBOTLASER1 scan");
-  fs::create_directories(o.out);  // now, so that an unwritable DIR fails before the run
-  const io::CarmenSlamInput input = io::carmen_slam_input(log, config, !o.no_odometry);
-  const double read_s = seconds_since(t0);
-
-  slam::SlamFrontEnd slam(config, input.laser_mount);
-  // The back end's worker runs beside the front end from the first scan.
-  const bool loop_closure = config.loop_closure.enabled && !o.no_loop_closure;
-  std::unique_ptr<slam::SlamBackEnd> back_end;
-  if (loop_closure) back_end = std::make_unique<slam::SlamBackEnd>(config, input.laser_mount);
-  const bool bar = !o.quiet && isatty(STDERR_FILENO);
-  std::vector<double> match_us;
-  std::vector<std::string> outcomes;
-  std::map<std::string, int> counts;
-  int odometry_rejected = 0;
-  auto last_bar = Clock::now();
-  for (std::size_t k = 0; k < input.scans.size(); ++k) {
-    const slam::ScanResult r = slam.add_scan(input.scans[k]);
-    if (back_end) back_end->add_scan(r, input.scans[k].points);
-    outcomes.emplace_back(slam::to_string(r.outcome));
-    if (r.odometry_rejected) ++odometry_rejected;
-    ++counts[outcomes.back()];
-    if (r.outcome != slam::ScanOutcome::kFirst && r.outcome != slam::ScanOutcome::kNoPoints) {
-      match_us.push_back(r.match_us);
+  // The first pass: what holds for the whole log.
+  const io::CarmenLogRules rules = io::carmen_log_rules(o.log);
+  if (rules.scans == 0) throw std::runtime_error(o.log + ": no FLASER or ROBOTLASER1 scan");
+  std::unique_ptr<slam::Slam> slam;
+  if (!o.resume.empty()) {
+    std::optional<slam::SlamConfig> config = given;
+    if (o.no_loop_closure) {
+      if (!config) config = io::read_slam_state(o.resume).config;
+      config->loop_closure.enabled = false;
     }
-    if (bar && std::chrono::duration<double>(Clock::now() - last_bar).count() > 0.1) {
-      progress(k + 1, input.scans.size(), seconds_since(t0));
+    slam = io::load_slam(o.resume, config);
+  } else {
+    slam::SlamConfig config = given ? *given : slam::SlamConfig{};
+    if (o.no_loop_closure) config.loop_closure.enabled = false;
+    slam = std::make_unique<slam::Slam>(config, rules.laser_mount);
+  }
+  const slam::SlamConfig& config = slam->config();
+  fs::create_directories(o.out);  // now, so that an unwritable DIR fails before the run
+  const double rules_s = seconds_since(t0);
+
+  // The second pass: scan by scan.
+  io::CarmenLogReader reader(o.log);
+  OdometryPoses odometry(!o.no_odometry, rules.odometry_chain);
+  const bool bar = !o.quiet && isatty(STDERR_FILENO);
+  std::vector<float> match_us;
+  std::vector<std::uint8_t> outcomes;
+  std::vector<double> stamps;
+  io::CarmenScan scan;
+  std::vector<Pose2D> odom_before;
+  double read_s = 0.0;
+  auto last_bar = Clock::now();
+  const auto t_stream = Clock::now();
+  for (;;) {
+    const auto t_read = Clock::now();
+    if (!reader.next(scan, odom_before)) break;
+    slam::SlamScan in;
+    in.stamp = scan.ipc_timestamp;
+    in.points = io::carmen_points(scan, config.range.min_range_m, config.range.max_range_m,
+                                  rules.no_return);
+    in.odometry = odometry.pose(scan, odom_before);
+    read_s += seconds_since(t_read);
+    const slam::SlamUpdate u = slam->add_scan(in);
+    odometry.matched(u.local_pose);
+    outcomes.push_back(static_cast<std::uint8_t>(u.outcome));
+    stamps.push_back(scan.ipc_timestamp);
+    if (u.outcome != slam::ScanOutcome::kFirst && u.outcome != slam::ScanOutcome::kNoPoints) {
+      match_us.push_back(static_cast<float>(u.match_us));
+    }
+    if (bar && seconds_since(last_bar) > 0.1) {
+      progress(outcomes.size(), rules.scans, seconds_since(t0), u.lag.nodes_waiting);
       last_bar = Clock::now();
     }
   }
   if (bar) {
-    progress(input.scans.size(), input.scans.size(), seconds_since(t0));
+    progress(outcomes.size(), rules.scans, seconds_since(t0), 0);
     std::fputc('\n', stderr);
   }
-
-  const double front_s = seconds_since(t0) - read_s;
-  const std::vector<Pose2D> poses = back_end ? back_end->finish() : slam.poses();
-  const double slam_s = seconds_since(t0) - read_s;
-  io::write_trajectory(fs::path(o.out) / "trajectory.txt", poses);
+  report_problems(reader.problems());
+  const double front_s = seconds_since(t_stream) - read_s;
+  const auto t_finish = Clock::now();
+  slam->finish();
+  const double finish_s = seconds_since(t_finish);
+  const std::vector<slam::TrajectoryPose> trajectory = slam->trajectory();
+  std::vector<Pose2D> poses;
+  poses.reserve(trajectory.size());
+  for (const auto& p : trajectory) poses.push_back(p.pose);
+  // A resumed run's trajectory begins with the earlier sessions' scans: this log's are the last.
+  const std::vector<Pose2D> this_log(poses.end() - static_cast<std::ptrdiff_t>(stamps.size()),
+                                     poses.end());
+  io::write_trajectory(fs::path(o.out) / "trajectory.txt", this_log);
+  io::write_stamped_trajectory(fs::path(o.out) / "trajectory-stamp.txt", stamps, this_log);
   const auto t_map = Clock::now();
-  const ProbabilityGrid map = slam.render_map(poses);
+  const ProbabilityGrid map = slam->map();
   const double map_s = seconds_since(t_map);
   bool png_written = false;
   if (map.empty()) {
@@ -159,82 +236,117 @@ int run_slam(const SlamOptions& o) {
   } else {
     io::save_map(map, fs::path(o.out) / "map.yaml");
     try {
-      write_preview(map, poses, fs::path(o.out) / "map.png");
+      write_preview(map, this_log, fs::path(o.out) / "map.png");
       png_written = true;
     } catch (const std::exception& e) {
       std::cerr << "nlocsm slam: no map.png: " << e.what() << "\n";
     }
   }
-  const double wall = seconds_since(t0);
-  const double span = input.timestamps.back() - input.timestamps.front();
-  const double rate = static_cast<double>(input.scans.size()) / wall;
-  nlohmann::json summary = {{"log", o.log},
-                            {"scans", input.scans.size()},
-                            {"seconds", wall},
-                            {"seconds_by_stage",
-                             {{"read", read_s},
-                              {"slam", slam_s},
-                              {"front_end", front_s},
-                              {"back_end_wait", slam_s - front_s},
-                              {"map", map_s},
-                              {"write", wall - read_s - slam_s - map_s}}},
-                            {"scans_per_second", rate},
-                            {"log_span_seconds", span},
-                            {"real_time_factor", span / wall},
-                            {"match_us",
-                             {{"p50", percentile(match_us, 0.5)},
-                              {"p90", percentile(match_us, 0.9)},
-                              {"p99", percentile(match_us, 0.99)}}},
-                            {"outcomes", counts},
-                            {"degenerate", counts["degenerate"]},
-                            {"failed", counts["failed"]},
-                            {"no_points", counts["no_points"]},
-                            {"odometry_rejected", odometry_rejected},
-                            {"per_scan", outcomes},
-                            {"odometry", input.odometry_source},
-                            {"no_return_m", input.no_return},
-                            {"bad_lines", log.problems.size()},
-                            {"submaps", slam.submaps_started()},
-                            {"map_cells", {map.width(), map.height()}},
-                            {"png", png_written},
-                            {"config", o.config.empty() ? "defaults" : o.config}};
-  nlohmann::json loops = {{"enabled", loop_closure}};
-  if (back_end) {
-    const slam::BackEndStats& b = back_end->stats();
-    loops.update({{"searches", b.searches},
-                  {"found", b.found},
-                  {"accepted", b.accepted},
-                  {"rejected", b.rejected},
-                  {"down_weighted", b.down_weighted},
-                  {"optimisations", b.optimisations},
-                  {"optimisation_seconds", b.optimisation_seconds},
-                  {"final_optimisation_seconds", b.final_optimisation_seconds},
-                  {"search_seconds", b.search_seconds},
-                  {"worker_seconds", b.worker_seconds},
-                  {"wait_seconds", b.wait_seconds},
-                  {"graph_nodes", b.nodes},
-                  {"graph_edges", b.edges},
-                  {"error", b.error}});
-    if (!b.error.empty()) std::cerr << "nlocsm slam: " << b.error << "; front end's poses kept\n";
+  double state_s = 0.0;
+  if (!o.save_state.empty()) {
+    const auto t_state = Clock::now();
+    io::save_slam(*slam, o.save_state);
+    state_s = seconds_since(t_state);
   }
-  summary["loop_closure"] = loops;
+  const slam::SlamStats st = slam->stats();
+  const slam::BackEndStats& b = st.back_end;
+  const double wall = seconds_since(t0);
+  const double span = rules.last_stamp - rules.first_stamp;
+  const double rate = static_cast<double>(outcomes.size()) / wall;
+  std::array<std::size_t, 5> counts{};
+  std::vector<std::string> per_scan;
+  per_scan.reserve(outcomes.size());
+  for (std::uint8_t v : outcomes) {
+    ++counts[v];
+    per_scan.emplace_back(slam::to_string(static_cast<slam::ScanOutcome>(v)));
+  }
+  nlohmann::json by_outcome = nlohmann::json::object();
+  for (int k = 0; k < 5; ++k) by_outcome[slam::to_string(static_cast<slam::ScanOutcome>(k))] = counts[k];
+  const auto& c = counts;
+  nlohmann::json summary = {
+      {"log", o.log},
+      {"scans", outcomes.size()},
+      {"nodes", st.nodes},
+      {"seconds", wall},
+      {"seconds_by_stage",
+       {{"rules", rules_s},
+        {"read", read_s},
+        {"front_end", front_s},
+        {"back_end_wait", finish_s},
+        {"map", map_s},
+        {"state", state_s},
+        {"write", wall - rules_s - read_s - front_s - finish_s - map_s - state_s}}},
+      {"scans_per_second", rate},
+      {"log_span_seconds", span},
+      {"real_time_factor", span / wall},
+      {"match_us",
+       {{"p50", percentile(match_us, 0.5)},
+        {"p90", percentile(match_us, 0.9)},
+        {"p99", percentile(match_us, 0.99)}}},
+      {"outcomes", by_outcome},
+      {"degenerate", c[static_cast<int>(slam::ScanOutcome::kDegenerate)]},
+      {"failed", c[static_cast<int>(slam::ScanOutcome::kFailed)]},
+      {"no_points", c[static_cast<int>(slam::ScanOutcome::kNoPoints)]},
+      {"odometry_rejected", st.odometry_rejected},
+      {"stamps_backwards", st.stamps_backwards},
+      {"per_scan", per_scan},
+      {"odometry", o.no_odometry ? std::string("not used") : rules.odometry_source},
+      {"no_return_m", rules.no_return},
+      {"bad_lines", reader.problems().size()},
+      {"map_cells", {map.width(), map.height()}},
+      {"png", png_written},
+      {"memory_bytes", st.memory_bytes},
+      {"resumed_from", o.resume},
+      {"saved_state", o.save_state},
+      {"config", o.config.empty() ? (o.resume.empty() ? "defaults" : "saved state's") : o.config}};
+  summary["back_end"] = {{"nodes_received", b.nodes_received},
+                         {"nodes_refused", b.nodes_refused},
+                         {"max_nodes_waiting", b.max_nodes_waiting},
+                         {"max_seconds_behind", b.max_seconds_behind},
+                         {"worker_seconds", b.worker_seconds},
+                         {"wait_seconds", b.wait_seconds},
+                         {"submaps", b.submaps},
+                         {"trimmed_submaps", b.trimmed_submaps},
+                         {"trimmed_nodes", b.trimmed_nodes},
+                         {"graph_nodes", b.nodes},
+                         {"graph_edges", b.edges},
+                         {"optimisations", b.optimisations},
+                         {"global_optimisations", b.global_optimisations},
+                         {"largest_optimisation_nodes", b.largest_optimisation_nodes},
+                         {"optimisation_seconds", b.optimisation_seconds},
+                         {"final_optimisation_seconds", b.final_optimisation_seconds},
+                         {"error", b.error}};
+  summary["loop_closure"] = {{"enabled", config.loop_closure.enabled},
+                             {"searches", b.searches},
+                             {"wide_searches", b.wide_searches},
+                             {"found", b.found},
+                             {"accepted", b.accepted},
+                             {"rejected", b.rejected},
+                             {"down_weighted", b.down_weighted},
+                             {"budget_skips", b.budget_skips},
+                             {"search_seconds", b.search_seconds}};
+  if (!b.error.empty()) std::cerr << "nlocsm slam: " << b.error << "\n";
   // Paths need not be UTF-8: replace what is not, rather than fail at the last step.
   std::ofstream(fs::path(o.out) / "summary.json")
       << summary.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   if (!o.quiet) {
-    std::string closures = "off";
-    if (back_end) {
-      const slam::BackEndStats& b = back_end->stats();
-      closures = std::to_string(b.accepted) + " accepted, " + std::to_string(b.rejected) +
-                 " rejected of " + std::to_string(b.searches) + " searches";
-    }
-    std::fprintf(stderr,
-                 "nlocsm slam: %zu scans in %.2f s (%.0f scans/s, %.0fx real time): matched %d, "
-                 "degenerate %d, failed %d, no points %d; odometry: %s; loop closures: %s; "
-                 "outputs in %s\n",
-                 input.scans.size(), wall, rate, span / wall, counts["matched"],
-                 counts["degenerate"], counts["failed"], counts["no_points"],
-                 input.odometry_source.c_str(), closures.c_str(), o.out.c_str());
+    const std::string closures =
+        config.loop_closure.enabled
+            ? std::to_string(b.accepted) + " accepted, " + std::to_string(b.rejected) +
+                  " rejected of " + std::to_string(b.searches) + " searches"
+            : std::string("off");
+    std::fprintf(
+        stderr,
+        "nlocsm slam: %zu scans in %.2f s (%.0f scans/s, %.0fx real time), %zu nodes: matched "
+        "%zu, degenerate %zu, failed %zu, no points %zu; stamps backwards %zu; odometry: %s; "
+        "loop closures: %s; back end at most %zu nodes / %.2f s behind; outputs in %s\n",
+        outcomes.size(), wall, rate, span / wall, st.nodes,
+        c[static_cast<int>(slam::ScanOutcome::kMatched)],
+        c[static_cast<int>(slam::ScanOutcome::kDegenerate)],
+        c[static_cast<int>(slam::ScanOutcome::kFailed)],
+        c[static_cast<int>(slam::ScanOutcome::kNoPoints)], st.stamps_backwards,
+        o.no_odometry ? "not used" : rules.odometry_source.c_str(), closures.c_str(),
+        b.max_nodes_waiting, b.max_seconds_behind, o.out.c_str());
   }
   return 0;
 }
@@ -245,16 +357,23 @@ void add_slam_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<SlamOptions>();
   CLI::App* cmd = app.add_subcommand(
       "slam",
-      "2D SLAM on a Carmen log (plain or gzip) with NLO-CSM as the scan matcher; writes "
-      "trajectory.txt, map.yaml + map.pgm, map.png and summary.json into --out");
+      "2D SLAM on a Carmen log (plain or gzip) with NLO-CSM as the scan matcher, scan by scan; "
+      "writes trajectory.txt, trajectory-stamp.txt, map.yaml + map.pgm, map.png and "
+      "summary.json into --out");
   cmd->add_option("log", opts->log, "Carmen log (FLASER / ROBOTLASER1, ODOM, PARAM)");
   cmd->add_option("--out,-o", opts->out, "Output folder (default slam-out)");
   cmd->add_option("--config", opts->config, "YAML with any of the parameters of --print-config")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--save-state", opts->save_state,
+                  "Save the session (map, graph, configuration) to this file at the end");
+  cmd->add_option("--resume", opts->resume,
+                  "Continue a saved session: its map and graph, the robot starting where it "
+                  "ended; its configuration unless --config is given")
+      ->check(CLI::ExistingFile);
   cmd->add_flag("--no-odometry", opts->no_odometry,
                 "Ignore the log's odometry: predict from the previous motion");
   cmd->add_flag("--no-loop-closure", opts->no_loop_closure,
-                "The front end alone: no loop closure, no pose graph");
+                "No loop closure: the front end's poses, the graph only trims");
   cmd->add_flag("--quiet,-q", opts->quiet, "No progress bar, no summary line");
   cmd->add_flag("--print-config", opts->print_config,
                 "Print every parameter (the defaults, or --config's) as YAML and exit");

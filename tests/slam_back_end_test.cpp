@@ -32,8 +32,7 @@ std::uint64_t test_seed(std::uint64_t fallback) {
 struct DriftingRun {
   std::vector<Pose2D> truth;
   std::vector<Pose2D> drifted;
-  std::vector<ScanResult> results;
-  std::vector<PointScan> scans;
+  std::vector<NodeJob> jobs;  // every scan a node
 };
 
 // Heading drift of `bias` rad per scan plus noise: the front end's error on a long loop.
@@ -52,7 +51,7 @@ DriftingRun drive_with_drift(const SlamConfig& config, double bias, std::uint64_
   static const OccupancyUpdateTable table(config.grid);
   std::deque<std::shared_ptr<Submap>> active;
   int started = 0;
-  const int n = config.submaps.scans_per_submap;
+  const int n = config.submaps.nodes_per_submap;
   for (std::size_t k = 0; k < run.truth.size(); ++k) {
     if (k == 0) {
       run.drifted.push_back(run.truth[0]);
@@ -64,33 +63,48 @@ DriftingRun drive_with_drift(const SlamConfig& config, double bias, std::uint64_
       run.drifted.push_back((run.drifted.back() * inc).normalized());
     }
     PointScan scan = world.simulate_scan(run.truth[k], laser, &rng);
-    ScanResult r;
-    r.pose = run.drifted.back();
+    NodeJob job;
+    job.id = static_cast<std::int64_t>(k);
+    job.stamp = static_cast<double>(k);
+    job.pose = run.drifted.back();
     if (active.empty() || active.back()->scans() >= n) {
       active.push_back(std::make_shared<Submap>(config.grid, config.match, table));
       ++started;
     }
     PointScan hits;
-    for (const auto& p : scan) hits.push_back(r.pose.transform(p));
-    for (auto& s : active) s->insert({r.pose.x, r.pose.y}, hits);
-    r.submap_count = static_cast<int>(active.size());
-    r.submap_first = started - r.submap_count;
+    for (const auto& p : scan) hits.push_back(job.pose.transform(p));
+    for (auto& s : active) s->insert({job.pose.x, job.pose.y}, hits);
+    job.submap_count = static_cast<int>(active.size());
+    job.submap_first = started - job.submap_count;
     if (active.size() > 1 && active.front()->scans() >= 2 * n) {
-      r.finished_submap = std::move(active.front());
-      r.finished_submap_id = r.submap_first;
+      job.finished = std::move(active.front());
+      job.finished_id = job.submap_first;
       active.pop_front();
     }
-    run.results.push_back(std::move(r));
-    run.scans.push_back(std::move(scan));
+    job.robot_points = std::make_shared<const PointScan>(std::move(scan));
+    run.jobs.push_back(std::move(job));
   }
   return run;
 }
 
 SlamConfig test_config() {
   SlamConfig c;
-  c.submaps.scans_per_submap = 15;  // a 24 m floor: a submap every ~4 m of travel
+  c.submaps.nodes_per_submap = 15;  // a 24 m floor: a submap every ~4 m of travel
   c.loop_closure.linear_window_m = 2.0;
   return c;
+}
+
+// Every node's pose as the back end published it last.
+std::vector<Pose2D> node_poses(const SlamBackEnd& back_end) {
+  std::vector<Pose2D> out;
+  for (const auto& n : back_end.snapshot()->nodes) out.push_back(n.pose);
+  return out;
+}
+
+std::vector<Pose2D> run_back_end(SlamBackEnd& back_end, const DriftingRun& run) {
+  for (const NodeJob& job : run.jobs) EXPECT_TRUE(back_end.add_node(job));
+  back_end.finish();
+  return node_poses(back_end);
 }
 
 double end_error(const std::vector<Pose2D>& poses, const std::vector<Pose2D>& truth) {
@@ -103,14 +117,13 @@ TEST(SlamBackEnd, ClosesTheLoopOfADriftingFrontEnd) {
   const SlamConfig config = test_config();
   // 0.02 deg per scan: about 1 m off at the end of the ~60 m loop.
   const DriftingRun run = drive_with_drift(config, 0.02 * testing::kPi / 180, seed);
-  SlamBackEnd back_end(config, Pose2D{});
-  for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
-  const std::vector<Pose2D> poses = back_end.finish();
+  SlamBackEnd back_end(config);
+  const std::vector<Pose2D> poses = run_back_end(back_end, run);
   ASSERT_EQ(poses.size(), run.truth.size());
   ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
   const double before = end_error(run.drifted, run.truth);
   const double after = end_error(poses, run.truth);
-  const BackEndStats& stats = back_end.stats();
+  const BackEndStats stats = back_end.stats();
   std::cout << "end-point error: front end " << before << " m, with loop closure " << after
             << " m; closures " << stats.accepted << " of " << stats.searches << " searches\n";
   ASSERT_GT(before, 0.5) << "the test's drift must be large for the test to mean anything";
@@ -137,12 +150,13 @@ TEST(SlamBackEnd, IsDeterministicHoweverTheThreadsAreScheduled) {
   const DriftingRun run = drive_with_drift(config, 0.02 * testing::kPi / 180, 7);
   std::vector<std::vector<Pose2D>> results;
   for (int pass = 0; pass < 2; ++pass) {
-    SlamBackEnd back_end(config, Pose2D{});
-    for (std::size_t k = 0; k < run.results.size(); ++k) {
-      back_end.add_scan(run.results[k], run.scans[k]);
+    SlamBackEnd back_end(config);
+    for (std::size_t k = 0; k < run.jobs.size(); ++k) {
+      ASSERT_TRUE(back_end.add_node(run.jobs[k]));
       if (pass == 1 && k % 20 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    results.push_back(back_end.finish());
+    back_end.finish();
+    results.push_back(node_poses(back_end));
     ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
     ASSERT_GT(back_end.stats().accepted, 0u);
   }
@@ -158,9 +172,8 @@ TEST(SlamBackEnd, WithoutClosuresKeepsTheFrontEndsPoses) {
   SlamConfig config = test_config();
   config.loop_closure.enabled = false;
   const DriftingRun run = drive_with_drift(config, 0.02 * testing::kPi / 180, 3);
-  SlamBackEnd back_end(config, Pose2D{});
-  for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
-  const std::vector<Pose2D> poses = back_end.finish();
+  SlamBackEnd back_end(config);
+  const std::vector<Pose2D> poses = run_back_end(back_end, run);
   ASSERT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
   EXPECT_EQ(back_end.stats().searches, 0u);
   // The graph of front-end edges alone is consistent: its optimum is the input.
@@ -176,8 +189,8 @@ TEST(SlamBackEnd, CanBeAbandonedWithScansQueued) {
   const DriftingRun run = drive_with_drift(config, 0.0, 9);
   const auto t0 = std::chrono::steady_clock::now();
   {
-    SlamBackEnd back_end(config, Pose2D{});
-    for (std::size_t k = 0; k < run.results.size(); ++k) back_end.add_scan(run.results[k], run.scans[k]);
+    SlamBackEnd back_end(config);
+    for (const NodeJob& job : run.jobs) EXPECT_TRUE(back_end.add_node(job));
   }
   std::cout << "abandoned in "
             << std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()

@@ -206,17 +206,29 @@ TEST_F(SlamCommand, LoopClosureIsReportedAndCanBeTurnedOff) {
   ASSERT_EQ(run("slam " + p.string() + " -q --out " + (dir / "on").string()).code, 0);
   const json on = json::parse(slurp(dir / "on" / "summary.json"));
   const json& lc = on["loop_closure"];
+  const json& be = on["back_end"];
   EXPECT_TRUE(lc["enabled"].get<bool>());
   // Every field the README names, consistent with each other.
-  for (const char* key : {"searches", "found", "accepted", "rejected", "down_weighted",
-                          "optimisations", "optimisation_seconds", "final_optimisation_seconds",
-                          "search_seconds", "worker_seconds", "wait_seconds", "graph_nodes",
-                          "graph_edges"}) {
+  for (const char* key : {"searches", "wide_searches", "found", "accepted", "rejected",
+                          "down_weighted", "budget_skips", "search_seconds"}) {
     EXPECT_TRUE(lc.contains(key)) << key;
   }
+  for (const char* key :
+       {"nodes_received", "nodes_refused", "max_nodes_waiting", "max_seconds_behind",
+        "worker_seconds", "wait_seconds", "submaps", "trimmed_submaps", "trimmed_nodes",
+        "graph_nodes", "graph_edges", "optimisations", "global_optimisations",
+        "largest_optimisation_nodes", "optimisation_seconds", "final_optimisation_seconds",
+        "error"}) {
+    EXPECT_TRUE(be.contains(key)) << key;
+  }
   EXPECT_EQ(lc["found"].get<int>(), lc["accepted"].get<int>() + lc["rejected"].get<int>());
-  EXPECT_GE(lc["optimisations"].get<int>(), 1);
-  EXPECT_GE(lc["graph_nodes"].get<std::size_t>(), log.truth.size());
+  EXPECT_GE(be["optimisations"].get<int>(), 1);
+  // Every node reached the graph (none refused, none trimmed on one pass of a small floor),
+  // with a node for each of its submaps.
+  EXPECT_EQ(be["nodes_received"].get<std::size_t>(), on["nodes"].get<std::size_t>());
+  EXPECT_EQ(be["nodes_refused"].get<std::size_t>(), 0u);
+  EXPECT_EQ(be["graph_nodes"].get<std::size_t>(),
+            on["nodes"].get<std::size_t>() + be["submaps"].get<std::size_t>());
   EXPECT_EQ(read_table(dir / "on" / "trajectory.txt").size(), log.truth.size());
 
   ASSERT_EQ(run("slam " + p.string() + " -q --no-loop-closure --out " + (dir / "off").string())
@@ -224,7 +236,7 @@ TEST_F(SlamCommand, LoopClosureIsReportedAndCanBeTurnedOff) {
             0);
   const json off = json::parse(slurp(dir / "off" / "summary.json"));
   EXPECT_FALSE(off["loop_closure"]["enabled"].get<bool>());
-  EXPECT_FALSE(off["loop_closure"].contains("searches"));
+  EXPECT_EQ(off["loop_closure"]["searches"].get<int>(), 0);
 }
 
 TEST_F(SlamCommand, QuietPrintsNothing) {
@@ -236,12 +248,12 @@ TEST_F(SlamCommand, QuietPrintsNothing) {
 
 TEST_F(SlamCommand, ConfigRoundTripsThroughPrintConfig) {
   const fs::path cfg =
-      write("c.yaml", "grid:\n  resolution_m: 0.1\nsubmaps:\n  scans_per_submap: 7\n");
+      write("c.yaml", "grid:\n  resolution_m: 0.1\nsubmaps:\n  nodes_per_submap: 7\n");
   const fs::path dumped = dir / "dumped.yaml";
   ASSERT_EQ(run("slam --config " + cfg.string() + " --print-config > " + dumped.string()).code, 0);
   const slam::SlamConfig c = io::read_slam_config(dumped);
   EXPECT_EQ(c.grid.resolution_m, 0.1);
-  EXPECT_EQ(c.submaps.scans_per_submap, 7);
+  EXPECT_EQ(c.submaps.nodes_per_submap, 7);
   // And the run uses it: the map's cells are 10 cm.
   const fs::path p = write("run.log", log.text);
   ASSERT_EQ(run("slam " + p.string() + " -q --config " + cfg.string() + " --out " +

@@ -50,14 +50,25 @@ std::vector<std::pair<std::string, double>> values(const SlamConfig& c) {
       {"grid.miss_probability", c.grid.miss_probability},
       {"grid.min_probability", c.grid.min_probability},
       {"grid.max_probability", c.grid.max_probability},
-      {"submaps.scans_per_submap", c.submaps.scans_per_submap},
+      {"nodes.min_translation_m", c.nodes.min_translation_m},
+      {"nodes.min_rotation_rad", c.nodes.min_rotation_rad},
+      {"nodes.max_interval_s", c.nodes.max_interval_s},
+      {"submaps.nodes_per_submap", c.submaps.nodes_per_submap},
+      {"trimming.enabled", static_cast<double>(c.trimming.enabled)},
+      {"trimming.cell_m", c.trimming.cell_m},
+      {"trimming.fresh_submaps", c.trimming.fresh_submaps},
+      {"trimming.min_fresh_cells", c.trimming.min_fresh_cells},
       {"loop_closure.enabled", static_cast<double>(c.loop_closure.enabled)},
-      {"loop_closure.scan_stride", static_cast<double>(c.loop_closure.scan_stride)},
+      {"loop_closure.node_stride", static_cast<double>(c.loop_closure.node_stride)},
       {"loop_closure.max_distance_m", c.loop_closure.max_distance_m},
-      {"loop_closure.min_scan_separation", static_cast<double>(c.loop_closure.min_scan_separation)},
+      {"loop_closure.min_node_separation", static_cast<double>(c.loop_closure.min_node_separation)},
       {"loop_closure.linear_window_m", c.loop_closure.linear_window_m},
       {"loop_closure.angular_window_rad", c.loop_closure.angular_window_rad},
-      {"loop_closure.recent_closure_scans", static_cast<double>(c.loop_closure.recent_closure_scans)},
+      {"loop_closure.drift_translation_per_m", c.loop_closure.drift_translation_per_m},
+      {"loop_closure.drift_rotation_per_m", c.loop_closure.drift_rotation_per_m},
+      {"loop_closure.max_linear_window_m", c.loop_closure.max_linear_window_m},
+      {"loop_closure.max_angular_window_rad", c.loop_closure.max_angular_window_rad},
+      {"loop_closure.recent_closure_nodes", static_cast<double>(c.loop_closure.recent_closure_nodes)},
       {"loop_closure.recent_linear_window_m", c.loop_closure.recent_linear_window_m},
       {"loop_closure.recent_angular_window_rad", c.loop_closure.recent_angular_window_rad},
       {"loop_closure.angular_step_rad", c.loop_closure.angular_step_rad},
@@ -66,10 +77,14 @@ std::vector<std::pair<std::string, double>> values(const SlamConfig& c) {
       {"loop_closure.min_score", c.loop_closure.min_score},
       {"loop_closure.max_refinement_cells", c.loop_closure.max_refinement_cells},
       {"loop_closure.consistent_closures", static_cast<double>(c.loop_closure.consistent_closures)},
-      {"loop_closure.consistency_scans", static_cast<double>(c.loop_closure.consistency_scans)},
+      {"loop_closure.consistency_nodes", static_cast<double>(c.loop_closure.consistency_nodes)},
       {"loop_closure.consistency_translation_m", c.loop_closure.consistency_translation_m},
       {"loop_closure.consistency_rotation_rad", c.loop_closure.consistency_rotation_rad},
-      {"pose_graph.optimize_every_scans", static_cast<double>(c.pose_graph.optimize_every_scans)},
+      {"loop_closure.max_submaps_per_node", static_cast<double>(c.loop_closure.max_submaps_per_node)},
+      {"loop_closure.max_older_searches", static_cast<double>(c.loop_closure.max_older_searches)},
+      {"pose_graph.optimize_every_nodes", static_cast<double>(c.pose_graph.optimize_every_nodes)},
+      {"pose_graph.local_window_nodes", static_cast<double>(c.pose_graph.local_window_nodes)},
+      {"pose_graph.global_strain", c.pose_graph.global_strain},
       {"pose_graph.front_end_translation_sigma_m", c.pose_graph.front_end_translation_sigma_m},
       {"pose_graph.front_end_rotation_sigma_rad", c.pose_graph.front_end_rotation_sigma_rad},
       {"pose_graph.submap_translation_sigma_m", c.pose_graph.submap_translation_sigma_m},
@@ -79,6 +94,12 @@ std::vector<std::pair<std::string, double>> values(const SlamConfig& c) {
       {"pose_graph.loop_closure_min_rotation_sigma_rad", c.pose_graph.loop_closure_min_rotation_sigma_rad},
       {"pose_graph.robust_loss_scale", c.pose_graph.robust_loss_scale},
       {"pose_graph.max_iterations", static_cast<double>(c.pose_graph.max_iterations)},
+      {"back_end.queue_capacity", static_cast<double>(c.back_end.queue_capacity)},
+      {"covariance.sigma", c.covariance.sigma},
+      {"covariance.min_translation_sigma_m", c.covariance.min_translation_sigma_m},
+      {"covariance.min_rotation_sigma_rad", c.covariance.min_rotation_sigma_rad},
+      {"covariance.unobserved_sigma_m", c.covariance.unobserved_sigma_m},
+      {"covariance.unobserved_sigma_rad", c.covariance.unobserved_sigma_rad},
       {"match.pool_factor", c.match.pool_factor},
       {"match.cell_exponent", c.match.cell_exponent},
       {"match.max_points", static_cast<double>(c.match.max_points)},
@@ -178,7 +199,16 @@ SlamConfig changed_config() {
   c.grid.miss_probability = 0.45;
   c.grid.min_probability = 0.12;
   c.grid.max_probability = 0.9;
-  c.submaps.scans_per_submap = 17;
+  c.submaps.nodes_per_submap = 17;
+  c.nodes.min_translation_m = 0.45;
+  c.nodes.max_interval_s = 0.0;
+  c.trimming.enabled = false;
+  c.trimming.fresh_submaps = 3;
+  c.loop_closure.drift_translation_per_m = 0.05;
+  c.loop_closure.max_older_searches = 7;
+  c.pose_graph.local_window_nodes = 55;
+  c.back_end.queue_capacity = 99;
+  c.covariance.sigma = 2.5;
   c.match.pool_factor = 6;
   c.match.cell_exponent = 3.0;
   c.match.max_points = 123;
@@ -215,7 +245,16 @@ TEST(SlamConfigIo, DumpParsesBackToTheSameValues) {
                       "grid.miss_probability",
                       "grid.min_probability",
                       "grid.max_probability",
-                      "submaps.scans_per_submap",
+                      "submaps.nodes_per_submap",
+                      "nodes.min_translation_m",
+                      "nodes.max_interval_s",
+                      "trimming.enabled",
+                      "trimming.fresh_submaps",
+                      "loop_closure.drift_translation_per_m",
+                      "loop_closure.max_older_searches",
+                      "pose_graph.local_window_nodes",
+                      "back_end.queue_capacity",
+                      "covariance.sigma",
                       "match.pool_factor",
                       "match.cell_exponent",
                       "match.max_points",
@@ -288,7 +327,7 @@ TEST(SlamConfigIo, WrongTypesAreErrorsNamingTheKey) {
            Case{"grid:\n  resolution_m: abc\n", "grid.resolution_m"},
            Case{"match:\n  pool_factor: 2.5\n", "match.pool_factor"},
            Case{"match:\n  max_points: -5\n", "match.max_points"},  // a size
-           Case{"submaps:\n  scans_per_submap: many\n", "submaps.scans_per_submap"},
+           Case{"submaps:\n  nodes_per_submap: many\n", "submaps.nodes_per_submap"},
            Case{"window:\n  refine_prediction: maybe\n", "window.refine_prediction"},
            Case{"grid:\n  resolution_m: [0.05, 0.1]\n", "grid.resolution_m"},
            Case{"grid:\n  resolution_m:\n", "grid.resolution_m"},  // null
@@ -313,7 +352,7 @@ TEST(SlamConfigIo, RefusedValuesAreErrors) {
            Case{"grid:\n  min_probability: 0.0005\n", "grid"},
            Case{"grid:\n  max_probability: 1.0\n", "grid"},
            Case{"grid:\n  hit_probability: .nan\n", "grid"},
-           Case{"submaps:\n  scans_per_submap: 0\n", "scans_per_submap"},
+           Case{"submaps:\n  nodes_per_submap: 0\n", "nodes_per_submap"},
            Case{"range:\n  min_range_m: 40\n", "min_range_m"},  // above max_range_m
            Case{"window:\n  translation_penalty: -1\n", "translation_penalty"},
            Case{"window:\n  no_odometry_factor: 0.5\n", "no_odometry_factor"},
@@ -357,7 +396,7 @@ TEST_F(SlamConfigFiles, ReadsAFileAndNamesItInErrors) {
   const fs::path good = dir / "slam.yaml", bad = dir / "bad.yaml";
   std::ofstream(good) << dump_slam_config(changed_config());
   expect_same_except(read_slam_config(good), changed_config());
-  std::ofstream(bad) << "submaps:\n  scans_per_submap: 0\n";
+  std::ofstream(bad) << "submaps:\n  nodes_per_submap: 0\n";
   EXPECT_TRUE(contains(error_of([&] { read_slam_config(bad); }), bad.string()));
   const fs::path missing = dir / "missing.yaml";
   EXPECT_TRUE(contains(error_of([&] { read_slam_config(missing); }), missing.string()));

@@ -41,8 +41,11 @@ SlamRun run_slam(const std::string& text, bool use_odometry = true) {
   const io::CarmenSlamInput input = io::carmen_slam_input(log, config, use_odometry);
   slam::SlamFrontEnd fe(config, input.laser_mount);
   SlamRun run;
-  for (const auto& s : input.scans) run.outcomes.push_back(fe.add_scan(s).outcome);
-  run.poses = fe.poses();
+  for (const auto& s : input.scans) {
+    const slam::ScanResult r = fe.add_scan(s);
+    run.outcomes.push_back(r.outcome);
+    run.poses.push_back(r.pose);
+  }
   run.odometry_source = input.odometry_source;
   return run;
 }
@@ -221,7 +224,11 @@ TEST(SlamBadInput, EmptyScansGlitchesAndNaNsKeepThePrediction) {
   input.scans[35].odometry.reset();  // no odometry: the previous motion
   slam::SlamFrontEnd fe(config, input.laser_mount);
   std::vector<slam::ScanResult> results;
-  for (const auto& s : input.scans) results.push_back(fe.add_scan(s));
+  std::vector<Pose2D> poses;
+  for (const auto& s : input.scans) {
+    results.push_back(fe.add_scan(s));
+    poses.push_back(results.back().pose);
+  }
   EXPECT_EQ(results[10].outcome, slam::ScanOutcome::kNoPoints);
   EXPECT_EQ(results[10].pose.x, results[10].predicted.x);
   EXPECT_TRUE(results[20].odometry_rejected);
@@ -231,14 +238,18 @@ TEST(SlamBadInput, EmptyScansGlitchesAndNaNsKeepThePrediction) {
   EXPECT_EQ(results[30].pose.theta, results[30].predicted.theta);
   EXPECT_FALSE(results[35].odometry_rejected);
   EXPECT_EQ(results[35].outcome, slam::ScanOutcome::kMatched);
-  for (const auto& p : fe.poses()) ASSERT_TRUE(p.is_finite());
+  for (const auto& p : poses) ASSERT_TRUE(p.is_finite());
   // The glitches cost at most a cell or so: the run stays on the truth.
-  const Errors e = errors(log.truth, fe.poses());
+  const Errors e = errors(log.truth, poses);
   print("slam with bad scans", e);
   EXPECT_LT(e.max_abs, 4 * kCell + 0.01 * path_length(log.truth));
-  const ProbabilityGrid map = fe.render_map();
-  EXPECT_GT(map.width(), 0);
-  EXPECT_LT(map.width() * 0.05, 40.0);  // the absurd jump did not stretch the map
+  // The absurd jump did not stretch the map: the submaps hold the 24 m x 14 m floor and their
+  // margins (10 m a side at most).
+  ASSERT_FALSE(fe.active_submaps().empty());
+  for (const auto& submap : fe.active_submaps()) {
+    EXPECT_LT(submap->width() * 0.05, 24.0 + 2 * 10.0 + 30.0);
+    EXPECT_LT(submap->height() * 0.05, 14.0 + 2 * 10.0 + 30.0);
+  }
 }
 
 TEST(SlamFrontEnd, RefusesABadConfig) {
@@ -278,13 +289,18 @@ TEST(SlamFrontEnd, MapStartsAtTheFirstScanWithPoints) {
   input.scans[1].points.clear();
   slam::SlamFrontEnd fe(config, input.laser_mount);
   std::vector<slam::ScanOutcome> outcomes;
-  for (const auto& s : input.scans) outcomes.push_back(fe.add_scan(s).outcome);
+  std::vector<Pose2D> poses;
+  for (const auto& s : input.scans) {
+    const slam::ScanResult r = fe.add_scan(s);
+    outcomes.push_back(r.outcome);
+    poses.push_back(r.pose);
+  }
   EXPECT_EQ(outcomes[0], slam::ScanOutcome::kNoPoints);
   EXPECT_EQ(outcomes[1], slam::ScanOutcome::kNoPoints);
   EXPECT_EQ(outcomes[2], slam::ScanOutcome::kFirst);
   EXPECT_EQ(outcomes[3], slam::ScanOutcome::kMatched);
   // Scan 2 sits where odometry put it; the run stays within the bounds after it.
-  const Errors e = errors(log.truth, fe.poses());
+  const Errors e = errors(log.truth, poses);
   print("slam from scan 2", e);
   EXPECT_LT(e.mean_t, kCell / 4);
 }
@@ -315,8 +331,9 @@ TEST(SlamOdometry, OneBrokenRestartLineKeepsTheOdomChain) {
   EXPECT_FALSE(input.scans[10].odometry.has_value());
   EXPECT_TRUE(input.scans[11].odometry.has_value());
   slam::SlamFrontEnd fe(config, input.laser_mount);
-  for (const auto& s : input.scans) fe.add_scan(s);
-  expect_within_bounds(errors(log.truth, fe.poses()), path_length(log.truth));
+  std::vector<Pose2D> poses;
+  for (const auto& s : input.scans) poses.push_back(fe.add_scan(s).pose);
+  expect_within_bounds(errors(log.truth, poses), path_length(log.truth));
 }
 
 }  // namespace

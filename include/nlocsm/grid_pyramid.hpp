@@ -38,6 +38,8 @@ class GridLevel {
   int width() const { return width_; }
   int height() const { return height_; }
   int stride() const { return stride_; }
+  /// Bytes of the cells, border included.
+  std::size_t memory_bytes() const { return cells_.capacity(); }
   /// Largest cell value as a probability (of a level that set() changes: the largest ever set).
   float peak() const { return static_cast<float>(peak_) / ProbabilityGrid::kCellScale; }
 

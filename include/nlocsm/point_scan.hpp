@@ -25,6 +25,8 @@ struct LaserScanGeometry {
 /// Non-finite geometry yields an empty scan.
 PointScan points_from_ranges(const LaserScanGeometry& geometry,
                              std::span<const std::optional<double>> ranges);
+/// The same with NaN (or inf) as the missing reading, as sensor_msgs/LaserScan has it.
+PointScan points_from_ranges(const LaserScanGeometry& geometry, std::span<const double> ranges);
 
 /// What `prepare_scan` kept and dropped.
 struct ScanPreparation {

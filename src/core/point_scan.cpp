@@ -4,8 +4,13 @@
 
 namespace nlocsm {
 
-PointScan points_from_ranges(const LaserScanGeometry& g,
-                             std::span<const std::optional<double>> ranges) {
+namespace {
+
+double reading(const std::optional<double>& r) { return r ? *r : NAN; }
+double reading(double r) { return r; }
+
+template <typename Range>
+PointScan points_of(const LaserScanGeometry& g, std::span<const Range> ranges) {
   PointScan out;
   if (!std::isfinite(g.angle_min) || !std::isfinite(g.angle_increment) ||
       !std::isfinite(g.range_min) || !std::isfinite(g.range_max)) {
@@ -13,14 +18,24 @@ PointScan points_from_ranges(const LaserScanGeometry& g,
   }
   out.reserve(ranges.size());
   for (std::size_t i = 0; i < ranges.size(); ++i) {
-    if (!ranges[i]) continue;
-    const double r = *ranges[i];
+    const double r = reading(ranges[i]);
     if (!std::isfinite(r) || r < g.range_min || r > g.range_max || r <= 0.0) continue;
     const double a = g.angle_min + static_cast<double>(i) * g.angle_increment;
     if (!std::isfinite(a)) continue;  // finite geometry, but the angle overflowed
     out.emplace_back(r * std::cos(a), r * std::sin(a));
   }
   return out;
+}
+
+}  // namespace
+
+PointScan points_from_ranges(const LaserScanGeometry& g,
+                             std::span<const std::optional<double>> ranges) {
+  return points_of(g, ranges);
+}
+
+PointScan points_from_ranges(const LaserScanGeometry& g, std::span<const double> ranges) {
+  return points_of(g, ranges);
 }
 
 void prepare_scan(const PointScan& raw, double max_range_m, std::size_t max_points,

@@ -76,7 +76,8 @@ CarmenScan parse_flaser(const std::vector<std::string_view>& t) {
   const std::size_t rest = 2 + static_cast<std::size_t>(n);
   // rest .. rest + 2: the corrected pose, never read (a log may hold "nan" there).
   s.odometry = pose_at(t, rest + 3, "FLASER odometry");
-  s.timestamp = number(t.size() > rest + 8 ? t[rest + 8] : t[rest + 6], "FLASER timestamp");
+  s.ipc_timestamp = number(t[rest + 6], "FLASER timestamp");
+  s.timestamp = t.size() > rest + 8 ? number(t[rest + 8], "FLASER timestamp") : s.ipc_timestamp;
   return s;
 }
 
@@ -103,7 +104,9 @@ CarmenScan parse_robotlaser(const std::vector<std::string_view>& t) {
   const Pose2D laser = pose_at(t, rest, "ROBOTLASER1 laser pose");
   s.odometry = pose_at(t, rest + 3, "ROBOTLASER1 robot pose");
   s.laser_mount = (s.odometry.inverse() * laser).normalized();
-  s.timestamp = number(t.size() > rest + 13 ? t[rest + 13] : t[rest + 11], "ROBOTLASER1 timestamp");
+  s.ipc_timestamp = number(t[rest + 11], "ROBOTLASER1 timestamp");
+  s.timestamp =
+      t.size() > rest + 13 ? number(t[rest + 13], "ROBOTLASER1 timestamp") : s.ipc_timestamp;
   return s;
 }
 
@@ -118,138 +121,276 @@ void carmen_flaser_layout(int n, double& angle_min, double& angle_increment) {
   angle_increment = n % 2 == 1 ? std::numbers::pi / (n - 1) : std::numbers::pi / n;
 }
 
+namespace {
+
+// What one line of a log holds.
+enum class LineKind { kNothing, kScan, kOdom, kParam };
+
+// Parses one line; throws Bad on a malformed message.
+LineKind parse_line(std::string_view line, CarmenScan& scan, Pose2D& odom,
+                    std::pair<std::string, std::string>& param) {
+  const auto t = split(line);
+  if (t.empty() || t[0].front() == '#') return LineKind::kNothing;
+  if (t[0] == "FLASER" || t[0] == "ROBOTLASER1") {
+    scan = t[0] == "FLASER" ? parse_flaser(t) : parse_robotlaser(t);
+    return LineKind::kScan;
+  }
+  if (t[0] == "ODOM") {
+    need(t, 4, "ODOM");
+    odom = pose_at(t, 1, "ODOM pose");
+    return LineKind::kOdom;
+  }
+  if (t[0] == "PARAM") {
+    need(t, 3, "PARAM");
+    param = {std::string(t[1]), std::string(t[2])};
+    return LineKind::kParam;
+  }
+  return LineKind::kNothing;
+}
+
+// Feeds one line to the state both readers keep; true when it completed a scan.
+bool take_line(std::string_view line, int line_no, const std::string& name, CarmenScan& scan,
+               std::vector<Pose2D>& pending, std::map<std::string, std::string>& params,
+               std::vector<std::string>& problems) {
+  Pose2D odom;
+  std::pair<std::string, std::string> param;
+  try {
+    switch (parse_line(line, scan, odom, param)) {
+      case LineKind::kScan:
+        scan.line = line_no;
+        return true;
+      case LineKind::kOdom:
+        pending.push_back(odom);
+        break;
+      case LineKind::kParam:
+        params[param.first] = param.second;
+        break;
+      case LineKind::kNothing:
+        break;
+    }
+  } catch (const Bad& b) {
+    problems.push_back(name + ":" + std::to_string(line_no) + ": " + b.what);
+  }
+  return false;
+}
+
+}  // namespace
+
 CarmenLog parse_carmen_log(std::istream& in, const std::string& name) {
   CarmenLog log;
   std::vector<Pose2D> pending;
   std::string line;
   int line_no = 0;
+  CarmenScan scan;
   while (std::getline(in, line)) {
     ++line_no;
-    const auto t = split(line);
-    if (t.empty() || t[0].front() == '#') continue;
-    try {
-      if (t[0] == "FLASER" || t[0] == "ROBOTLASER1") {
-        CarmenScan s = t[0] == "FLASER" ? parse_flaser(t) : parse_robotlaser(t);
-        s.line = line_no;
-        log.scans.push_back(std::move(s));
-        log.odom_between.push_back(std::move(pending));
-        pending.clear();
-      } else if (t[0] == "ODOM") {
-        need(t, 4, "ODOM");
-        pending.push_back(pose_at(t, 1, "ODOM pose"));
-      } else if (t[0] == "PARAM") {
-        need(t, 3, "PARAM");
-        log.params[std::string(t[1])] = std::string(t[2]);
-      }
-    } catch (const Bad& b) {
-      log.problems.push_back(name + ":" + std::to_string(line_no) + ": " + b.what);
+    if (take_line(line, line_no, name, scan, pending, log.params, log.problems)) {
+      log.scans.push_back(std::move(scan));
+      log.odom_between.push_back(std::move(pending));
+      pending.clear();
     }
   }
   log.lines = static_cast<std::size_t>(line_no);
   return log;
 }
 
-CarmenLog read_carmen_log(const std::filesystem::path& path) {
+CarmenLogReader::CarmenLogReader(const std::filesystem::path& path) : path_(path.string()) {
   // zlib reads gzip and plain files alike.
   gzFile f = gzopen(path.c_str(), "rb");
-  if (!f) throw std::runtime_error(path.string() + ": cannot open");
+  if (!f) throw std::runtime_error(path_ + ": cannot open");
   gzbuffer(f, 1 << 17);
-  std::string text;
-  char buf[1 << 16];
+  file_ = f;
+}
+
+CarmenLogReader::~CarmenLogReader() {
+  if (file_) gzclose(static_cast<gzFile>(file_));
+}
+
+bool CarmenLogReader::read_line(std::string& line) {
   for (;;) {
-    const int n = gzread(f, buf, sizeof buf);
-    if (n < 0) {
-      int err = 0;
-      const std::string msg = gzerror(f, &err);
-      gzclose(f);
-      throw std::runtime_error(path.string() + ": cannot read: " + msg);
+    const std::size_t end = buffer_.find('\n', at_);
+    if (end != std::string::npos) {
+      line.assign(buffer_, at_, end - at_);
+      at_ = end + 1;
+      return true;
     }
-    if (n == 0) break;
-    text.append(buf, static_cast<std::size_t>(n));
+    if (eof_) {
+      if (at_ >= buffer_.size()) return false;
+      line.assign(buffer_, at_, std::string::npos);  // a last line without its newline
+      at_ = buffer_.size();
+      return true;
+    }
+    buffer_.erase(0, at_);
+    at_ = 0;
+    char chunk[1 << 16];
+    const int n = gzread(static_cast<gzFile>(file_), chunk, sizeof chunk);
+    if (n > 0) {
+      buffer_.append(chunk, static_cast<std::size_t>(n));
+      continue;
+    }
+    int err = 0;
+    const char* msg = gzerror(static_cast<gzFile>(file_), &err);
+    const std::string message = msg ? msg : "";
+    eof_ = true;
+    // Z_BUF_ERROR: the gzip stream ends early (a file cut short). What came before is used, and
+    // the cut is a problem like a bad line, so that a shortened log is never taken for complete.
+    if (n < 0 || (err != Z_OK && err != Z_BUF_ERROR)) {
+      throw std::runtime_error(path_ + ": cannot read: " + message);
+    }
+    if (err == Z_BUF_ERROR) {
+      // The line the cut went through may still parse (a number cut short is a number): drop it.
+      buffer_.clear();
+      at_ = 0;
+      problems_.push_back(path_ + ":" + std::to_string(line_no_ + 1) +
+                          ": the gzip stream is cut short here (" + message +
+                          "); the rest of the log is missing");
+    }
   }
-  int err = 0;
-  const char* msg = gzerror(f, &err);
-  const std::string message = msg ? msg : "";
-  gzclose(f);
-  // Z_BUF_ERROR: the gzip stream ends early (a file cut short). What came before is used, and
-  // the cut is a problem like a bad line, so that a shortened log is never taken for complete.
-  if (err != Z_OK && err != Z_BUF_ERROR) {
-    throw std::runtime_error(path.string() + ": " + message);
+}
+
+bool CarmenLogReader::next(CarmenScan& scan, std::vector<Pose2D>& odom_before) {
+  std::string line;
+  while (read_line(line)) {
+    ++line_no_;
+    if (take_line(line, line_no_, path_, scan, pending_, params_, problems_)) {
+      odom_before = std::move(pending_);
+      pending_.clear();
+      return true;
+    }
   }
-  if (err == Z_BUF_ERROR) {
-    // The line the cut went through may still parse (a number cut short is a number): drop it.
-    const std::size_t end = text.rfind('\n');
-    text.resize(end == std::string::npos ? 0 : end + 1);
+  return false;
+}
+
+CarmenLog read_carmen_log(const std::filesystem::path& path) {
+  CarmenLogReader reader(path);
+  CarmenLog log;
+  CarmenScan scan;
+  std::vector<Pose2D> odom;
+  while (reader.next(scan, odom)) {
+    log.scans.push_back(std::move(scan));
+    log.odom_between.push_back(std::move(odom));
   }
-  std::istringstream in(std::move(text));
-  CarmenLog log = parse_carmen_log(in, path.string());
-  if (err == Z_BUF_ERROR) {
-    log.problems.push_back(path.string() + ":" + std::to_string(log.lines + 1) +
-                           ": the gzip stream is cut short here (" + message +
-                           "); the rest of the log is missing");
-  }
+  log.params = reader.params();
+  log.problems = reader.problems();
+  log.lines = reader.lines();
   return log;
 }
 
-double carmen_no_return_threshold(const CarmenLog& log) {
-  double top = -INFINITY;
-  for (const auto& s : log.scans) {
-    for (double r : s.ranges) top = std::max(top, r);
+void NoReturnDetector::add(double r) {
+  // Millimetre bins of the readings near the top (the rule of common.py). Keys are whole
+  // millimetres as doubles: an integer key would overflow for absurd readings.
+  if (r > top_) {
+    top_ = r;
+    const double floor = 0.98 * std::round(top_ * 1000.0) / 1000.0;
+    while (!counts_.empty() && counts_.begin()->first / 1000.0 < floor) counts_.erase(counts_.begin());
   }
-  if (!std::isfinite(top)) return INFINITY;
-  // Millimetre bins of the readings near the top (the rule of common.py).
-  // Keys are whole millimetres as doubles: an integer key would overflow for absurd readings.
-  std::map<double, int> counts;
-  for (const auto& s : log.scans) {
-    for (double r : s.ranges) {
-      const double v = std::round(r * 1000.0);
-      if (v / 1000.0 >= 0.98 * std::round(top * 1000.0) / 1000.0) ++counts[v];
-    }
-  }
+  const double v = std::round(r * 1000.0);
+  if (v / 1000.0 >= 0.98 * std::round(top_ * 1000.0) / 1000.0) ++counts_[v];
+}
+
+double NoReturnDetector::threshold() const {
+  if (!std::isfinite(top_)) return INFINITY;
   int most = 0;
-  for (const auto& [v, c] : counts) most = std::max(most, c);
+  for (const auto& [v, c] : counts_) most = std::max(most, c);
   const double need_count = std::max(5.0, 0.01 * most);
-  for (const auto& [v, c] : counts) {
+  for (const auto& [v, c] : counts_) {
     if (c >= need_count) return v / 1000.0;
   }
-  return top + 1.0;
+  return top_ + 1.0;
+}
+
+namespace {
+
+bool same_pose(const Pose2D& a, const Pose2D& b) {
+  return std::abs(a.x - b.x) < 1e-6 && std::abs(a.y - b.y) < 1e-6 &&
+         std::abs(normalize_angle(a.theta - b.theta)) < 1e-6;
+}
+
+}  // namespace
+
+void CarmenOdometryRule::add(const CarmenScan& scan, const std::vector<Pose2D>& odom_before) {
+  if (have_previous_) {
+    if (!odom_before.empty()) {
+      ++chains_;
+      if (same_pose(odom_before.front(), previous_)) ++restarting_;
+    }
+    moving_ = moving_ || !same_pose(scan.odometry, previous_);
+  }
+  have_previous_ = true;
+  previous_ = scan.odometry;
+}
+
+bool CarmenOdometryRule::chain() const {
+  // Restart mode when nearly every chain restarts (a bad ODOM line must not switch a corrected
+  // log to its odometry fields, which are then the corrected poses).
+  return chains_ > 0 && 10 * restarting_ >= 9 * chains_;
+}
+
+std::string CarmenOdometryRule::source() const {
+  if (chain()) return "ODOM chain";
+  return moving_ ? "scan odometry fields" : "none";
+}
+
+std::optional<Pose2D> CarmenOdometryRule::chain_increment(const Pose2D& previous_fields,
+                                                          const std::vector<Pose2D>& chain) {
+  if (chain.size() >= 2 && same_pose(chain.front(), previous_fields))
+    return (chain.front().inverse() * chain.back()).normalized();
+  return std::nullopt;
+}
+
+CarmenLogRules carmen_log_rules(const std::filesystem::path& path) {
+  CarmenLogReader reader(path);
+  CarmenLogRules rules;
+  NoReturnDetector no_return;
+  CarmenOdometryRule odometry;
+  CarmenScan scan;
+  std::vector<Pose2D> odom;
+  bool mount = false;
+  while (reader.next(scan, odom)) {
+    if (rules.scans == 0) rules.first_stamp = scan.ipc_timestamp;
+    rules.last_stamp = scan.ipc_timestamp;
+    ++rules.scans;
+    for (double r : scan.ranges) no_return.add(r);
+    odometry.add(scan, odom);
+    if (!mount && scan.laser_mount) {
+      // ROBOTLASER1 states its mount; the front end takes one for the whole log: the first.
+      rules.laser_mount = *scan.laser_mount;
+      mount = true;
+    }
+  }
+  rules.no_return = no_return.threshold();
+  rules.odometry_chain = odometry.chain();
+  rules.odometry_source = odometry.source();
+  if (!mount) {
+    CarmenLog params_only;
+    params_only.params = reader.params();
+    rules.laser_mount = carmen_laser_mount(params_only);
+  }
+  return rules;
+}
+
+double carmen_no_return_threshold(const CarmenLog& log) {
+  NoReturnDetector d;
+  for (const auto& s : log.scans) {
+    for (double r : s.ranges) d.add(r);
+  }
+  return d.threshold();
 }
 
 CarmenOdometry carmen_odometry(const CarmenLog& log) {
   CarmenOdometry out;
   out.increments.resize(log.scans.size());
-  const auto& scans = log.scans;
-  auto same = [](const Pose2D& a, const Pose2D& b) {
-    return std::abs(a.x - b.x) < 1e-6 && std::abs(a.y - b.y) < 1e-6 &&
-           std::abs(normalize_angle(a.theta - b.theta)) < 1e-6;
-  };
-  // Restart mode when nearly every chain restarts (a bad ODOM line must not switch a corrected
-  // log to its odometry fields, which are then the corrected poses); in it, a chain that does not
-  // restart gives no increment.
-  std::size_t chains = 0, restarting = 0;
-  bool moving = false;
-  for (std::size_t i = 1; i < scans.size(); ++i) {
-    const auto& chain = log.odom_between[i];
-    if (!chain.empty()) {
-      ++chains;
-      if (same(chain.front(), scans[i - 1].odometry)) ++restarting;
+  CarmenOdometryRule rule;
+  for (std::size_t i = 0; i < log.scans.size(); ++i) rule.add(log.scans[i], log.odom_between[i]);
+  out.source = rule.source();
+  for (std::size_t i = 1; i < log.scans.size(); ++i) {
+    if (rule.chain()) {
+      out.increments[i] =
+          CarmenOdometryRule::chain_increment(log.scans[i - 1].odometry, log.odom_between[i]);
+    } else if (out.source != "none") {
+      out.increments[i] =
+          (log.scans[i - 1].odometry.inverse() * log.scans[i].odometry).normalized();
     }
-    moving = moving || !same(scans[i].odometry, scans[i - 1].odometry);
-  }
-  if (chains > 0 && 10 * restarting >= 9 * chains) {
-    out.source = "ODOM chain";
-    for (std::size_t i = 1; i < scans.size(); ++i) {
-      const auto& chain = log.odom_between[i];
-      if (chain.size() >= 2 && same(chain.front(), scans[i - 1].odometry))
-        out.increments[i] = (chain.front().inverse() * chain.back()).normalized();
-    }
-  } else if (moving) {
-    out.source = "scan odometry fields";
-    for (std::size_t i = 1; i < scans.size(); ++i) {
-      out.increments[i] = (scans[i - 1].odometry.inverse() * scans[i].odometry).normalized();
-    }
-  } else {
-    out.source = "none";
   }
   return out;
 }

@@ -26,8 +26,9 @@ CarmenSlamInput carmen_slam_input(const CarmenLog& log, const slam::SlamConfig& 
     s.points = carmen_points(log.scans[i], config.range.min_range_m, config.range.max_range_m,
                              in.no_return);
     if (i < odometry.increments.size()) s.odometry = odometry.increments[i];
+    s.stamp = log.scans[i].ipc_timestamp;
     in.scans.push_back(std::move(s));
-    in.timestamps.push_back(log.scans[i].timestamp);
+    in.timestamps.push_back(log.scans[i].ipc_timestamp);
   }
   return in;
 }
@@ -37,6 +38,18 @@ void write_trajectory(const std::filesystem::path& path, const std::vector<Pose2
   if (!f) throw std::runtime_error(path.string() + ": cannot write");
   for (std::size_t k = 0; k < poses.size(); ++k) {
     std::fprintf(f, "%zu %.6f %.6f %.6f\n", k, poses[k].x, poses[k].y, poses[k].theta);
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error(path.string() + ": writing failed");
+}
+
+void write_stamped_trajectory(const std::filesystem::path& path, const std::vector<double>& stamps,
+                              const std::vector<Pose2D>& poses) {
+  if (stamps.size() != poses.size())
+    throw std::invalid_argument("write_stamped_trajectory: one stamp per pose is needed");
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path.string() + ": cannot write");
+  for (std::size_t k = 0; k < poses.size(); ++k) {
+    std::fprintf(f, "%.6f %.6f %.6f %.6f\n", stamps[k], poses[k].x, poses[k].y, poses[k].theta);
   }
   if (std::fclose(f) != 0) throw std::runtime_error(path.string() + ": writing failed");
 }

@@ -40,20 +40,21 @@ FrozenSubmap::FrozenSubmap(std::shared_ptr<const Submap> submap) : submap_(std::
   bounds_ = BoundPyramid(submap_->match_map().levels.front());
 }
 
+std::size_t FrozenSubmap::memory_bytes() const {
+  std::size_t bytes = submap_->memory_bytes();
+  for (int h = 0; h <= bounds_.depth(); ++h) bytes += bounds_.level(h).memory_bytes();
+  return bytes;
+}
+
 LoopClosureSearch::LoopClosureSearch(const SlamConfig& config)
     : config_(config.loop_closure),
       resolution_m_(config.grid.resolution_m),
       max_point_range_m_(config.match.max_point_range_m),
-      window_{config.loop_closure.linear_window_m, config.loop_closure.angular_window_rad,
-              config.loop_closure.angular_step_rad},
-      recent_window_{config.loop_closure.recent_linear_window_m,
-                     config.loop_closure.recent_angular_window_rad,
-                     config.loop_closure.angular_step_rad},
       matcher_(refinement_config(config)) {}
 
 LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
                                           const PointScan& robot_points, const Pose2D& guess,
-                                          bool recent) {
+                                          double linear_window_m, double angular_window_rad) {
   LoopClosureMatch out;
   out.pose = guess;
   // The search's points: the matcher's range, fewer of them.
@@ -64,7 +65,8 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
       std::ceil(config_.min_search_score * ProbabilityGrid::kCellScale *
                 static_cast<double>(buffer_.size())));
   const CorrelativeSearchResult found =
-      search_.search(submap.bounds(), buffer_, guess, recent ? recent_window_ : window_,
+      search_.search(submap.bounds(), buffer_, guess,
+                     SearchWindow{linear_window_m, angular_window_rad, config_.angular_step_rad},
                      std::max<std::uint64_t>(wanted, 1));
   if (found.raw_score == 0) {
     out.verdict = LoopVerdict::kLowScore;

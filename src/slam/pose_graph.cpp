@@ -128,7 +128,7 @@ Eigen::Matrix3d upper_cholesky(const Eigen::Matrix3d& information) {
 
 int PoseGraph::add_node(const Pose2D& initial) {
   check_pose(initial);
-  nodes_.push_back({initial.normalized(), false});
+  nodes_.push_back({initial.normalized(), false, {}});
   return static_cast<int>(nodes_.size()) - 1;
 }
 
@@ -175,8 +175,47 @@ void PoseGraph::add_edge(const PoseGraphEdge& edge) {
     throw std::invalid_argument("pose graph edge: relative pose is not finite");
   }
   const Eigen::Matrix3d u = upper_cholesky(edge.information);  // throws before anything changes
+  const int index = static_cast<int>(edges_.size());
   edges_.push_back(edge);
   sqrt_information_.push_back(u);
+  nodes_[edge.from].edges.push_back(index);
+  nodes_[edge.to].edges.push_back(index);
+}
+
+const std::vector<int>& PoseGraph::edges_of(int node) const {
+  check_node(node);
+  return nodes_[node].edges;
+}
+
+std::vector<int> PoseGraph::remove_nodes(std::span<const int> nodes) {
+  for (int n : nodes) check_node(n);
+  std::vector<char> gone(nodes_.size(), 0);
+  for (int n : nodes) gone[n] = 1;
+  std::vector<int> renumber(nodes_.size(), -1);
+  std::vector<Node> kept;
+  kept.reserve(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    if (gone[i]) continue;
+    renumber[i] = static_cast<int>(kept.size());
+    kept.push_back({nodes_[i].pose, nodes_[i].fixed, {}});
+  }
+  std::vector<PoseGraphEdge> edges;
+  std::vector<Eigen::Matrix3d> roots;
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    PoseGraphEdge edge = edges_[e];
+    if (gone[edge.from] || gone[edge.to]) continue;
+    edge.from = renumber[edge.from];
+    edge.to = renumber[edge.to];
+    const int index = static_cast<int>(edges.size());
+    kept[edge.from].edges.push_back(index);
+    kept[edge.to].edges.push_back(index);
+    edges.push_back(edge);
+    roots.push_back(sqrt_information_[e]);
+  }
+  nodes_ = std::move(kept);
+  edges_ = std::move(edges);
+  sqrt_information_ = std::move(roots);
+  return renumber;
 }
 
 double PoseGraph::squared_error(std::size_t edge) const {
@@ -211,19 +250,59 @@ double PoseGraph::cost(const PoseGraphOptions& options) const {
 
 PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options) {
   check_options(options);
+  std::vector<int> all(edges_.size());
+  for (std::size_t e = 0; e < edges_.size(); ++e) all[e] = static_cast<int>(e);
+  std::vector<char> is_free(nodes_.size());
+  for (std::size_t i = 0; i < nodes_.size(); ++i) is_free[i] = nodes_[i].fixed ? 0 : 1;
+  return solve(options, all, is_free);
+}
+
+PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options,
+                                          std::span<const int> free_nodes) {
+  check_options(options);
+  for (int n : free_nodes) check_node(n);
+  std::vector<char> is_free(nodes_.size(), 0);
+  for (int n : free_nodes) is_free[n] = nodes_[n].fixed ? 0 : 1;
+  // Each edge that touches a free node, once.
+  std::vector<int> edges;
+  std::vector<char> taken(edges_.size(), 0);
+  for (int n : free_nodes) {
+    for (int e : nodes_[n].edges) {
+      if (!taken[e]) {
+        taken[e] = 1;
+        edges.push_back(e);
+      }
+    }
+  }
+  std::sort(edges.begin(), edges.end());  // the problem in a fixed order: deterministic
+  return solve(options, edges, is_free);
+}
+
+PoseGraphSolveSummary PoseGraph::solve(const PoseGraphOptions& options,
+                                       const std::vector<int>& edge_list,
+                                       const std::vector<char>& is_free) {
   const auto start = std::chrono::steady_clock::now();
   const auto elapsed = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   PoseGraphSolveSummary result;
+  // The cost of the edges in the problem.
+  const auto problem_cost = [&] {
+    double sum = 0.0;
+    for (int e : edge_list) {
+      const double sq = squared_error(static_cast<std::size_t>(e));
+      sum += edges_[e].robust ? cauchy(sq, options.robust_loss_scale)[0] : sq;
+    }
+    return 0.5 * sum;
+  };
   const auto nothing_to_do = [&](const char* why) {
-    result.initial_cost = result.final_cost = cost(options);
+    result.initial_cost = result.final_cost = problem_cost();
     result.usable = result.converged = true;
     result.message = std::string("nothing to optimise: ") + why;
     result.seconds = elapsed();
     return result;
   };
-  if (edges_.empty()) return nothing_to_do("no edges");
+  if (edge_list.empty()) return nothing_to_do("no edges");
 
   std::vector<std::array<double, 3>> parameters(nodes_.size());
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
@@ -234,7 +313,7 @@ PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options) {
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  for (std::size_t i = 0; i < edges_.size(); ++i) {
+  for (int i : edge_list) {
     const PoseGraphEdge& e = edges_[i];
     auto* residual = new ceres::AutoDiffCostFunction<EdgeResidual, 3, 3, 3>(
         new EdgeResidual(e.relative, sqrt_information_[i]));  // owned by the problem
@@ -245,14 +324,13 @@ PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options) {
   bool any_free = false;
   for (std::size_t i = 0; i < nodes_.size(); ++i) {
     if (!problem.HasParameterBlock(parameters[i].data())) continue;
-    if (nodes_[i].fixed) {
+    if (!is_free[i]) {
       problem.SetParameterBlockConstant(parameters[i].data());
     } else {
       any_free = true;
     }
   }
   if (!any_free) return nothing_to_do("every node on an edge is fixed");
-
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -286,7 +364,7 @@ PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options) {
   solver_options.logging_type = ceres::SILENT;
   std::string invalid;
   if (!solver_options.IsValid(&invalid)) {
-    result.initial_cost = result.final_cost = cost(options);
+    result.initial_cost = result.final_cost = problem_cost();
     result.message = "Ceres refused the options, poses kept: " + invalid;
     result.seconds = elapsed();
     return result;
@@ -305,6 +383,7 @@ PoseGraphSolveSummary PoseGraph::optimise(const PoseGraphOptions& options) {
   }
   if (summary.IsSolutionUsable() && finite) {
     for (std::size_t i = 0; i < nodes_.size(); ++i) {
+      if (!is_free[i]) continue;
       const auto& p = parameters[i];
       nodes_[i].pose = {p[0], p[1], normalize_angle(p[2])};
     }

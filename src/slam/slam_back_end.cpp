@@ -9,6 +9,9 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
+#include "nlocsm/slam/occupancy_update_table.hpp"
+#include "nlocsm/slam/submap_trimmer.hpp"
+
 namespace nlocsm::slam {
 namespace {
 
@@ -18,12 +21,16 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+double distance(const Pose2D& a, const Pose2D& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
 }  // namespace
 
-SlamBackEnd::SlamBackEnd(const SlamConfig& config, const Pose2D& laser_mount)
-    : config_(validated(config)), laser_mount_(laser_mount), search_(config) {
+SlamBackEnd::SlamBackEnd(const SlamConfig& config, const SlamState* restored)
+    : config_(validated(config)), search_(config) {
   options_.robust_loss_scale = config_.pose_graph.robust_loss_scale;
   options_.max_iterations = config_.pose_graph.max_iterations;
+  published_ = std::make_shared<BackEndSnapshot>();
+  if (restored) restore(*restored);
   worker_ = std::thread([this] { run(); });
 }
 
@@ -37,77 +44,187 @@ SlamBackEnd::~SlamBackEnd() {
   if (worker_.joinable()) worker_.join();
 }
 
-void SlamBackEnd::add_scan(const ScanResult& r, const PointScan& sensor_points) {
-  if (finished_) throw std::logic_error("SlamBackEnd::add_scan after finish()");
-  Job job;
-  job.pose = r.pose;
-  job.robot_points.reserve(sensor_points.size());
-  for (const auto& p : sensor_points) {
-    if (p.allFinite()) job.robot_points.push_back(laser_mount_.transform(p));
+void SlamBackEnd::restore(const SlamState& state) {
+  if (auto err = validate(state)) throw std::invalid_argument("slam state: " + *err);
+  const OccupancyUpdateTable table(config_.grid);
+  std::vector<int> vertex;  // state vertex -> graph index
+  for (const SlamState::Node& n : state.nodes) {
+    NodeRecord r;
+    r.graph = graph_.add_node(n.pose);
+    r.stamp = n.stamp;
+    r.front_end = n.pose;  // the next session's front end starts in the map frame
+    r.robot_points = std::make_shared<const PointScan>(n.robot_points);
+    r.submaps = n.submaps;
+    vertex.push_back(r.graph);
+    nodes_.emplace(n.id, std::move(r));
   }
-  job.submap_first = r.submap_first;
-  job.submap_count = r.submap_count;
-  job.finished = r.finished_submap;
-  job.finished_id = r.finished_submap_id;
-  {
-    std::lock_guard lock(mutex_);
-    queue_.push_back(std::move(job));
+  for (const SlamState::Submap& s : state.submaps) {
+    SubmapRecord r;
+    r.graph = graph_.add_node(s.pose);
+    r.anchor = s.anchor;
+    r.first_node = s.first_node;
+    r.last_node = s.last_node;
+    auto grid = std::make_shared<Submap>(Submap::from_cells(config_.grid, config_.match, table,
+                                                            s.origin, s.width, s.height, s.cells,
+                                                            s.scans));
+    r.centre = grid->centre();
+    r.coverage = coverage_points(*grid, config_.trimming.cell_m);
+    // The submap's levels read the update table only while scans are inserted; none will be.
+    r.frozen = std::make_unique<FrozenSubmap>(std::move(grid));
+    vertex.push_back(r.graph);
+    submaps_.emplace(s.id, std::move(r));
   }
-  wake_.notify_one();
+  for (const auto& [id, n] : nodes_) {
+    for (int sid : n.submaps) {
+      auto it = submaps_.find(sid);
+      if (it != submaps_.end()) it->second.nodes.push_back(id);
+    }
+  }
+  for (const SlamState::Edge& e : state.edges) {
+    graph_.add_edge({vertex[static_cast<std::size_t>(e.from)],
+                     vertex[static_cast<std::size_t>(e.to)], e.relative, e.information, e.kind,
+                     e.robust});
+  }
+  if (!nodes_.empty()) {
+    graph_.set_fixed(nodes_.begin()->second.graph);
+    last_node_ = nodes_.rbegin()->first;
+  }
+  next_id_ = state.next_node_id;
+  next_submap_id_ = state.next_submap_id;
+  resumed_ = !nodes_.empty();
+  publish();
 }
 
-std::vector<Pose2D> SlamBackEnd::finish() {
-  if (finished_) throw std::logic_error("SlamBackEnd::finish called twice");
-  finished_ = true;
-  const auto t0 = Clock::now();
+bool SlamBackEnd::add_node(NodeJob job) {
+  std::unique_lock lock(mutex_);
+  if (finished_) throw std::logic_error("SlamBackEnd::add_node after finish()");
+  if (job.id != next_id_) {
+    throw std::invalid_argument("SlamBackEnd::add_node: node " + std::to_string(job.id) +
+                                " out of order (next is " + std::to_string(next_id_) + ")");
+  }
+  const auto capacity = static_cast<std::size_t>(config_.back_end.queue_capacity);
+  if (queue_.size() >= capacity && !job.finished) {
+    ++refused_;
+    return false;
+  }
+  ++next_id_;
+  for (int id = job.submap_first; id >= 0 && id < job.submap_first + job.submap_count; ++id) {
+    next_submap_id_ = std::max(next_submap_id_, id + 1);
+  }
+  queue_.push_back({std::move(job), Clock::now()});
+  max_waiting_ = std::max(max_waiting_, queue_.size());
+  lock.unlock();
+  wake_.notify_one();
+  return true;
+}
+
+void SlamBackEnd::finish() {
   {
     std::lock_guard lock(mutex_);
+    if (finished_) throw std::logic_error("SlamBackEnd::finish called twice");
+    finished_ = true;
     closing_ = true;
   }
+  const auto t0 = Clock::now();
   wake_.notify_all();
   worker_.join();
-  if (!stats_.error.empty()) {
-    stats_.wait_seconds = seconds_since(t0);
-    return received_poses_;  // every scan at the front end's pose
+  if (stats_.error.empty()) {
+    try {
+      closing_final_ = true;
+      optimise(true);
+    } catch (const std::exception& e) {
+      stats_.error = std::string("final optimisation: ") + e.what();
+    }
   }
-  optimise(true);
   stats_.wait_seconds = seconds_since(t0);
-  for (const SubmapRecord& sub : submaps_) {
-    for (const Candidate& c : sub.candidates) stats_.rejected += c.added ? 0 : 1;  // never confirmed
+  for (const auto& [id, s] : submaps_) {
+    for (const Candidate& c : s.candidates) stats_.rejected += c.added ? 0 : 1;  // unconfirmed
   }
-  for (std::size_t e : loop_edges_) {
-    if (graph_.robust_weight(e, options_) < 0.5) ++stats_.down_weighted;
+  for (std::size_t e = 0; e < graph_.edge_count(); ++e) {
+    if (graph_.edges()[e].kind == EdgeKind::kLoopClosure &&
+        graph_.robust_weight(e, options_) < 0.5)
+      ++stats_.down_weighted;
   }
-  stats_.nodes = graph_.node_count();
-  stats_.edges = graph_.edge_count();
-  std::vector<Pose2D> poses;
-  poses.reserve(scan_nodes_.size());
-  for (int node : scan_nodes_) poses.push_back(graph_.pose(node));
-  return poses;
+  count_graph();
+  publish();
 }
+
+std::shared_ptr<const BackEndSnapshot> SlamBackEnd::snapshot() const {
+  std::lock_guard lock(published_mutex_);
+  return published_;
+}
+
+BackEndLag SlamBackEnd::lag() const {
+  std::lock_guard lock(mutex_);
+  BackEndLag lag;
+  lag.nodes_waiting = queue_.size() + (busy_ ? 1 : 0);
+  if (busy_) {
+    lag.seconds_behind = seconds_since(busy_since_);
+  } else if (!queue_.empty()) {
+    lag.seconds_behind = seconds_since(queue_.front().at);
+  }
+  return lag;
+}
+
+std::optional<std::pair<std::int64_t, Pose2D>> SlamBackEnd::forward(std::int64_t node) const {
+  std::lock_guard lock(published_mutex_);
+  const auto it = forwards_.find(node);
+  if (it == forwards_.end()) return std::nullopt;
+  return it->second;
+}
+
+BackEndStats SlamBackEnd::stats() const {
+  BackEndStats s;
+  {
+    std::lock_guard lock(published_mutex_);
+    s = published_stats_;
+  }
+  std::lock_guard lock(mutex_);
+  s.nodes_refused = refused_;
+  s.max_nodes_waiting = max_waiting_;
+  return s;
+}
+
+std::size_t SlamBackEnd::memory_bytes() const { return memory_bytes_.load(); }
 
 void SlamBackEnd::run() {
   for (;;) {
-    Job job;
+    NodeJob job;
     {
       std::unique_lock lock(mutex_);
+      drained_.notify_all();
       wake_.wait(lock, [this] { return closing_ || !queue_.empty(); });
-      if (abort_ || queue_.empty()) return;  // abandoned, or closing and drained
-      job = std::move(queue_.front());
+      if (abort_ || queue_.empty()) {
+        busy_ = false;
+        drained_.notify_all();
+        return;  // abandoned, or closing and drained
+      }
+      job = std::move(queue_.front().job);
+      busy_since_ = queue_.front().at;
       queue_.pop_front();
+      busy_ = true;
     }
     const auto t0 = Clock::now();
-    received_poses_.push_back(job.pose);
+    const double behind = seconds_since(busy_since_);
     if (stats_.error.empty()) {
       try {
         process(job);
       } catch (const std::exception& e) {
-        // The graph may be half updated: from here on the front end's poses are the answer.
-        stats_.error = std::string("back end stopped at scan ") +
-                       std::to_string(received_poses_.size() - 1) + ": " + e.what();
+        // The graph may be half updated: from here on the published poses stay as they were.
+        stats_.error = "back end stopped at node " + std::to_string(job.id) + ": " + e.what();
       }
     }
     stats_.worker_seconds += seconds_since(t0);
+    ++stats_.nodes_received;
+    stats_.max_seconds_behind = std::max(stats_.max_seconds_behind, behind);
+    {
+      std::lock_guard lock(published_mutex_);
+      published_stats_ = stats_;
+    }
+    {
+      std::lock_guard lock(mutex_);
+      busy_ = false;
+    }
   }
 }
 
@@ -127,92 +244,173 @@ Eigen::Matrix3d SlamBackEnd::loop_information(const Eigen::Matrix3d& hessian) co
   return 0.5 * (info + info.transpose());
 }
 
-void SlamBackEnd::process(Job& job) {
-  const int scan = static_cast<int>(front_end_poses_.size());
-  const int node = graph_.add_node((correction_ * job.pose).normalized());
-  if (scan == 0) graph_.set_fixed(node);  // the gauge: the first scan stays where it is
+void SlamBackEnd::process(NodeJob& job) {
+  const std::int64_t id = job.id;
   const PoseGraphConfig& pg = config_.pose_graph;
-  const Eigen::Matrix3d info =
-      diagonal_information(pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad);
+  NodeRecord rec;
+  rec.stamp = job.stamp;
+  rec.front_end = job.pose;
+  rec.robot_points = job.robot_points ? std::move(job.robot_points)
+                                      : std::make_shared<const PointScan>();
+  rec.graph = graph_.add_node((correction_ * job.pose).normalized());
+  if (nodes_.empty()) graph_.set_fixed(rec.graph);  // the gauge: the first node stays put
+  const auto prev = nodes_.empty() ? nodes_.end() : std::prev(nodes_.end());
+  if (prev != nodes_.end()) {
+    // The first edge of a resumed run ties it loosely to where the last run ended: the robot
+    // may have been moved in between, and its closures into the old submaps will say where.
+    const Eigen::Matrix3d info =
+        resumed_ ? diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad)
+                 : diagonal_information(pg.front_end_translation_sigma_m,
+                                        pg.front_end_rotation_sigma_rad);
+    graph_.add_edge({prev->second.graph, rec.graph,
+                     (prev->second.front_end.inverse() * job.pose).normalized(), info,
+                     EdgeKind::kFrontEnd, false});
+    travel_since_closure_ += distance(prev->second.front_end, job.pose);
+    resumed_ = false;
+  }
   const Eigen::Matrix3d in_submap =
       diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad);
-  if (scan > 0) {
-    graph_.add_edge({scan_nodes_.back(), node,
-                     (front_end_poses_.back().inverse() * job.pose).normalized(), info,
-                     EdgeKind::kFrontEnd, false});
-  }
-  scan_nodes_.push_back(node);
-  front_end_poses_.push_back(job.pose);
-  for (int id = job.submap_first; id >= 0 && id < job.submap_first + job.submap_count; ++id) {
-    if (id >= static_cast<int>(submaps_.size())) submaps_.resize(static_cast<std::size_t>(id) + 1);
-    SubmapRecord& s = submaps_[static_cast<std::size_t>(id)];
-    if (s.node < 0) {
+  for (int sid = job.submap_first; sid >= 0 && sid < job.submap_first + job.submap_count; ++sid) {
+    SubmapRecord& s = submaps_[sid];
+    if (s.graph < 0) {
       s.anchor = job.pose;
-      s.first_scan = scan;
-      s.node = graph_.add_node((correction_ * job.pose).normalized());
+      s.first_node = id;
+      s.graph = graph_.add_node((correction_ * job.pose).normalized());
     }
-    s.last_scan = scan;
-    s.scans.push_back(scan);
-    graph_.add_edge({s.node, node, (s.anchor.inverse() * job.pose).normalized(), in_submap,
+    s.last_node = id;
+    s.nodes.push_back(id);
+    rec.submaps.push_back(sid);
+    graph_.add_edge({s.graph, rec.graph, (s.anchor.inverse() * job.pose).normalized(), in_submap,
                      EdgeKind::kSubmap, false});
   }
-  SubmapRecord* finished = nullptr;
-  if (job.finished && job.finished_id >= 0 &&
-      job.finished_id < static_cast<int>(submaps_.size())) {
-    finished = &submaps_[static_cast<std::size_t>(job.finished_id)];
-    finished->centre = job.finished->centre();
-    finished->frozen = std::make_unique<FrozenSubmap>(std::move(job.finished));
+  nodes_.emplace(id, std::move(rec));
+  last_node_ = id;
+  int finished = -1;
+  if (job.finished) {
+    auto it = submaps_.find(job.finished_id);
+    if (it != submaps_.end() && !it->second.frozen) {
+      it->second.centre = job.finished->centre();
+      it->second.coverage = coverage_points(*job.finished, config_.trimming.cell_m);
+      it->second.frozen = std::make_unique<FrozenSubmap>(std::move(job.finished));
+      finished = job.finished_id;
+    }
   }
-  robot_points_.push_back(std::move(job.robot_points));
-  if (config_.loop_closure.enabled) {
-    if (finished) search_older_scans(*finished);
-    if (scan % config_.loop_closure.scan_stride == 0) search_loops(scan);
+  const LoopClosureConfig& lc = config_.loop_closure;
+  if (lc.enabled) {
+    if (finished >= 0) search_older_nodes(finished);
+    if (id % lc.node_stride == 0) search_loops(id);
   }
+  if (finished >= 0 && config_.trimming.enabled) trim();
   // Periodically; and at once when a loop's first closures arrive (far from those already in
   // the correction), so that the next searches, in the small window, start from the correction
   // they bring.
+  ++nodes_since_optimisation_;
   const bool new_loop =
-      last_closure_scan_ > corrected_closure_scan_ &&
-      (corrected_closure_scan_ < 0 ||
-       last_closure_scan_ - corrected_closure_scan_ > config_.loop_closure.recent_closure_scans);
-  if (new_loop || (scan + 1) % config_.pose_graph.optimize_every_scans == 0) optimise(false);
-}
-
-void SlamBackEnd::search_loops(int scan) {
-  const LoopClosureConfig& lc = config_.loop_closure;
-  for (SubmapRecord& s : submaps_) {
-    if (s.frozen && s.last_scan <= scan - lc.min_scan_separation) try_closure(s, scan);
+      last_closure_node_ > corrected_closure_node_ &&
+      (corrected_closure_node_ < 0 ||
+       last_closure_node_ - corrected_closure_node_ > lc.recent_closure_nodes);
+  if (new_loop || nodes_since_optimisation_ >= pg.optimize_every_nodes) optimise(new_loop);
+  std::size_t bytes = 0;
+  for (const auto& [sid, s] : submaps_) {
+    if (s.frozen) bytes += s.frozen->memory_bytes();
+    bytes += s.coverage.capacity() * sizeof(Eigen::Vector2f) + s.nodes.capacity() * 8;
   }
+  for (const auto& [nid, n] : nodes_) bytes += n.robot_points->capacity() * sizeof(Eigen::Vector2d);
+  memory_bytes_.store(bytes);
+  count_graph();
 }
 
-void SlamBackEnd::search_older_scans(SubmapRecord& s) {
-  // A submap just finished: the scans before it that pass by it are closures too, in the other
-  // direction in time (as Cartographer matches every finished submap against the old scans).
-  const LoopClosureConfig& lc = config_.loop_closure;
-  for (int scan = 0; scan <= s.first_scan - lc.min_scan_separation; scan += lc.scan_stride) {
-    try_closure(s, scan);
-  }
+void SlamBackEnd::count_graph() {
+  stats_.nodes = graph_.node_count();
+  stats_.edges = graph_.edge_count();
+  stats_.submaps = submaps_.size();
 }
 
-void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
+std::pair<double, double> SlamBackEnd::window() const {
   const LoopClosureConfig& lc = config_.loop_closure;
-  const PointScan& points = robot_points_[static_cast<std::size_t>(scan)];
-  if (points.empty() || (s.first_scan <= scan && scan <= s.last_scan)) return;  // its own scans
-  const int scan_node = scan_nodes_[static_cast<std::size_t>(scan)];
-  const Pose2D corrected = graph_.pose(scan_node);
-  // The submap in the corrected frame: its node's pose stands for its anchor.
-  const Pose2D to_submap_frame = s.anchor * graph_.pose(s.node).inverse();
+  return {std::min(lc.max_linear_window_m,
+                   lc.linear_window_m + lc.drift_translation_per_m * travel_since_closure_),
+          std::min(lc.max_angular_window_rad,
+                   lc.angular_window_rad + lc.drift_rotation_per_m * travel_since_closure_)};
+}
+
+Pose2D SlamBackEnd::corrected_centre(const SubmapRecord& s) const {
   const Pose2D in_fe{s.centre.x(), s.centre.y(), 0.0};
-  const Pose2D centre = graph_.pose(s.node) * (s.anchor.inverse() * in_fe);
-  if (std::hypot(centre.x - corrected.x, centre.y - corrected.y) > lc.max_distance_m) return;
+  return graph_.pose(s.graph) * (s.anchor.inverse() * in_fe);
+}
+
+void SlamBackEnd::search_loops(std::int64_t node) {
+  const LoopClosureConfig& lc = config_.loop_closure;
+  const auto [linear, angular] = window();
+  const Pose2D corrected = graph_.pose(nodes_.at(node).graph);
+  std::vector<std::pair<double, int>> near;  // (distance, submap)
+  for (const auto& [sid, s] : submaps_) {
+    if (!s.frozen || s.last_node > node - lc.min_node_separation) continue;
+    if (s.first_node <= node && node <= s.last_node) continue;  // its own submap
+    const Pose2D c = corrected_centre(s);
+    const double d = distance(c, corrected);
+    if (d > lc.max_distance_m + linear) continue;
+    near.emplace_back(d, sid);
+  }
+  std::sort(near.begin(), near.end());
+  const auto budget = static_cast<std::size_t>(lc.max_submaps_per_node);
+  if (near.size() > budget) {
+    stats_.budget_skips += near.size() - budget;
+    near.resize(budget);
+  }
+  for (const auto& [d, sid] : near) try_closure(sid, node, linear, angular);
+}
+
+void SlamBackEnd::search_older_nodes(int submap) {
+  // A submap just finished: the nodes before it that pass by it are closures too, in the other
+  // direction in time (as Cartographer matches every finished submap against the old nodes).
+  const LoopClosureConfig& lc = config_.loop_closure;
+  const SubmapRecord& s = submaps_.at(submap);
+  const auto [linear, angular] = window();
+  const Pose2D centre = corrected_centre(s);
+  std::vector<std::int64_t> near;
+  for (const auto& [id, n] : nodes_) {
+    if (id > s.first_node - lc.min_node_separation || id >= s.first_node) break;
+    if (id % lc.node_stride != 0) continue;
+    if (distance(graph_.pose(n.graph), centre) <= lc.max_distance_m + linear) near.push_back(id);
+  }
+  // Over the budget: the nearest first, the rest counted.
+  const auto budget = static_cast<std::size_t>(lc.max_older_searches);
+  if (near.size() > budget) {
+    std::stable_sort(near.begin(), near.end(), [&](std::int64_t a, std::int64_t b) {
+      return distance(graph_.pose(nodes_.at(a).graph), centre) <
+             distance(graph_.pose(nodes_.at(b).graph), centre);
+    });
+    stats_.budget_skips += near.size() - budget;
+    near.resize(budget);
+    std::sort(near.begin(), near.end());  // in time order, so that agreeing closures meet
+  }
+  for (std::int64_t id : near) try_closure(submap, id, linear, angular);
+}
+
+void SlamBackEnd::try_closure(int sid, std::int64_t node, double linear, double angular) {
+  const LoopClosureConfig& lc = config_.loop_closure;
+  SubmapRecord& s = submaps_.at(sid);
+  const NodeRecord& n = nodes_.at(node);
+  if (n.robot_points->empty()) return;
+  const Pose2D corrected = graph_.pose(n.graph);
+  // The submap in the corrected frame: its node's pose stands for its anchor.
+  const Pose2D to_submap_frame = s.anchor * graph_.pose(s.graph).inverse();
   const auto t0 = Clock::now();
-  // The newer of the scan and the submap soon after an accepted closure: the correction
+  // The newer of the node and the submap soon after an accepted closure: the correction
   // between them is fresh, the small window holds the error.
-  const int newer = std::max(scan, s.last_scan);
-  const bool recent = last_closure_scan_ >= 0 && newer >= last_closure_scan_ &&
-                      newer - last_closure_scan_ <= lc.recent_closure_scans;
-  const LoopClosureMatch m =
-      search_.match(*s.frozen, points, (to_submap_frame * corrected).normalized(), recent);
+  const std::int64_t newer = std::max(node, s.last_node);
+  const bool recent = last_closure_node_ >= 0 && newer >= last_closure_node_ &&
+                      newer - last_closure_node_ <= lc.recent_closure_nodes;
+  if (recent) {
+    linear = lc.recent_linear_window_m;
+    angular = lc.recent_angular_window_rad;
+  } else if (linear > lc.linear_window_m || angular > lc.angular_window_rad) {
+    ++stats_.wide_searches;
+  }
+  const LoopClosureMatch m = search_.match(*s.frozen, *n.robot_points,
+                                           (to_submap_frame * corrected).normalized(), linear,
+                                           angular);
   stats_.search_seconds += seconds_since(t0);
   ++stats_.searches;
   if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) return;
@@ -224,7 +422,7 @@ void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
   // Kept once recent closures into the same submap agree with it; one that leaves the window
   // unconfirmed is rejected.
   std::erase_if(s.candidates, [&](const Candidate& p) {
-    const bool old = std::abs(p.scan - scan) > lc.consistency_scans;
+    const bool old = std::abs(p.node - node) > lc.consistency_nodes;
     if (old && !p.added) ++stats_.rejected;
     return old;
   });
@@ -232,12 +430,11 @@ void SlamBackEnd::try_closure(SubmapRecord& s, int scan) {
   const double ca = std::cos(s.anchor.theta), sa = std::sin(s.anchor.theta);
   Eigen::Matrix3d to_anchor = Eigen::Matrix3d::Identity();
   to_anchor.topLeftCorner<2, 2>() << ca, -sa, sa, ca;
-  Candidate c{scan, scan_node, m.pose,
-              to_anchor.transpose() * loop_information(m.hessian) * to_anchor, false};
+  Candidate c{node, m.pose, to_anchor.transpose() * loop_information(m.hessian) * to_anchor,
+              false};
   auto agrees = [&](const Candidate& p) {
     const Pose2D by_loops = p.pose.inverse() * c.pose;
-    const Pose2D by_front_end = front_end_poses_[static_cast<std::size_t>(p.scan)].inverse() *
-                                front_end_poses_[static_cast<std::size_t>(scan)];
+    const Pose2D by_front_end = nodes_.at(p.node).front_end.inverse() * n.front_end;
     const Pose2D e = by_front_end.inverse() * by_loops;
     return std::hypot(e.x, e.y) <= lc.consistency_translation_m &&
            std::abs(normalize_angle(e.theta)) <= lc.consistency_rotation_rad;
@@ -263,29 +460,210 @@ void SlamBackEnd::add_closure(SubmapRecord& s, Candidate& c) {
     ++stats_.rejected;
     return;
   }
-  const std::size_t edge = graph_.edge_count();
   try {
-    graph_.add_edge({s.node, c.scan_node, (s.anchor.inverse() * c.pose).normalized(),
+    graph_.add_edge({s.graph, nodes_.at(c.node).graph, (s.anchor.inverse() * c.pose).normalized(),
                      c.information, EdgeKind::kLoopClosure, true});
   } catch (const std::invalid_argument&) {
     ++stats_.rejected;  // e.g. a condition number past the graph's limit
     return;
   }
   ++stats_.accepted;
-  last_closure_scan_ = std::max(last_closure_scan_, c.scan);
-  loop_edges_.push_back(edge);
+  last_closure_node_ = std::max(last_closure_node_, c.node);
+  travel_since_closure_ = 0.0;
 }
 
-void SlamBackEnd::optimise(bool final) {
-  const PoseGraphSolveSummary summary = graph_.optimise(options_);
-  ++stats_.optimisations;
-  stats_.optimisation_seconds += summary.seconds;
-  if (final) stats_.final_optimisation_seconds = summary.seconds;
-  corrected_closure_scan_ = last_closure_scan_;  // now in the correction
-  if (!scan_nodes_.empty()) {
-    correction_ =
-        (graph_.pose(scan_nodes_.back()) * front_end_poses_.back().inverse()).normalized();
+void SlamBackEnd::trim() {
+  std::vector<TrimmerSubmap> finished;
+  for (const auto& [sid, s] : submaps_) {
+    if (!s.frozen) continue;
+    finished.push_back({sid, (graph_.pose(s.graph) * s.anchor.inverse()).normalized(),
+                        &s.coverage});
   }
+  const std::vector<int> dead_submaps = submaps_to_trim(finished, config_.trimming);
+  if (dead_submaps.empty()) return;
+  std::vector<int> dead_vertices;
+  for (int sid : dead_submaps) {
+    dead_vertices.push_back(submaps_.at(sid).graph);
+    submaps_.erase(sid);
+  }
+  // The nodes no live submap holds go with them. Each hangs from the live node nearest to it
+  // in the map from now on, at the pose the graph gives it now: a newer pass through the same
+  // place, which the graph keeps aligned with the map there (a neighbour in time may be a whole
+  // loop away, and its small corrections would swing the trimmed scans far).
+  std::vector<std::int64_t> dead_nodes;
+  std::vector<std::int64_t> live;
+  for (const auto& [id, n] : nodes_) {
+    const bool held = std::any_of(n.submaps.begin(), n.submaps.end(),
+                                  [&](int sid) { return submaps_.count(sid) > 0; });
+    if (!held && id != last_node_) {
+      dead_nodes.push_back(id);
+    } else {
+      live.push_back(id);
+    }
+  }
+  std::vector<std::pair<std::int64_t, std::int64_t>> bridges;
+  {
+    std::lock_guard lock(published_mutex_);
+    for (std::int64_t id : dead_nodes) {
+      const Pose2D p = graph_.pose(nodes_.at(id).graph);
+      std::int64_t best = live.front();
+      double best_d = INFINITY;
+      for (std::int64_t l : live) {
+        const Pose2D q = graph_.pose(nodes_.at(l).graph);
+        const double d = distance(p, q) + std::abs(normalize_angle(p.theta - q.theta));
+        if (d < best_d) {
+          best_d = d;
+          best = l;
+        }
+      }
+      forwards_[id] = {best, (graph_.pose(nodes_.at(best).graph).inverse() * p).normalized()};
+    }
+    // Runs of consecutive dead nodes between two live ones: bridged below.
+    std::size_t k = 0;
+    while (k < dead_nodes.size()) {
+      std::size_t end = k;
+      while (end + 1 < dead_nodes.size() &&
+             std::next(nodes_.find(dead_nodes[end]))->first == dead_nodes[end + 1])
+        ++end;
+      const auto first = nodes_.find(dead_nodes[k]);
+      const auto after = std::next(nodes_.find(dead_nodes[end]));
+      if (first != nodes_.begin() && after != nodes_.end())
+        bridges.emplace_back(std::prev(first)->first, after->first);
+      k = end + 1;
+    }
+  }
+  const PoseGraphConfig& pg = config_.pose_graph;
+  // The front end's chain through a dead run becomes one edge at today's relative pose, its
+  // covariance the run's.
+  for (const auto& [a, b] : bridges) {
+    const NodeRecord& na = nodes_.at(a);
+    const NodeRecord& nb = nodes_.at(b);
+    const double hops = static_cast<double>(b - a);
+    graph_.add_edge({na.graph, nb.graph, graph_.pose(na.graph).inverse() * graph_.pose(nb.graph),
+                     diagonal_information(pg.front_end_translation_sigma_m * std::sqrt(hops),
+                                          pg.front_end_rotation_sigma_rad * std::sqrt(hops)),
+                     EdgeKind::kFrontEnd, false});
+  }
+  for (std::int64_t id : dead_nodes) {
+    dead_vertices.push_back(nodes_.at(id).graph);
+    nodes_.erase(id);
+  }
+  const std::vector<int> renumber = graph_.remove_nodes(dead_vertices);
+  for (auto& [id, n] : nodes_) n.graph = renumber[static_cast<std::size_t>(n.graph)];
+  for (auto& [sid, s] : submaps_) {
+    s.graph = renumber[static_cast<std::size_t>(s.graph)];
+    std::erase_if(s.nodes, [&](std::int64_t id) { return nodes_.count(id) == 0; });
+    std::erase_if(s.candidates, [&](const Candidate& c) { return nodes_.count(c.node) == 0; });
+  }
+  // The gauge: the oldest live node.
+  if (!nodes_.empty()) graph_.set_fixed(nodes_.begin()->second.graph);
+  stats_.trimmed_submaps += dead_submaps.size();
+  stats_.trimmed_nodes += dead_nodes.size();
+}
+
+void SlamBackEnd::optimise(bool global) {
+  const PoseGraphConfig& pg = config_.pose_graph;
+  PoseGraphSolveSummary summary;
+  bool all = global;
+  if (!all) {
+    // The recent nodes and the submaps they are in; the rest holds.
+    const std::int64_t from = last_node_ - pg.local_window_nodes;
+    std::vector<int> free;
+    std::vector<char> is_free(graph_.node_count(), 0);
+    for (auto it = nodes_.lower_bound(from + 1); it != nodes_.end(); ++it) {
+      free.push_back(it->second.graph);
+    }
+    for (const auto& [sid, s] : submaps_) {
+      if (s.last_node > from) free.push_back(s.graph);
+    }
+    for (int f : free) is_free[static_cast<std::size_t>(f)] = 1;
+    summary = graph_.optimise(options_, free);
+    stats_.largest_optimisation_nodes = std::max(stats_.largest_optimisation_nodes, free.size());
+    // Strain where the freed part meets the held one: the correction wants to go further back.
+    for (int f : free) {
+      for (int e : graph_.edges_of(f)) {
+        const PoseGraphEdge& edge = graph_.edges()[static_cast<std::size_t>(e)];
+        const int other = edge.from == f ? edge.to : edge.from;
+        if (edge.robust || is_free[static_cast<std::size_t>(other)]) continue;
+        if (graph_.squared_error(static_cast<std::size_t>(e)) > pg.global_strain) all = true;
+      }
+    }
+    ++stats_.optimisations;
+    stats_.optimisation_seconds += summary.seconds;
+  }
+  if (all) {
+    summary = graph_.optimise(options_);
+    ++stats_.optimisations;
+    ++stats_.global_optimisations;
+    stats_.optimisation_seconds += summary.seconds;
+    if (closing_final_) stats_.final_optimisation_seconds = summary.seconds;
+  }
+  corrected_closure_node_ = last_closure_node_;  // now in the correction
+  nodes_since_optimisation_ = 0;
+  if (!nodes_.empty()) {
+    const NodeRecord& last = nodes_.rbegin()->second;
+    correction_ = (graph_.pose(last.graph) * last.front_end.inverse()).normalized();
+  }
+  publish();
+}
+
+void SlamBackEnd::publish() {
+  auto snap = std::make_shared<BackEndSnapshot>();
+  snap->correction = correction_;
+  snap->last_node = last_node_;
+  snap->nodes.reserve(nodes_.size());
+  for (const auto& [id, n] : nodes_) snap->nodes.push_back({id, graph_.pose(n.graph), n.robot_points});
+  std::lock_guard lock(published_mutex_);
+  published_ = std::move(snap);
+  published_stats_ = stats_;
+}
+
+SlamState SlamBackEnd::state(
+    const std::vector<std::pair<int, std::shared_ptr<const Submap>>>& active) {
+  std::unique_lock lock(mutex_);
+  drained_.wait(lock, [this] { return (queue_.empty() && !busy_) || !worker_.joinable(); });
+  // The worker waits for the next job while this holds the lock: its state is ours to read.
+  SlamState st;
+  st.config = config_;
+  std::vector<int> vertex_of(graph_.node_count(), -1);
+  for (const auto& [id, n] : nodes_) {
+    vertex_of[static_cast<std::size_t>(n.graph)] = static_cast<int>(st.nodes.size());
+    st.nodes.push_back({id, n.stamp, graph_.pose(n.graph), *n.robot_points, n.submaps});
+  }
+  for (const auto& [sid, s] : submaps_) {
+    std::shared_ptr<const Submap> grid;
+    if (s.frozen) {
+      grid = s.frozen->shared();
+    } else {
+      for (const auto& [aid, a] : active) {
+        if (aid == sid) grid = a;
+      }
+    }
+    if (!grid || grid->empty()) continue;
+    vertex_of[static_cast<std::size_t>(s.graph)] =
+        static_cast<int>(st.nodes.size() + st.submaps.size());
+    SlamState::Submap out;
+    out.id = sid;
+    out.pose = graph_.pose(s.graph);
+    out.anchor = s.anchor;
+    out.first_node = s.first_node;
+    out.last_node = s.last_node;
+    out.scans = grid->scans();
+    out.origin = grid->origin();
+    out.width = grid->width();
+    out.height = grid->height();
+    out.cells = grid->cells();
+    st.submaps.push_back(std::move(out));
+  }
+  for (const PoseGraphEdge& e : graph_.edges()) {
+    const int a = vertex_of[static_cast<std::size_t>(e.from)];
+    const int b = vertex_of[static_cast<std::size_t>(e.to)];
+    if (a < 0 || b < 0) continue;  // an edge of an empty active submap
+    st.edges.push_back({a, b, e.relative, e.information, e.kind, e.robust});
+  }
+  st.next_node_id = next_id_;
+  st.next_submap_id = next_submap_id_;
+  return st;
 }
 
 }  // namespace nlocsm::slam

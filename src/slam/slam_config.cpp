@@ -72,16 +72,37 @@ std::optional<std::string> validate(const SlamConfig& c) {
       return "grid: hit_probability / miss_probability too close to 0.5: one update does not "
              "change an 8-bit cell at the clamps";
   }
-  if (c.submaps.scans_per_submap < 1) return "submaps: scans_per_submap must be >= 1";
+  const NodeConfig& n = c.nodes;
+  if (!non_negative(n.min_translation_m) || !non_negative(n.min_rotation_rad) ||
+      !non_negative(n.max_interval_s))
+    return "nodes: min_translation_m, min_rotation_rad and max_interval_s must be >= 0";
+  if (c.submaps.nodes_per_submap < 1 || c.submaps.nodes_per_submap > 100000)
+    return "submaps: nodes_per_submap must be in [1, 100000]";
+  const TrimmingConfig& tr = c.trimming;
+  if (!(tr.cell_m >= 0.05 && tr.cell_m <= 100.0)) return "trimming: cell_m must be in [0.05, 100]";
+  if (tr.fresh_submaps < 1) return "trimming: fresh_submaps must be >= 1";
+  if (tr.min_fresh_cells < 0) return "trimming: min_fresh_cells must be >= 0";
+  if (c.back_end.queue_capacity < 1) return "back_end: queue_capacity must be >= 1";
+  const CovarianceConfig& cv = c.covariance;
+  for (double v : {cv.sigma, cv.min_translation_sigma_m, cv.min_rotation_sigma_rad,
+                   cv.unobserved_sigma_m, cv.unobserved_sigma_rad}) {
+    if (!positive(v) || v > 1e6) return "covariance: sigmas must be in (0, 1e6]";
+  }
   const LoopClosureConfig& l = c.loop_closure;
-  if (l.scan_stride < 1) return "loop_closure: scan_stride must be >= 1";
-  if (l.min_scan_separation < 0) return "loop_closure: min_scan_separation must be >= 0";
+  if (l.node_stride < 1) return "loop_closure: node_stride must be >= 1";
+  if (l.min_node_separation < 0) return "loop_closure: min_node_separation must be >= 0";
   if (!non_negative(l.max_distance_m)) return "loop_closure: max_distance_m must be >= 0";
   if (!non_negative(l.linear_window_m) || l.linear_window_m > 50.0)
     return "loop_closure: linear_window_m must be in [0, 50]";
   if (!non_negative(l.angular_window_rad) || l.angular_window_rad > 3.2)
     return "loop_closure: angular_window_rad must be in [0, 3.2]";
-  if (l.recent_closure_scans < 0) return "loop_closure: recent_closure_scans must be >= 0";
+  if (!non_negative(l.drift_translation_per_m) || !non_negative(l.drift_rotation_per_m))
+    return "loop_closure: drift_translation_per_m and drift_rotation_per_m must be >= 0";
+  if (!(l.max_linear_window_m >= l.linear_window_m && l.max_linear_window_m <= 50.0))
+    return "loop_closure: max_linear_window_m must be in [linear_window_m, 50]";
+  if (!(l.max_angular_window_rad >= l.angular_window_rad && l.max_angular_window_rad <= 3.2))
+    return "loop_closure: max_angular_window_rad must be in [angular_window_rad, 3.2]";
+  if (l.recent_closure_nodes < 0) return "loop_closure: recent_closure_nodes must be >= 0";
   if (!non_negative(l.recent_linear_window_m) || l.recent_linear_window_m > 50.0)
     return "loop_closure: recent_linear_window_m must be in [0, 50]";
   if (!non_negative(l.recent_angular_window_rad) || l.recent_angular_window_rad > 3.2)
@@ -90,13 +111,15 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "loop_closure: recent_angular_window_rad / angular_step_rad must be <= 10000";
   if (!(l.angular_step_rad >= 1e-4 && l.angular_step_rad <= 3.2))
     return "loop_closure: angular_step_rad must be in [1e-4, 3.2]";
-  if (l.angular_window_rad / l.angular_step_rad > 10000.0)
-    return "loop_closure: angular_window_rad / angular_step_rad must be <= 10000";
+  if (l.max_angular_window_rad / l.angular_step_rad > 10000.0)
+    return "loop_closure: max_angular_window_rad / angular_step_rad must be <= 10000";
   if (l.max_points < 3 || l.max_points > 100000) return "loop_closure: max_points must be in [3, 100000]";
   if (!(l.min_score >= 0.0 && l.min_score <= 1.0)) return "loop_closure: min_score must be in [0, 1]";
   if (!(l.min_search_score >= 0.0 && l.min_search_score <= 1.0))
     return "loop_closure: min_search_score must be in [0, 1]";
-  if (l.consistency_scans < 0) return "loop_closure: consistency_scans must be >= 0";
+  if (l.consistency_nodes < 0) return "loop_closure: consistency_nodes must be >= 0";
+  if (l.max_submaps_per_node < 0 || l.max_older_searches < 0)
+    return "loop_closure: max_submaps_per_node and max_older_searches must be >= 0";
   if (l.consistent_closures < 1 || l.consistent_closures > 100)
     return "loop_closure: consistent_closures must be in [1, 100]";
   if (!non_negative(l.consistency_translation_m) || !non_negative(l.consistency_rotation_rad))
@@ -104,7 +127,9 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (!non_negative(l.max_refinement_cells))
     return "loop_closure: max_refinement_cells must be >= 0";
   const PoseGraphConfig& pg = c.pose_graph;
-  if (pg.optimize_every_scans < 1) return "pose_graph: optimize_every_scans must be >= 1";
+  if (pg.optimize_every_nodes < 1) return "pose_graph: optimize_every_nodes must be >= 1";
+  if (pg.local_window_nodes < 1) return "pose_graph: local_window_nodes must be >= 1";
+  if (!positive(pg.global_strain)) return "pose_graph: global_strain must be > 0";
   for (double v : {pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad,
                    pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad,
                    pg.loop_closure_sigma, pg.loop_closure_min_translation_sigma_m,

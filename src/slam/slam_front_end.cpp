@@ -22,33 +22,51 @@ const char* to_string(ScanOutcome o) {
   return "unknown";
 }
 
-SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount)
+SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount,
+                           const Pose2D& start, int first_submap_id)
     : config_(validated(config)),
       laser_mount_(laser_mount),
       table_(config.grid),
-      matcher_(config.match) {}
-
-Eigen::Vector2d SlamFrontEnd::to_world(const Pose2D& pose, const PointScan& sensor_points,
-                                       PointScan& world) const {
-  const Pose2D sensor = pose * laser_mount_;
-  world.clear();
-  for (const auto& p : sensor_points) world.push_back(sensor.transform(p));
-  return {sensor.x, sensor.y};
+      matcher_(config.match),
+      submaps_started_(first_submap_id),
+      pose_(start.normalized()) {
+  if (!laser_mount.is_finite() || !start.is_finite())
+    throw std::invalid_argument("slam front end: laser mount and start pose must be finite");
+  if (first_submap_id < 0) throw std::invalid_argument("slam front end: first_submap_id < 0");
 }
 
-void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points, ScanResult& r) {
-  // Two active submaps: a new one every scans_per_submap scans; the older one is finished
+std::size_t SlamFrontEnd::memory_bytes() const {
+  std::size_t bytes = 0;
+  for (const auto& s : active_) bytes += s->memory_bytes();
+  return bytes;
+}
+
+bool SlamFrontEnd::is_node(const Pose2D& pose, double stamp) const {
+  if (!have_node_) return true;
+  const NodeConfig& n = config_.nodes;
+  const Pose2D d = node_pose_.inverse() * pose;
+  return std::hypot(d.x, d.y) >= n.min_translation_m ||
+         std::abs(normalize_angle(d.theta)) >= n.min_rotation_rad ||
+         (n.max_interval_s > 0.0 && stamp - node_stamp_ >= n.max_interval_s);
+}
+
+void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& robot_points, ScanResult& r) {
+  // Two active submaps: a new one every nodes_per_submap nodes; the older one is finished
   // (dropped from matching, handed out for loop closure) when it has twice that many.
-  const int n = config_.submaps.scans_per_submap;
+  const int n = config_.submaps.nodes_per_submap;
   if (active_.empty() || active_.back()->scans() >= n) {
     active_.push_back(std::make_shared<Submap>(config_.grid, config_.match, table_));
     ++submaps_started_;
   }
-  const Eigen::Vector2d origin = to_world(pose, sensor_points, world_points_);
-  for (auto& s : active_) s->insert(origin, world_points_);
+  world_points_.clear();
+  for (const auto& p : robot_points) world_points_.push_back(pose.transform(p));
+  const Pose2D sensor = pose * laser_mount_;
+  for (auto& s : active_) s->insert({sensor.x, sensor.y}, world_points_);
+  r.node = true;
   r.submap_count = static_cast<int>(active_.size());
-  r.submap_first = static_cast<int>(submaps_started_) - r.submap_count;
+  r.submap_first = submaps_started_ - r.submap_count;
   if (active_.size() > 1 && active_.front()->scans() >= 2 * n) {
+    active_.front()->shrink_to_observed();
     r.finished_submap = std::move(active_.front());
     r.finished_submap_id = r.submap_first;
     active_.pop_front();
@@ -57,14 +75,15 @@ void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& sensor_points, Sc
 
 ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   ScanResult r;
-  // Only finite points count (a caller's NaN is no reading).
+  // Only finite points count (a caller's NaN is no reading); the matcher works on robot poses,
+  // so points in the robot frame.
   PointScan points;
   points.reserve(scan.points.size());
   for (const auto& p : scan.points) {
-    if (p.allFinite()) points.push_back(p);
+    if (p.allFinite()) points.push_back(laser_mount_.transform(p));
   }
-  if (!poses_.empty()) {
-    const Prediction pred = predict(poses_.back(), scan.odometry, last_motion_, config_.window);
+  if (started_) {
+    const Prediction pred = predict(pose_, scan.odometry, last_motion_, config_.window);
     r.pose = r.predicted = pred.pose;
     r.odometry_rejected = pred.odometry_rejected;
     if (active_.empty()) {
@@ -75,32 +94,35 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     } else {
       match(points, pred, r);
     }
-    last_motion_ = (poses_.back().inverse() * r.pose).normalized();
+    last_motion_ = (pose_.inverse() * r.pose).normalized();
   } else {
-    // The first scan: at the origin; it starts the map when it has points.
+    // The first scan: at the start pose; it starts the map when it has points.
+    r.pose = r.predicted = pose_;
     r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
-  poses_.push_back(r.pose);
-  if (!points.empty()) insert(r.pose, points, r);
-  scans_.push_back(std::move(points));
+  started_ = true;
+  pose_ = r.pose;
+  if (!points.empty() && is_node(r.pose, scan.stamp)) {
+    insert(r.pose, points, r);
+    have_node_ = true;
+    node_pose_ = r.pose;
+    node_stamp_ = scan.stamp;
+    r.robot_points = std::move(points);
+  }
   return r;
 }
 
-void SlamFrontEnd::match(const PointScan& points, const Prediction& pred, ScanResult& r) {
-  // The matcher works on robot poses: points in the robot frame.
-  PointScan in_robot;
-  in_robot.reserve(points.size());
-  for (const auto& p : points) in_robot.push_back(laser_mount_.transform(p));
+void SlamFrontEnd::match(const PointScan& robot_points, const Prediction& pred, ScanResult& r) {
   auto usable = [](const MatchResult& m) {
     return m.status == MatchStatus::kOk || m.status == MatchStatus::kDegenerate;
   };
   matcher_.set_window(pred.window);
   const auto t0 = std::chrono::steady_clock::now();
-  r.match = matcher_.match(active_.front()->match_map(), in_robot, pred.pose);
+  r.match = matcher_.match(active_.front()->match_map(), robot_points, pred.pose);
   if (config_.window.refine_prediction && usable(r.match)) {
     // Gauss-Newton from the prediction itself; the better fit to the map wins.
     matcher_.set_window(SearchWindow{0.0, 0.0, pred.window.angular_step_rad});
-    MatchResult alt = matcher_.match(active_.front()->match_map(), in_robot, pred.pose);
+    MatchResult alt = matcher_.match(active_.front()->match_map(), robot_points, pred.pose);
     if (usable(alt) && alt.score > r.match.score) r.match = alt;
   }
   r.match_us =
@@ -112,36 +134,6 @@ void SlamFrontEnd::match(const PointScan& points, const Prediction& pred, ScanRe
   } else {
     r.outcome = ScanOutcome::kFailed;
   }
-}
-
-ProbabilityGrid SlamFrontEnd::render_map() const {
-  return render_map(poses_);
-}
-
-ProbabilityGrid SlamFrontEnd::render_map(const std::vector<Pose2D>& poses) const {
-  if (poses.size() != scans_.size())
-    throw std::invalid_argument("render_map: one pose per scan is needed");
-  // Two passes: the extent of every scan first, so that the grid is allocated once and fits
-  // the observed area exactly.
-  Submap all(config_.grid, config_.match, table_, Submap::Levels::kMapOnly);
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(INFINITY), hi = -lo;
-  PointScan world;
-  for (std::size_t k = 0; k < poses.size(); ++k) {
-    if (scans_[k].empty()) continue;
-    const Eigen::Vector2d origin = to_world(poses[k], scans_[k], world);
-    lo = lo.cwiseMin(origin);
-    hi = hi.cwiseMax(origin);
-    for (const auto& p : world) {
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
-  }
-  all.reserve(lo, hi);
-  for (std::size_t k = 0; k < poses.size(); ++k) {
-    if (scans_[k].empty()) continue;
-    all.insert(to_world(poses[k], scans_[k], world), world);
-  }
-  return all.probability_grid();
 }
 
 }  // namespace nlocsm::slam

@@ -231,3 +231,117 @@ ProbabilityGrid Submap::probability_grid() const {
 }
 
 }  // namespace nlocsm::slam
+
+namespace nlocsm::slam {
+
+void Submap::reset(GridLevel probabilities) {
+  probabilities_ = std::move(probabilities);
+  origin_ = probabilities_.origin();
+  width_ = probabilities_.width();
+  height_ = probabilities_.height();
+  marks_.assign((static_cast<std::size_t>(width_) * height_ + 63) / 64, 0);
+  changed_.clear();
+  levels_.clear();
+  pooled_mark_.clear();
+  touched_.clear();
+  if (!matchable_) return;
+  std::vector<int> factors;
+  for (int f = 1; f < pool_factor_; f *= 2) factors.push_back(f);
+  factors.push_back(pool_factor_);
+  for (int f : factors) {
+    const int lw = (width_ + f - 1) / f, lh = (height_ + f - 1) / f;
+    levels_.emplace_back(f, resolution_ * f, origin_, lw, lh);
+    pooled_mark_.emplace_back(static_cast<std::size_t>(lw) * lh, std::uint8_t{0});
+    touched_.emplace_back();
+  }
+  for (int j = 0; j < height_; ++j) {
+    const std::uint8_t* row = probabilities_.cell_ptr(0, j);
+    for (int i = 0; i < width_; ++i) {
+      if (row[i]) levels_[0].set(i, j, sharpen_[row[i]]);
+    }
+  }
+  for (std::size_t k = 1; k < levels_.size(); ++k) {
+    GridLevel& level = levels_[k];
+    const GridLevel& below = levels_[k - 1];
+    const bool doubles = level.factor() == 2 * below.factor();
+    for (int j = 0; j < level.height(); ++j) {
+      for (int i = 0; i < level.width(); ++i) {
+        if (doubles) {
+          level.set(i, j, below.max_2x2(2 * i, 2 * j));
+        } else {
+          level.repool(levels_[0], i, j);
+        }
+      }
+    }
+  }
+}
+
+void Submap::shrink_to_observed() {
+  if (width_ == 0) return;
+  int i0 = width_, i1 = -1, j0 = height_, j1 = -1;
+  for (int j = 0; j < height_; ++j) {
+    const std::uint8_t* row = probabilities_.cell_ptr(0, j);
+    for (int i = 0; i < width_; ++i) {
+      if (!row[i]) continue;
+      i0 = std::min(i0, i);
+      i1 = std::max(i1, i);
+      j0 = std::min(j0, j);
+      j1 = std::max(j1, j);
+    }
+  }
+  if (i1 < 0) return;  // nothing observed
+  // Whole pool blocks from the old origin, so that the pooled cells keep their place.
+  i0 -= i0 % pool_factor_;
+  j0 -= j0 % pool_factor_;
+  const int w = i1 - i0 + 1, h = j1 - j0 + 1;
+  if (w == width_ && h == height_) return;
+  GridLevel cropped(1, resolution_, origin_ + resolution_ * Eigen::Vector2d(i0, j0), w, h);
+  for (int j = 0; j < h; ++j) {
+    const std::uint8_t* row = probabilities_.cell_ptr(i0, j0 + j);
+    for (int i = 0; i < w; ++i) {
+      if (row[i]) cropped.set(i, j, row[i]);
+    }
+  }
+  reset(std::move(cropped));
+}
+
+Submap Submap::from_cells(const GridConfig& grid, const MatchConfig& match,
+                          const OccupancyUpdateTable& table, const Eigen::Vector2d& origin,
+                          int width, int height, std::span<const std::uint8_t> cells, int scans) {
+  if (!origin.allFinite() || width < 1 || height < 1 ||
+      static_cast<double>(width) * height > kMaxCells ||
+      cells.size() != static_cast<std::size_t>(width) * height || scans < 0) {
+    throw std::invalid_argument("submap: saved cells do not match their size");
+  }
+  Submap s(grid, match, table);
+  GridLevel probabilities(1, s.resolution_, origin, width, height);
+  for (int j = 0; j < height; ++j) {
+    for (int i = 0; i < width; ++i) {
+      const std::uint8_t v = cells[static_cast<std::size_t>(j) * width + i];
+      if (v) probabilities.set(i, j, v);
+    }
+  }
+  s.reset(std::move(probabilities));
+  s.scans_ = scans;
+  return s;
+}
+
+std::vector<std::uint8_t> Submap::cells() const {
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(width_) * height_);
+  for (int j = 0; j < height_; ++j) {
+    std::copy_n(probabilities_.cell_ptr(0, j), width_,
+                out.begin() + static_cast<std::ptrdiff_t>(j) * width_);
+  }
+  return out;
+}
+
+std::size_t Submap::memory_bytes() const {
+  std::size_t bytes = probabilities_.memory_bytes() + marks_.capacity() * sizeof(std::uint64_t) +
+                      changed_.capacity() * sizeof(Cell);
+  for (const auto& l : levels_) bytes += l.memory_bytes();
+  for (const auto& m : pooled_mark_) bytes += m.capacity();
+  for (const auto& t : touched_) bytes += t.capacity() * sizeof(Cell);
+  return bytes;
+}
+
+}  // namespace nlocsm::slam

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <cmath>
 #include <istream>
 #include <map>
 #include <optional>
@@ -23,7 +24,9 @@ struct CarmenScan {
   double max_range = 0.0;             ///< ROBOTLASER1's; 0 for FLASER (unknown)
   Pose2D odometry;                    ///< FLASER odom fields, ROBOTLASER1 robot pose
   std::optional<Pose2D> laser_mount;  ///< ROBOTLASER1: laser pose in the robot frame
-  double timestamp = 0.0;             ///< logger timestamp
+  double timestamp = 0.0;             ///< logger timestamp (the last time field)
+  /// The ipc timestamp, the first of the three time fields: the benchmark relations' key.
+  double ipc_timestamp = 0.0;
   int line = 0;                       ///< 1-based line of the file
 };
 
@@ -40,6 +43,85 @@ struct CarmenLog {
 /// Throws std::runtime_error when the file cannot be opened or is not a readable (gzip) stream;
 /// malformed lines are reported in `problems` and skipped.
 CarmenLog read_carmen_log(const std::filesystem::path& path);
+
+/// A Carmen log (plain or gzip) read a line at a time, for logs too long to hold: the same
+/// messages, rules and problems as read_carmen_log, one scan at a time.
+class CarmenLogReader {
+ public:
+  /// Throws std::runtime_error when the file cannot be opened.
+  explicit CarmenLogReader(const std::filesystem::path& path);
+  ~CarmenLogReader();
+  CarmenLogReader(const CarmenLogReader&) = delete;
+  CarmenLogReader& operator=(const CarmenLogReader&) = delete;
+
+  /// The next scan and the ODOM poses logged after the previous scan (or the start) and before
+  /// it; false at the end. Throws std::runtime_error when the stream cannot be read (not a cut:
+  /// a gzip file cut short ends the log and is a problem).
+  bool next(CarmenScan& scan, std::vector<Pose2D>& odom_before);
+  /// The PARAM messages read so far.
+  const std::map<std::string, std::string>& params() const { return params_; }
+  /// "FILE:LINE: what is wrong", one per skipped line, so far.
+  const std::vector<std::string>& problems() const { return problems_; }
+  std::size_t lines() const { return static_cast<std::size_t>(line_no_); }
+
+ private:
+  /// The next complete line into `line`; false at the end.
+  bool read_line(std::string& line);
+
+  std::string path_;
+  void* file_ = nullptr;  // gzFile
+  std::string buffer_;
+  std::size_t at_ = 0;
+  bool eof_ = false;
+  int line_no_ = 0;
+  std::vector<Pose2D> pending_;
+  std::map<std::string, std::string> params_;
+  std::vector<std::string> problems_;
+};
+
+/// The no-return code (carmen_no_return_threshold's rule) from readings given one at a time.
+class NoReturnDetector {
+ public:
+  void add(double reading);
+  double threshold() const;
+
+ private:
+  double top_ = -INFINITY;
+  std::map<double, int> counts_;  // millimetre bins within 2 % of the top
+};
+
+/// Which odometry a log has (carmen_odometry's rule), from its scans given in order with the
+/// ODOM messages before each.
+class CarmenOdometryRule {
+ public:
+  void add(const CarmenScan& scan, const std::vector<Pose2D>& odom_before);
+  /// "ODOM chain", "scan odometry fields" or "none".
+  std::string source() const;
+  bool chain() const;
+  /// In chain mode, scan's increment from the previous scan (whose odometry fields are given):
+  /// between the first and the last ODOM before it when the first repeats those fields.
+  static std::optional<Pose2D> chain_increment(const Pose2D& previous_fields,
+                                               const std::vector<Pose2D>& odom_before);
+
+ private:
+  std::size_t chains_ = 0, restarting_ = 0;
+  bool moving_ = false;
+  bool have_previous_ = false;
+  Pose2D previous_;
+};
+
+/// The log-wide rules of a Carmen file from one pass over it (for reading it as a stream):
+/// scan count, no-return code, odometry source and laser mount, as read_carmen_log and the
+/// functions below find them on the whole log.
+struct CarmenLogRules {
+  std::size_t scans = 0;
+  double no_return = INFINITY;
+  bool odometry_chain = false;  ///< ODOM chain mode (else the scans' odometry fields)
+  std::string odometry_source;
+  Pose2D laser_mount;
+  double first_stamp = 0.0, last_stamp = 0.0;  ///< ipc timestamps of the first and last scan
+};
+CarmenLogRules carmen_log_rules(const std::filesystem::path& path);
 /// The same from text; `name` prefixes the problems.
 CarmenLog parse_carmen_log(std::istream& in, const std::string& name);
 

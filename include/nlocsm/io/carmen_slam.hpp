@@ -25,5 +25,9 @@ CarmenSlamInput carmen_slam_input(const CarmenLog& log, const slam::SlamConfig& 
 
 /// `index x y theta` per line, the format ../shared/tools/eval_trajectory.py reads.
 void write_trajectory(const std::filesystem::path& path, const std::vector<Pose2D>& poses);
+/// `stamp x y theta` per line (stamps to the microsecond), what eval_relations.py --key stamp
+/// reads; `stamps` and `poses` of the same length.
+void write_stamped_trajectory(const std::filesystem::path& path, const std::vector<double>& stamps,
+                              const std::vector<Pose2D>& poses);
 
 }  // namespace nlocsm::io

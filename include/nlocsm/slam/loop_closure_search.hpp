@@ -22,7 +22,10 @@ class FrozenSubmap {
  public:
   explicit FrozenSubmap(std::shared_ptr<const Submap> submap);
   const Submap& submap() const { return *submap_; }
+  const std::shared_ptr<const Submap>& shared() const { return submap_; }
   const BoundPyramid& bounds() const { return bounds_; }
+  /// Bytes of the submap and its bounds.
+  std::size_t memory_bytes() const;
 
  private:
   std::shared_ptr<const Submap> submap_;
@@ -50,16 +53,14 @@ class LoopClosureSearch {
   /// Throws std::invalid_argument on a config validate() refuses.
   explicit LoopClosureSearch(const SlamConfig& config);
   /// `robot_points`: the scan in the robot frame; `guess`: the robot pose in the submap's frame;
-  /// `recent`: the recent_* window (a closure was accepted a few scans ago) instead of the wide.
+  /// `window`: +-linear, +-angular around it (the step is the config's; no penalties).
   LoopClosureMatch match(const FrozenSubmap& submap, const PointScan& robot_points,
-                         const Pose2D& guess, bool recent = false);
+                         const Pose2D& guess, double linear_window_m, double angular_window_rad);
 
  private:
   LoopClosureConfig config_;
   double resolution_m_;
   double max_point_range_m_;
-  SearchWindow window_;
-  SearchWindow recent_window_;
   ScanMatcher matcher_;  ///< Gauss-Newton from the search's pose (no search of its own)
   BranchAndBoundSearch search_;
   ScanPreparation prep_;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -95,6 +96,17 @@ class PoseGraph {
   /// Deterministic: the same graph gives bit-identical poses. Throws std::invalid_argument on
   /// options validate() refuses.
   PoseGraphSolveSummary optimise(const PoseGraphOptions& options);
+  /// The same with only `free_nodes` free: every other node keeps its pose, and only the edges
+  /// that touch a free node are in the problem, so that the cost follows the part freed, not
+  /// the graph. Throws std::out_of_range on a bad index.
+  PoseGraphSolveSummary optimise(const PoseGraphOptions& options, std::span<const int> free_nodes);
+
+  /// Removes `nodes` and every edge that touches one; the other nodes are numbered again in
+  /// their order. Returns each old index's new one (-1 for a removed node). Throws
+  /// std::out_of_range on a bad index (nothing is removed then).
+  std::vector<int> remove_nodes(std::span<const int> nodes);
+  /// The edges that touch `node` (indices into edges()).
+  const std::vector<int>& edges_of(int node) const;
 
   /// Throws std::out_of_range on a bad index.
   const Pose2D& pose(int node) const;
@@ -120,9 +132,13 @@ class PoseGraph {
   struct Node {
     Pose2D pose;
     bool fixed = false;
+    std::vector<int> edges;  ///< that touch it
   };
 
   void check_node(int node) const;
+  /// The problem of `edges` (indices) with the nodes `is_free` marks free, solved.
+  PoseGraphSolveSummary solve(const PoseGraphOptions& options, const std::vector<int>& edges,
+                              const std::vector<char>& is_free);
 
   std::vector<Node> nodes_;
   std::vector<PoseGraphEdge> edges_;

@@ -54,32 +54,84 @@ struct GridConfig {
   double max_probability = 0.97;  ///< clamp: a wall that moved clears in a few misses
 };
 
-/// Submaps in the manner of Cartographer: a new one every `scans_per_submap` scans; each takes
-/// 2 x scans_per_submap scans, and scans are matched against the older of the two active
-/// submaps, which then holds scans_per_submap to 2 x scans_per_submap - 1 of them (fewer only
-/// during the first scans of the run).
+/// Which scans become nodes: every scan is matched and gets a pose, but only a scan that moved,
+/// turned or aged past these since the last node is inserted into the submaps and becomes a node
+/// of the pose graph (a motion filter, as Cartographer's). A robot that stands still or crawls
+/// then adds nothing, so that the map's cost follows the area, not the time. On the shared
+/// keyframe logs (scans 0.5-1 m or 0.3-0.6 rad apart) every scan but a few is a node.
+struct NodeConfig {
+  double min_translation_m = 0.3;
+  double min_rotation_rad = 0.2;
+  /// A scan this long after the last node becomes one too (the map refreshed where the robot
+  /// waits); 0: never by time alone.
+  double max_interval_s = 60.0;
+};
+
+/// Submaps in the manner of Cartographer: a new one every `nodes_per_submap` nodes; each takes
+/// 2 x nodes_per_submap nodes, and scans are matched against the older of the two active
+/// submaps, which then holds nodes_per_submap to 2 x nodes_per_submap - 1 of them (fewer only
+/// during the first nodes of the run).
 struct SubmapConfig {
-  int scans_per_submap = 30;
+  int nodes_per_submap = 30;
+};
+
+/// Lifelong mapping: a finished submap whose area newer submaps cover is dropped with the nodes
+/// that only it held (as Cartographer's overlapping-submaps trimmer), so that driving the same
+/// loop a hundred times keeps the map, the graph and the searches the size of one or a few
+/// passes. Coverage is counted on a coarse grid of the corrected frame: each cell keeps the
+/// `fresh_submaps` newest submaps that observed it; a submap that is among them in fewer than
+/// `min_fresh_cells` cells is trimmed.
+struct TrimmingConfig {
+  bool enabled = true;
+  double cell_m = 1.0;
+  int fresh_submaps = 12;
+  int min_fresh_cells = 20;
+};
+
+/// The back end's worker thread.
+struct BackEndConfig {
+  /// Nodes waiting for the worker at most. The front end never waits: when the queue is full, a
+  /// scan that would become a node stays a tracked scan (inserted into the front end's submaps,
+  /// not a graph node), and is counted, so that the final result no longer depends on the
+  /// scans alone but on the worker's speed too.
+  int queue_capacity = 4096;
+};
+
+/// The per-scan covariance that add_scan reports: sigma^2 H^-1 of the match (H of the matcher's
+/// objective, in m and rad) plus a floor, in the map frame. Directions the scan does not observe
+/// get unobserved_sigma_m / unobserved_sigma_rad.
+struct CovarianceConfig {
+  double sigma = 3.0;
+  double min_translation_sigma_m = 0.01;
+  double min_rotation_sigma_rad = 0.002;
+  double unobserved_sigma_m = 10.0;
+  double unobserved_sigma_rad = 3.0;
 };
 
 /// Loop closure: recent scans searched in finished submaps nearby with the exact
 /// branch-and-bound search, each hit checked by Gauss-Newton.
 struct LoopClosureConfig {
   bool enabled = true;
-  /// Search every k-th scan (scans are ~0.5 m apart on keyframe logs: k = 2 links every metre
-  /// of a revisit).
-  int scan_stride = 2;
-  /// A finished submap is searched when its centre, in the corrected frame, lies within this of
-  /// the scan, and its last scan is at least min_scan_separation scans older (0: every finished
-  /// submap, the recent ones too, which ties the trajectory densely).
+  /// Search every k-th node (nodes are 0.3-1 m apart: k = 2 links about every metre of a
+  /// revisit).
+  int node_stride = 2;
+  /// A finished submap is searched when its centre, in the corrected frame, lies within this
+  /// (plus the window) of the node, and its last node is at least min_node_separation nodes
+  /// older (0: every finished submap, the recent ones too, which ties the trajectory densely).
   double max_distance_m = 12.0;
-  int min_scan_separation = 0;
-  /// The window around the corrected pose: it must hold the drift since the last closure.
+  int min_node_separation = 0;
+  /// The window around the corrected pose: it must hold the drift since the last closure. It
+  /// starts at these and grows with the front end's travel since the last accepted closure
+  /// (drift_*_per_m per metre), up to the caps: a long loop's drift is found, not missed.
   double linear_window_m = 2.0;
   double angular_window_rad = 0.35;
-  /// Within recent_closure_scans scans of an accepted closure the corrected pose is fresh: a
+  double drift_translation_per_m = 0.02;
+  double drift_rotation_per_m = 0.002;
+  double max_linear_window_m = 6.0;
+  double max_angular_window_rad = 1.0;
+  /// Within recent_closure_nodes nodes of an accepted closure the corrected pose is fresh: a
   /// smaller window then (4x to 10x fewer candidates; the search's cost follows).
-  int recent_closure_scans = 30;
+  int recent_closure_nodes = 30;
   double recent_linear_window_m = 0.5;
   double recent_angular_window_rad = 0.15;
   double angular_step_rad = 0.0175;
@@ -93,27 +145,37 @@ struct LoopClosureConfig {
   /// ... the scan observes all three directions there, and Gauss-Newton moved the searched pose
   /// by at most this many cells (farther: the search's pose was not a basin of the map).
   double max_refinement_cells = 2.0;
-  /// ... and it and closures of scans at most consistency_scans before it into the same
+  /// ... and it and closures of nodes at most consistency_nodes before it into the same
   /// submap, consistent_closures in all, agree: their poses in the submap differ by the front
   /// end's motion between them within these tolerances. A repeated structure (the same door,
   /// the same room) can fool two scans alike, seldom three; the first closures of a loop cannot
   /// be checked against the graph, whose chain is still too loose to call them outliers.
   int consistent_closures = 3;
-  int consistency_scans = 20;
+  int consistency_nodes = 20;
   double consistency_translation_m = 0.15;
   double consistency_rotation_rad = 0.05;
+  /// The budget: a node searches at most this many finished submaps (the nearest first), and a
+  /// finished submap at most max_older_searches older nodes (the nearest first).
+  int max_submaps_per_node = 6;
+  int max_older_searches = 120;
 };
 
 /// The pose graph: scan poses and submap origins, edges from the front end (consecutive scans,
 /// each scan in its submaps) and from loop closure, optimised with Ceres.
 struct PoseGraphConfig {
-  /// Optimise every this many scans (on the worker, after the searches before it) and at the end.
-  int optimize_every_scans = 30;
-  /// Standard deviations of the front end's relative pose of consecutive scans.
+  /// Optimise every this many nodes (on the worker, after the searches before it) and at the end.
+  /// These periodic optimisations free only the nodes of the last local_window_nodes and the
+  /// submaps they are in, the rest held; a loop's first closures, a strain on the edges that
+  /// tie the freed part to the held one (whitened squared error above global_strain), and the
+  /// final optimisation free every node.
+  int optimize_every_nodes = 30;
+  int local_window_nodes = 120;
+  double global_strain = 16.0;
+  /// Standard deviations of the front end's relative pose of consecutive nodes.
   double front_end_translation_sigma_m = 0.05;
   double front_end_rotation_sigma_rad = 0.01;
-  /// ... and of a scan in each submap it went into. Looser: a submap spans 2 x scans_per_submap
-  /// scans of travel and the front end's drift within it is real; these edges only tie the
+  /// ... and of a node in each submap it went into. Looser: a submap spans 2 x nodes_per_submap
+  /// nodes of travel and the front end's drift within it is real; these edges only tie the
   /// submap's frame to its scans as a whole, so that a loop closure bends the trajectory rather
   /// than moving rigid submaps.
   double submap_translation_sigma_m = 1.0;
@@ -132,9 +194,13 @@ struct SlamConfig {
   RangeConfig range;
   WindowConfig window;
   GridConfig grid;
+  NodeConfig nodes;
   SubmapConfig submaps;
+  TrimmingConfig trimming;
   LoopClosureConfig loop_closure;
   PoseGraphConfig pose_graph;
+  BackEndConfig back_end;
+  CovarianceConfig covariance;
   /// The scan matcher: NLO-CSM with the library's default profile, except: every reading of a
   /// scan (up to 180) rather than 90; cells squared rather than raised to the 4th (a submap's
   /// walls are young: a wall seen a few times must still count); a prior on the pooled levels

@@ -43,6 +43,23 @@ class Submap {
   /// are skipped.
   void insert(const Eigen::Vector2d& origin, std::span<const Eigen::Vector2d> hits);
 
+  /// Crops the grid to its observed cells (the margins a growing grid keeps are empty) and
+  /// rebuilds the levels from them: for a submap that takes no more scans, whose memory then
+  /// follows the area it saw. Inserting still works (the grid grows again).
+  void shrink_to_observed();
+
+  /// A submap from saved cells (as cells() gives them: row-major, row 0 at the bottom, 0 =
+  /// never observed) with `scans` scans; the levels are rebuilt. Throws std::invalid_argument on
+  /// a size mismatch or a non-finite origin.
+  static Submap from_cells(const GridConfig& grid, const MatchConfig& match,
+                           const OccupancyUpdateTable& table, const Eigen::Vector2d& origin,
+                           int width, int height, std::span<const std::uint8_t> cells, int scans);
+  /// The cells of the full-resolution grid, row-major, row 0 at the bottom (0 = unobserved).
+  std::vector<std::uint8_t> cells() const;
+  double resolution() const { return resolution_; }
+  /// Bytes of its grids.
+  std::size_t memory_bytes() const;
+
   bool empty() const { return scans_ == 0; }
   int scans() const { return scans_; }
   /// For ScanMatcher::match (kMatchable only); valid until the next insert.
@@ -68,6 +85,8 @@ class Submap {
 
   /// Makes the grid hold [lo, hi] (world), with `margin` to spare on the sides that overflow.
   void ensure_contains(Eigen::Vector2d lo, Eigen::Vector2d hi, double margin);
+  /// Replaces the grid by `probabilities` and computes every level from it.
+  void reset(GridLevel probabilities);
   void finish_scan();
   bool marked(std::size_t c) const { return (marks_[c >> 6] >> (c & 63)) & 1u; }
   void flip_mark(std::size_t c) { marks_[c >> 6] ^= std::uint64_t{1} << (c & 63); }
