@@ -104,44 +104,6 @@ void report_problems(const std::vector<std::string>& problems) {
   }
 }
 
-// The scans' odometry as poses in one odometry frame. The scans' odometry fields are such
-// poses. An ODOM chain that restarts at every scan (the corrected logs) gives increments: they
-// are chained, and a scan without one (a bad line) is bridged by the front end's own motion so
-// that the chain goes on.
-class OdometryPoses {
- public:
-  OdometryPoses(bool use, bool chain) : use_(use), chain_(chain) {}
-  std::optional<Pose2D> pose(const io::CarmenScan& scan, const std::vector<Pose2D>& odom_before) {
-    if (!use_) return std::nullopt;
-    if (!chain_) return scan.odometry;
-    std::optional<Pose2D> out;
-    if (!have_previous_) {
-      out = chained_;  // the first scan: the chain's origin
-    } else if (const auto inc =
-                   io::CarmenOdometryRule::chain_increment(previous_fields_, odom_before)) {
-      out = (chained_ * *inc).normalized();
-    }
-    have_previous_ = true;
-    previous_fields_ = scan.odometry;
-    pending_ = out;
-    return out;
-  }
-  /// After the scan: its front end motion carries the chain over a scan without an increment.
-  void matched(const Pose2D& local_pose) {
-    if (!use_ || !chain_) return;
-    chained_ = pending_ ? *pending_ : (chained_ * (last_local_.inverse() * local_pose)).normalized();
-    last_local_ = local_pose;
-  }
-
- private:
-  bool use_, chain_;
-  bool have_previous_ = false;
-  Pose2D previous_fields_;
-  Pose2D chained_;
-  Pose2D last_local_;
-  std::optional<Pose2D> pending_;
-};
-
 int run_slam(const SlamOptions& o) {
   std::optional<slam::SlamConfig> given;
   if (!o.config.empty()) given = io::read_slam_config(o.config);
@@ -178,7 +140,7 @@ int run_slam(const SlamOptions& o) {
 
   // The second pass: scan by scan.
   io::CarmenLogReader reader(o.log);
-  OdometryPoses odometry(!o.no_odometry, rules.odometry_chain);
+  io::CarmenOdometryPoses odometry(!o.no_odometry, rules.odometry_chain);
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<float> match_us;
   std::vector<std::uint8_t> outcomes;
@@ -198,7 +160,7 @@ int run_slam(const SlamOptions& o) {
     in.odometry = odometry.pose(scan, odom_before);
     read_s += seconds_since(t_read);
     const slam::SlamUpdate u = slam->add_scan(in);
-    odometry.matched(u.local_pose);
+    odometry.after(u.local_pose);
     outcomes.push_back(static_cast<std::uint8_t>(u.outcome));
     stamps.push_back(scan.ipc_timestamp);
     if (u.outcome != slam::ScanOutcome::kFirst && u.outcome != slam::ScanOutcome::kNoPoints) {

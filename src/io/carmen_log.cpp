@@ -338,6 +338,28 @@ std::optional<Pose2D> CarmenOdometryRule::chain_increment(const Pose2D& previous
   return std::nullopt;
 }
 
+std::optional<Pose2D> CarmenOdometryPoses::pose(const CarmenScan& scan,
+                                                const std::vector<Pose2D>& odom_before) {
+  if (!use_) return std::nullopt;
+  if (!chain_) return scan.odometry;
+  std::optional<Pose2D> out;
+  if (!have_previous_) {
+    out = chained_;  // the first scan: the chain's origin
+  } else if (const auto inc = CarmenOdometryRule::chain_increment(previous_fields_, odom_before)) {
+    out = (chained_ * *inc).normalized();
+  }
+  have_previous_ = true;
+  previous_fields_ = scan.odometry;
+  pending_ = out;
+  return out;
+}
+
+void CarmenOdometryPoses::after(const Pose2D& local_pose) {
+  if (!use_ || !chain_) return;
+  chained_ = pending_ ? *pending_ : (chained_ * (last_local_.inverse() * local_pose)).normalized();
+  last_local_ = local_pose;
+}
+
 CarmenLogRules carmen_log_rules(const std::filesystem::path& path) {
   CarmenLogReader reader(path);
   CarmenLogRules rules;

@@ -110,6 +110,28 @@ class CarmenOdometryRule {
   Pose2D previous_;
 };
 
+/// The scans' odometry as robot poses in one odometry frame, for slam::SlamScan. The scans'
+/// odometry fields are such poses. An ODOM chain that restarts at every scan (the corrected
+/// logs) gives increments: they are chained, and a scan without one (a bad line) is bridged by
+/// the front end's own motion (after()), so that the chain goes on.
+class CarmenOdometryPoses {
+ public:
+  /// `use` false: no odometry at all; `chain`: CarmenLogRules::odometry_chain.
+  CarmenOdometryPoses(bool use, bool chain) : use_(use), chain_(chain) {}
+  /// The next scan's odometry pose, or nothing.
+  std::optional<Pose2D> pose(const CarmenScan& scan, const std::vector<Pose2D>& odom_before);
+  /// Then that scan's pose as the SLAM front end estimated it (SlamUpdate::local_pose).
+  void after(const Pose2D& local_pose);
+
+ private:
+  bool use_, chain_;
+  bool have_previous_ = false;
+  Pose2D previous_fields_;
+  Pose2D chained_;
+  Pose2D last_local_;
+  std::optional<Pose2D> pending_;
+};
+
 /// The log-wide rules of a Carmen file from one pass over it (for reading it as a stream):
 /// scan count, no-return code, odometry source and laser mount, as read_carmen_log and the
 /// functions below find them on the whole log.
