@@ -67,7 +67,8 @@ target_compile_features(nlocsm_core PUBLIC cxx_std_20)
 # Synthetic scenes (polygon worlds, ray casting): used by the demo, tests and benchmarks.
 add_library(nlocsm_sim
   src/sim/polygon_world.cpp
-  src/sim/scenes.cpp)
+  src/sim/scenes.cpp
+  src/sim/robot_run.cpp)
 target_link_libraries(nlocsm_sim PUBLIC nlocsm_core PRIVATE $<BUILD_INTERFACE:nlocsm_warnings>)
 
 # Accelerator model: bit-accurate fixed-point datapath, CORDIC, cycle-accurate pipeline,
@@ -91,6 +92,7 @@ add_library(nlocsm_slam
   src/slam/occupancy_update_table.cpp
   src/slam/submap.cpp
   src/slam/motion_model.cpp
+  src/slam/scan_geometry.cpp
   src/slam/slam_front_end.cpp
   src/slam/pose_graph.cpp
   src/slam/loop_closure_search.cpp

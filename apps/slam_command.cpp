@@ -181,12 +181,10 @@ int run_slam(const SlamOptions& o) {
   slam->finish();
   const double finish_s = seconds_since(t_finish);
   const std::vector<slam::TrajectoryPose> trajectory = slam->trajectory();
-  std::vector<Pose2D> poses;
-  poses.reserve(trajectory.size());
-  for (const auto& p : trajectory) poses.push_back(p.pose);
-  // A resumed run's trajectory begins with the earlier sessions' scans: this log's are the last.
-  const std::vector<Pose2D> this_log(poses.end() - static_cast<std::ptrdiff_t>(stamps.size()),
-                                     poses.end());
+  // This session's scans (a resumed session's trajectory holds its own scans only).
+  std::vector<Pose2D> this_log;
+  this_log.reserve(trajectory.size());
+  for (const auto& p : trajectory) this_log.push_back(p.pose);
   io::write_trajectory(fs::path(o.out) / "trajectory.txt", this_log);
   io::write_stamped_trajectory(fs::path(o.out) / "trajectory-stamp.txt", stamps, this_log);
   const auto t_map = Clock::now();

@@ -13,6 +13,7 @@
 
 #include "nlocsm/pose2d.hpp"
 #include "nlocsm/sim/polygon_world.hpp"
+#include "nlocsm/sim/robot_run.hpp"
 
 namespace nlocsm::testing {
 
@@ -20,73 +21,17 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kNoReturn = 81.83;   // the intel log's code
 constexpr double kRangeSigma = 0.01;  // m
 
-// A 24 m x 14 m floor: outer walls, two rows of offices with doorways, a corridor between them,
-// boxes in a hall. Enough structure that every pose sees walls in two directions.
-inline sim::PolygonWorld building() {
-  sim::PolygonWorld w;
-  w.add_rectangle({0, 0}, {24, 14});
-  for (double x = 0; x < 24; x += 4) {
-    w.add_wall({x, 9}, {x + 1.5, 9});  // offices north of the corridor, 2.5 m doorways
-    w.add_wall({x, 5}, {x + 1.5, 5});  // and south
-    if (x > 0) {
-      w.add_wall({x, 9}, {x, 14});
-      w.add_wall({x, 0}, {x, 5});
-    }
-  }
-  w.add_box({6, 11.5}, {0.8, 0.6}, 0.3);
-  w.add_box({14, 2.5}, {1.0, 0.5}, -0.4);
-  w.add_box({21, 11}, {0.6, 0.6}, 0.8);
-  return w;
-}
+// The office floor of sim::office_floor().
+inline sim::PolygonWorld building() { return sim::office_floor(); }
 
-// Steps that speed up to `top` and slow down again over `total` (their sum): 1/3, 2/3, 1,
-// ..., 1, 2/3, 1/3 of top, as a robot accelerates; constant-velocity prediction then errs by a
-// third of a step at most.
-inline std::vector<double> ramp(double total, double top) {
-  std::vector<double> steps;
-  const double a = top / 3, b = 2 * top / 3;
-  if (total <= 2 * (a + b)) {
-    const int n = std::max(1, static_cast<int>(std::ceil(total / a)));
-    steps.assign(static_cast<std::size_t>(n), total / n);
-    return steps;
-  }
-  const double middle = total - 2 * (a + b);
-  const int n = static_cast<int>(std::ceil(middle / top));
-  steps = {a, b};
-  for (int k = 0; k < n; ++k) steps.push_back(middle / n);
-  steps.push_back(b);
-  steps.push_back(a);
-  return steps;
-}
-
-// Poses up to 0.3 m and 12 degrees apart (the keyframe spacing of the shared logs) along a
-// loop through the corridor and two offices: turn on the spot, then drive.
+// Poses up to 0.3 m and 12 degrees apart (the keyframe spacing of the shared logs) along the
+// office loop through the corridor and two offices: turn on the spot, then drive. The first
+// scan faces the west wall: a map that starts with a scan down the corridor alone leaves the
+// first steps' x to the distant doorways.
 inline std::vector<Pose2D> drive() {
-  const std::vector<Eigen::Vector2d> waypoints = {
-      {3, 7},       {10, 7},    {10.75, 11.5}, {10.75, 7}, {18, 7},
-      {18.75, 2.5}, {18.75, 7}, {22, 7},       {22, 7.5},  {3, 7.5}};
-  // The first scan faces the west wall: a map that starts with a scan down the corridor alone
-  // leaves the first steps' x to the distant doorways.
-  double heading = kPi;
-  std::vector<Pose2D> poses = {{waypoints[0].x(), waypoints[0].y(), heading}};
-  for (std::size_t k = 0; k + 1 < waypoints.size(); ++k) {
-    const Eigen::Vector2d a = waypoints[k], b = waypoints[k + 1];
-    const double turn = normalize_angle(std::atan2(b.y() - a.y(), b.x() - a.x()) - heading);
-    if (std::abs(turn) > 1e-9) {
-      for (double step : ramp(std::abs(turn), 12.0 * kPi / 180)) {
-        heading += std::copysign(step, turn);
-        poses.push_back({a.x(), a.y(), heading});
-      }
-    }
-    double done = 0.0;
-    const double length = (b - a).norm();
-    for (double step : ramp(length, 0.3)) {
-      done += step;
-      const Eigen::Vector2d p = a + (b - a) * (done / length);
-      poses.push_back({p.x(), p.y(), heading});
-    }
-  }
-  return poses;
+  std::vector<Eigen::Vector2d> waypoints = sim::office_loop();
+  waypoints.pop_back();  // one loop, ending beside the start
+  return sim::drive(waypoints, kPi, 0.3, 12.0 * kPi / 180);
 }
 
 enum class OdometryStyle {

@@ -4,6 +4,7 @@
 //   prepare_scan -> CorrelativeSearch on the pooled level -> GaussNewtonRefiner per level.
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
@@ -75,6 +76,10 @@ class ScanMatcher {
   /// The search window of the next matches (a SLAM front end sizes it per scan). Throws
   /// std::invalid_argument on a window validate() refuses.
   void set_window(const SearchWindow& window);
+  /// A prior on the full-resolution refinement of the next matches (a SLAM front end's
+  /// odometry: where the scan does not constrain the pose, the prior does); nothing: none.
+  /// Throws std::invalid_argument on a non-finite pose or negative weights.
+  void set_prior(const std::optional<PosePrior>& prior);
 
   const ProbabilityGrid& grid() const { return grid_; }
   const GridPyramid& pyramid() const { return pyramid_; }
@@ -90,6 +95,7 @@ class ScanMatcher {
   std::unique_ptr<MatchingEngine> engine_;
   GaussNewtonRefiner refiner_;
   BranchAndBoundSearch bnb_;
+  std::optional<PosePrior> prior_;
   ScanPreparation prep_;
   PointBuffer buffer_;
 };

@@ -34,6 +34,15 @@ void ScanMatcher::set_window(const SearchWindow& window) {
   config_.window = window;
 }
 
+void ScanMatcher::set_prior(const std::optional<PosePrior>& prior) {
+  if (prior && (!prior->pose.is_finite() || !(prior->translation_weight >= 0.0) ||
+                !(prior->rotation_weight >= 0.0) || !std::isfinite(prior->translation_weight) ||
+                !std::isfinite(prior->rotation_weight))) {
+    throw std::invalid_argument("ScanMatcher::set_prior: a finite pose and weights >= 0 needed");
+  }
+  prior_ = prior;
+}
+
 MatchResult ScanMatcher::match(const PointScan& scan, const Pose2D& initial) {
   if (grid_.empty()) throw std::logic_error("ScanMatcher::match: this matcher has no map");
   return match(map(), scan, initial);
@@ -137,9 +146,11 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
                           n * config_.refiner.coarse_prior_rotation_weight};
     const bool use_prior = prior.translation_weight > 0.0 || prior.rotation_weight > 0.0;
     for (std::size_t l = first + 1; l-- > 0;) {
+      const PosePrior* on_level = l > 0 ? (use_prior ? &prior : nullptr)
+                                        : (prior_ ? &*prior_ : nullptr);
       const RefinementResult r =
           refiner_.refine(*engine_, levels[l], res.pose, l == 0 ? config_.refiner : pooled,
-                          length_scale, use_prior && l > 0 ? &prior : nullptr);
+                          length_scale, on_level);
       res.pose = r.pose;
       res.iterations += r.iterations;
       res.evaluations += r.evaluations;

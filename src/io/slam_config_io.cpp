@@ -39,6 +39,13 @@ std::vector<Field> fields(slam::SlamConfig& c) {
       {"window", "rotation_penalty", &c.window.rotation_penalty},
       {"window", "refine_prediction", &c.window.refine_prediction},
       {"window", "max_odometry_step_m", &c.window.max_odometry_step_m},
+      {"window", "prior_residual_sigma", &c.window.prior_residual_sigma},
+      {"window", "unconstrained_ratio", &c.window.unconstrained_ratio},
+      {"window", "unconstrained_match_sigma_m", &c.window.unconstrained_match_sigma_m},
+      {"window", "odometry_translation_sigma_m", &c.window.odometry_translation_sigma_m},
+      {"window", "odometry_translation_sigma_per_m", &c.window.odometry_translation_sigma_per_m},
+      {"window", "odometry_rotation_sigma_rad", &c.window.odometry_rotation_sigma_rad},
+      {"window", "odometry_rotation_sigma_per_rad", &c.window.odometry_rotation_sigma_per_rad},
       {"grid", "resolution_m", &c.grid.resolution_m},
       {"grid", "hit_probability", &c.grid.hit_probability},
       {"grid", "miss_probability", &c.grid.miss_probability},
@@ -183,6 +190,7 @@ slam::SlamConfig parse_slam_config(const std::string& yaml, const std::string& n
 }
 
 slam::SlamConfig read_slam_config(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) throw std::runtime_error(path.string() + ": is a directory");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open");
   std::stringstream ss;

@@ -305,6 +305,7 @@ void write_slam_state(const std::filesystem::path& path, const slam::SlamState& 
 }
 
 slam::SlamState read_slam_state(const std::filesystem::path& path) {
+  if (std::filesystem::is_directory(path)) throw std::runtime_error(path.string() + ": is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": cannot open");
   const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

@@ -68,6 +68,7 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
       search_.search(submap.bounds(), buffer_, guess,
                      SearchWindow{linear_window_m, angular_window_rad, config_.angular_step_rad},
                      std::max<std::uint64_t>(wanted, 1));
+  out.evaluated = found.evaluated;
   if (found.raw_score == 0) {
     out.verdict = LoopVerdict::kLowScore;
     return out;

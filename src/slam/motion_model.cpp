@@ -13,6 +13,7 @@ Prediction predict(const Pose2D& previous_pose, const std::optional<Pose2D>& odo
   const bool have = odometry && odometry->is_finite() &&
                     std::hypot(odometry->x, odometry->y) <= c.max_odometry_step_m;
   p.odometry_rejected = odometry.has_value() && !have;
+  p.odometry_used = have;
   p.increment = have ? odometry->normalized() : previous_motion;
   p.pose = (previous_pose * p.increment).normalized();
   const double t = std::hypot(p.increment.x, p.increment.y), r = std::abs(p.increment.theta);

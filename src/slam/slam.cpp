@@ -30,6 +30,21 @@ Slam::Slam(const SlamState& state, const std::optional<SlamConfig>& config)
   }
   front_end_ = std::make_unique<SlamFrontEnd>(config_, laser_mount_, state.last_pose,
                                               state.next_submap_id);
+  // The first submap starts with the saved nodes nearest to where the robot is: the first
+  // scans match the map they continue (the loop closures then tie the graphs).
+  std::vector<std::pair<double, std::size_t>> near;
+  for (std::size_t k = 0; k < state.nodes.size(); ++k) {
+    const Pose2D& p = state.nodes[k].pose;
+    const double d = std::hypot(p.x - state.last_pose.x, p.y - state.last_pose.y);
+    if (d <= config_.loop_closure.max_distance_m) near.emplace_back(d, k);
+  }
+  std::sort(near.begin(), near.end());
+  near.resize(std::min<std::size_t>(near.size(),
+                                    static_cast<std::size_t>(config_.submaps.nodes_per_submap)));
+  std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+  std::vector<std::pair<Pose2D, const PointScan*>> seed;
+  for (const auto& [d, k] : near) seed.emplace_back(state.nodes[k].pose, &state.nodes[k].robot_points);
+  front_end_->seed(seed);
   back_end_ = std::make_unique<SlamBackEnd>(config_, &state);
   next_node_ = state.next_node_id;
   scans_before_ = state.scans;
@@ -57,6 +72,11 @@ Eigen::Matrix3d Slam::covariance(const ScanResult& r, const Pose2D& correction) 
     const Eigen::Matrix3d info = r.match.hessian + prior;
     cov = s2 * info.inverse();
     cov += floor.cwiseProduct(floor).asDiagonal();
+    if (r.unconstrained) {
+      // The scan's surfaces say nothing along it: the match's H there is the map's artefact.
+      const Eigen::Vector2d& e = *r.unconstrained;
+      cov.topLeftCorner<2, 2>() += unobserved(0) * unobserved(0) * e * e.transpose();
+    }
   }
   // Into the map frame.
   const double ca = std::cos(correction.theta), sa = std::sin(correction.theta);
@@ -133,6 +153,8 @@ SlamUpdate Slam::add_scan(const SlamScan& scan) {
   u.lag = back_end_->lag();
   return u;
 }
+
+void Slam::wait_for_back_end() const { back_end_->wait_idle(); }
 
 void Slam::finish() {
   std::lock_guard lock(mutex_);

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <limits>
 #include <string>
+#include <tuple>
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
@@ -131,7 +133,7 @@ void SlamBackEnd::finish() {
   if (stats_.error.empty()) {
     try {
       closing_final_ = true;
-      optimise(true);
+      optimise(std::numeric_limits<std::int64_t>::min());
     } catch (const std::exception& e) {
       stats_.error = std::string("final optimisation: ") + e.what();
     }
@@ -147,6 +149,11 @@ void SlamBackEnd::finish() {
   }
   count_graph();
   publish();
+}
+
+void SlamBackEnd::wait_idle() {
+  std::unique_lock lock(mutex_);
+  drained_.wait(lock, [this] { return (queue_.empty() && !busy_) || !worker_.joinable(); });
 }
 
 std::shared_ptr<const BackEndSnapshot> SlamBackEnd::snapshot() const {
@@ -309,7 +316,16 @@ void SlamBackEnd::process(NodeJob& job) {
       last_closure_node_ > corrected_closure_node_ &&
       (corrected_closure_node_ < 0 ||
        last_closure_node_ - corrected_closure_node_ > lc.recent_closure_nodes);
-  if (new_loop || nodes_since_optimisation_ >= pg.optimize_every_nodes) optimise(new_loop);
+  // A loop's first closures free the nodes since the last closure before them (the drift they
+  // correct accrued there: a long loop, all of it); the periodic ones the recent window.
+  const std::int64_t window_start = last_node_ - pg.local_window_nodes;
+  if (new_loop) {
+    optimise(std::min(window_start, corrected_closure_node_ < 0
+                                        ? std::numeric_limits<std::int64_t>::min()
+                                        : corrected_closure_node_ - pg.local_window_nodes));
+  } else if (nodes_since_optimisation_ >= pg.optimize_every_nodes) {
+    optimise(window_start);
+  }
   std::size_t bytes = 0;
   for (const auto& [sid, s] : submaps_) {
     if (s.frozen) bytes += s.frozen->memory_bytes();
@@ -343,14 +359,17 @@ void SlamBackEnd::search_loops(std::int64_t node) {
   const LoopClosureConfig& lc = config_.loop_closure;
   const auto [linear, angular] = window();
   const Pose2D corrected = graph_.pose(nodes_.at(node).graph);
-  std::vector<std::pair<double, int>> near;  // (distance, submap)
+  // Over the budget, the submaps of earlier passes first, the nearest first: the recent ones are
+  // tied to the node by the front end's chain already, the old ones only by closures.
+  const std::int64_t recent = 2 * static_cast<std::int64_t>(config_.submaps.nodes_per_submap);
+  std::vector<std::tuple<bool, double, int>> near;  // (recent, distance, submap)
   for (const auto& [sid, s] : submaps_) {
     if (!s.frozen || s.last_node > node - lc.min_node_separation) continue;
     if (s.first_node <= node && node <= s.last_node) continue;  // its own submap
     const Pose2D c = corrected_centre(s);
     const double d = distance(c, corrected);
     if (d > lc.max_distance_m + linear) continue;
-    near.emplace_back(d, sid);
+    near.emplace_back(s.last_node > node - recent, d, sid);
   }
   std::sort(near.begin(), near.end());
   const auto budget = static_cast<std::size_t>(lc.max_submaps_per_node);
@@ -358,7 +377,7 @@ void SlamBackEnd::search_loops(std::int64_t node) {
     stats_.budget_skips += near.size() - budget;
     near.resize(budget);
   }
-  for (const auto& [d, sid] : near) try_closure(sid, node, linear, angular);
+  for (const auto& [is_recent, d, sid] : near) try_closure(sid, node, linear, angular);
 }
 
 void SlamBackEnd::search_older_nodes(int submap) {
@@ -413,6 +432,7 @@ void SlamBackEnd::try_closure(int sid, std::int64_t node, double linear, double 
                                            angular);
   stats_.search_seconds += seconds_since(t0);
   ++stats_.searches;
+  stats_.search_evaluations += m.evaluated;
   if (m.verdict == LoopVerdict::kFailed || m.verdict == LoopVerdict::kLowScore) return;
   ++stats_.found;
   if (m.verdict != LoopVerdict::kAccepted) {
@@ -561,42 +581,47 @@ void SlamBackEnd::trim() {
   stats_.trimmed_nodes += dead_nodes.size();
 }
 
-void SlamBackEnd::optimise(bool global) {
+void SlamBackEnd::optimise(std::int64_t from) {
   const PoseGraphConfig& pg = config_.pose_graph;
-  PoseGraphSolveSummary summary;
-  bool all = global;
-  if (!all) {
-    // The recent nodes and the submaps they are in; the rest holds.
-    const std::int64_t from = last_node_ - pg.local_window_nodes;
+  // The nodes after `from` and the submaps they are in are freed, the rest held. Where the freed
+  // part meets the held one under strain, the correction wants to go further back: the part
+  // freed doubles until it does not, or is the whole graph.
+  for (;;) {
+    if (nodes_.empty() || from < nodes_.begin()->first) {
+      const PoseGraphSolveSummary summary = graph_.optimise(options_);
+      ++stats_.optimisations;
+      ++stats_.global_optimisations;
+      stats_.optimised_nodes += graph_.node_count();
+      stats_.optimisation_seconds += summary.seconds;
+      if (closing_final_) stats_.final_optimisation_seconds = summary.seconds;
+      break;
+    }
     std::vector<int> free;
     std::vector<char> is_free(graph_.node_count(), 0);
-    for (auto it = nodes_.lower_bound(from + 1); it != nodes_.end(); ++it) {
+    for (auto it = nodes_.upper_bound(from); it != nodes_.end(); ++it) {
       free.push_back(it->second.graph);
     }
     for (const auto& [sid, s] : submaps_) {
       if (s.last_node > from) free.push_back(s.graph);
     }
     for (int f : free) is_free[static_cast<std::size_t>(f)] = 1;
-    summary = graph_.optimise(options_, free);
+    const PoseGraphSolveSummary summary = graph_.optimise(options_, free);
+    ++stats_.optimisations;
+    stats_.optimisation_seconds += summary.seconds;
     stats_.largest_optimisation_nodes = std::max(stats_.largest_optimisation_nodes, free.size());
-    // Strain where the freed part meets the held one: the correction wants to go further back.
+    stats_.optimised_nodes += free.size();
+    bool strained = false;
     for (int f : free) {
       for (int e : graph_.edges_of(f)) {
         const PoseGraphEdge& edge = graph_.edges()[static_cast<std::size_t>(e)];
         const int other = edge.from == f ? edge.to : edge.from;
         if (edge.robust || is_free[static_cast<std::size_t>(other)]) continue;
-        if (graph_.squared_error(static_cast<std::size_t>(e)) > pg.global_strain) all = true;
+        strained = strained || graph_.squared_error(static_cast<std::size_t>(e)) > pg.global_strain;
       }
     }
-    ++stats_.optimisations;
-    stats_.optimisation_seconds += summary.seconds;
-  }
-  if (all) {
-    summary = graph_.optimise(options_);
-    ++stats_.optimisations;
-    ++stats_.global_optimisations;
-    stats_.optimisation_seconds += summary.seconds;
-    if (closing_final_) stats_.final_optimisation_seconds = summary.seconds;
+    if (!strained) break;
+    ++stats_.widened_optimisations;
+    from = last_node_ - 2 * (last_node_ - from);
   }
   corrected_closure_node_ = last_closure_node_;  // now in the correction
   nodes_since_optimisation_ = 0;

@@ -43,6 +43,18 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "window: angular_max_rad / angular_step_rad must be <= 10000";
   if (!positive(w.max_odometry_step_m) || w.max_odometry_step_m > 100.0)
     return "window: max_odometry_step_m must be in (0, 100]";
+  for (double v : {w.prior_residual_sigma, w.odometry_translation_sigma_per_m,
+                   w.odometry_rotation_sigma_per_rad}) {
+    if (!non_negative(v) || v > 1e6) return "window: the prior's sigmas must be in [0, 1e6]";
+  }
+  if (!positive(w.odometry_translation_sigma_m) || !positive(w.odometry_rotation_sigma_rad) ||
+      w.odometry_translation_sigma_m > 1e6 || w.odometry_rotation_sigma_rad > 1e6)
+    return "window: odometry_translation_sigma_m and odometry_rotation_sigma_rad must be in (0, "
+           "1e6]";
+  if (!(w.unconstrained_ratio >= 0.0 && w.unconstrained_ratio <= 1.0))
+    return "window: unconstrained_ratio must be in [0, 1]";
+  if (!positive(w.unconstrained_match_sigma_m) || w.unconstrained_match_sigma_m > 1e6)
+    return "window: unconstrained_match_sigma_m must be in (0, 1e6]";
   if (!(w.no_odometry_factor >= 1.0) || !std::isfinite(w.no_odometry_factor))
     return "window: no_odometry_factor must be >= 1";
   if (!(w.translation_penalty >= 0.0 && w.translation_penalty <= 1e6) ||

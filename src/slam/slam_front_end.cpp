@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "nlocsm/slam/scan_geometry.hpp"
+
 namespace nlocsm::slam {
 
 const char* to_string(ScanOutcome o) {
@@ -41,12 +43,17 @@ std::size_t SlamFrontEnd::memory_bytes() const {
   return bytes;
 }
 
+bool SlamFrontEnd::past(const Pose2D& d, const NodeConfig& n) {
+  return std::hypot(d.x, d.y) >= n.min_translation_m ||
+         std::abs(normalize_angle(d.theta)) >= n.min_rotation_rad;
+}
+
 bool SlamFrontEnd::is_node(const Pose2D& pose, double stamp) const {
   if (!have_node_) return true;
   const NodeConfig& n = config_.nodes;
-  const Pose2D d = node_pose_.inverse() * pose;
-  return std::hypot(d.x, d.y) >= n.min_translation_m ||
-         std::abs(normalize_angle(d.theta)) >= n.min_rotation_rad ||
+  // The odometry's motion counts too: in a corridor that looks the same all along, a match
+  // that lags behind the robot would otherwise never insert the scan that corrects it.
+  return past(node_pose_.inverse() * pose, n) || past(odometry_since_node_, n) ||
          (n.max_interval_s > 0.0 && stamp - node_stamp_ >= n.max_interval_s);
 }
 
@@ -73,6 +80,15 @@ void SlamFrontEnd::insert(const Pose2D& pose, const PointScan& robot_points, Sca
   }
 }
 
+void SlamFrontEnd::seed(const std::vector<std::pair<Pose2D, const PointScan*>>& scans) {
+  if (started_ || !active_.empty()) throw std::logic_error("SlamFrontEnd::seed after a scan");
+  for (const auto& [pose, points] : scans) {
+    if (!points || points->empty()) continue;
+    ScanResult unused;
+    insert(pose, *points, unused);
+  }
+}
+
 ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   ScanResult r;
   // Only finite points count (a caller's NaN is no reading); the matcher works on robot poses,
@@ -82,10 +98,13 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   for (const auto& p : scan.points) {
     if (p.allFinite()) points.push_back(laser_mount_.transform(p));
   }
-  if (started_) {
+  if (started_ || !active_.empty()) {
+    // (A seeded map is matched from the first scan on, at the start pose.)
     const Prediction pred = predict(pose_, scan.odometry, last_motion_, config_.window);
     r.pose = r.predicted = pred.pose;
     r.odometry_rejected = pred.odometry_rejected;
+    if (scan.odometry && !pred.odometry_rejected)
+      odometry_since_node_ = (odometry_since_node_ * *scan.odometry).normalized();
     if (active_.empty()) {
       // No map yet: this scan starts it where the prediction puts it.
       r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
@@ -107,6 +126,7 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     have_node_ = true;
     node_pose_ = r.pose;
     node_stamp_ = scan.stamp;
+    odometry_since_node_ = Pose2D{};
     r.robot_points = std::move(points);
   }
   return r;
@@ -117,6 +137,20 @@ void SlamFrontEnd::match(const PointScan& robot_points, const Prediction& pred, 
     return m.status == MatchStatus::kOk || m.status == MatchStatus::kDegenerate;
   };
   matcher_.set_window(pred.window);
+  const WindowConfig& w = config_.window;
+  // The prediction's error: the odometry's, larger without it.
+  const double f = pred.odometry_used ? 1.0 : w.no_odometry_factor;
+  const double predicted_sigma_m =
+      f * (w.odometry_translation_sigma_m +
+           w.odometry_translation_sigma_per_m * std::hypot(pred.increment.x, pred.increment.y));
+  const double predicted_sigma_rad =
+      f * (w.odometry_rotation_sigma_rad +
+           w.odometry_rotation_sigma_per_rad * std::abs(pred.increment.theta));
+  if (w.prior_residual_sigma > 0.0) {
+    const double s2 = w.prior_residual_sigma * w.prior_residual_sigma;
+    matcher_.set_prior(PosePrior{pred.pose, s2 / (predicted_sigma_m * predicted_sigma_m),
+                                 s2 / (predicted_sigma_rad * predicted_sigma_rad)});
+  }
   const auto t0 = std::chrono::steady_clock::now();
   r.match = matcher_.match(active_.front()->match_map(), robot_points, pred.pose);
   if (config_.window.refine_prediction && usable(r.match)) {
@@ -127,12 +161,27 @@ void SlamFrontEnd::match(const PointScan& robot_points, const Prediction& pred, 
   }
   r.match_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-  if (usable(r.match)) {
-    r.pose = r.match.pose;
-    r.outcome =
-        r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
-  } else {
+  if (!usable(r.match)) {
     r.outcome = ScanOutcome::kFailed;
+    return;
+  }
+  r.pose = r.match.pose;
+  r.outcome =
+      r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
+  if (w.unconstrained_ratio > 0.0) {
+    if (const auto free = unconstrained_direction(robot_points, w.unconstrained_ratio)) {
+      // Along the free direction the map's structure is the hit pattern of the scans inserted,
+      // not the world's: the match and the prediction weighed by their errors there.
+      const double c = std::cos(r.pose.theta), s = std::sin(r.pose.theta);
+      const Eigen::Vector2d e(c * free->x() - s * free->y(), s * free->x() + c * free->y());
+      const double vp = predicted_sigma_m * predicted_sigma_m;
+      const double vm = w.unconstrained_match_sigma_m * w.unconstrained_match_sigma_m;
+      Eigen::Vector2d d(r.pose.x - pred.pose.x, r.pose.y - pred.pose.y);
+      d -= (vm / (vm + vp)) * d.dot(e) * e;
+      r.pose = Pose2D{pred.pose.x + d.x(), pred.pose.y + d.y(), r.pose.theta};
+      r.outcome = ScanOutcome::kDegenerate;
+      r.unconstrained = e;
+    }
   }
 }
 

@@ -46,6 +46,7 @@ struct LoopClosureMatch {
   Pose2D pose;   ///< robot pose in the submap's frame (the front end's map frame)
   double score = 0.0;
   Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();  ///< of the refined pose, as MatchResult's
+  std::size_t evaluated = 0;  ///< bounds and scores the search computed (its work)
 };
 
 class LoopClosureSearch {

@@ -17,6 +17,8 @@ struct Prediction {
   SearchWindow window;
   /// The odometry given was not used: not finite, or longer than max_odometry_step_m.
   bool odometry_rejected = false;
+  /// The increment is the odometry's (else the previous motion).
+  bool odometry_used = false;
 };
 
 /// `odometry`: the increment since the previous scan, if the log has one; `previous_motion`:

@@ -114,6 +114,9 @@ class Slam {
   /// Tracks the scan; inserts it when it moved. Never waits for the back end; throws
   /// std::logic_error after finish().
   SlamUpdate add_scan(const SlamScan& scan);
+  /// Waits until the back end has processed every node given so far (a snapshot, stats or a
+  /// map that must include them; the tests' deterministic checkpoints). add_scan never does.
+  void wait_for_back_end() const;
   /// Waits for the back end and optimises every node a last time. Idempotent.
   void finish();
   bool finished() const;

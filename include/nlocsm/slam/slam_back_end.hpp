@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -72,6 +73,7 @@ struct BackEndStats {
   std::size_t nodes_received = 0;
   std::size_t nodes_refused = 0;  ///< the queue was full: left as tracked scans
   std::size_t searches = 0;       ///< node-submap pairs searched
+  std::size_t search_evaluations = 0;  ///< bounds and scores the searches computed, all told
   std::size_t found = 0;          ///< searches whose refined pose reached the score threshold
   std::size_t accepted = 0;       ///< found, passed the checks and confirmed: loop-closure edges
   /// Found but refused: degenerate, Gauss-Newton moved far, never confirmed by two more
@@ -83,9 +85,11 @@ struct BackEndStats {
   std::size_t down_weighted = 0;
   int optimisations = 0;         ///< all, the final one included
   int global_optimisations = 0;  ///< of them, with every node free
+  int widened_optimisations = 0;  ///< local ones strained at their edge, solved again wider
   double optimisation_seconds = 0.0;
   double final_optimisation_seconds = 0.0;
   std::size_t largest_optimisation_nodes = 0;  ///< free nodes of the largest periodic one
+  std::size_t optimised_nodes = 0;  ///< free nodes summed over the optimisations (their work)
   double search_seconds = 0.0;  ///< loop-closure matching
   double worker_seconds = 0.0;  ///< the worker's busy time (graph building included)
   /// How long finish() waited for the worker's queue and the final optimisation.
@@ -118,6 +122,8 @@ class SlamBackEnd {
   void finish();
   bool finished() const { return finished_; }
 
+  /// Waits until every queued node has been processed.
+  void wait_idle();
   /// The latest published poses and correction (never null).
   std::shared_ptr<const BackEndSnapshot> snapshot() const;
   BackEndLag lag() const;
@@ -176,7 +182,8 @@ class SlamBackEnd {
   Pose2D corrected_centre(const SubmapRecord& s) const;
   /// Trims the submaps newer ones cover and the nodes only they held.
   void trim();
-  void optimise(bool final);
+  /// Frees the nodes after `from` (the lowest id: all of them), and more while strained.
+  void optimise(std::int64_t from);
   void publish();
   void count_graph();
   static Eigen::Matrix3d diagonal_information(double translation_sigma, double rotation_sigma);

@@ -42,6 +42,26 @@ struct WindowConfig {
   /// An odometry increment longer than this (or not finite) is a glitch of the log; the scan
   /// is predicted from the previous motion instead, and counted.
   double max_odometry_step_m = 10.0;
+  /// The prediction as a prior of the full-resolution refinement, with the odometry's error:
+  /// sigma = base + per-motion terms (times no_odometry_factor without odometry), weighed
+  /// against the matcher's residuals (prior_residual_sigma, in probability). Where the scan
+  /// constrains the pose it barely moves it (a few percent of the prediction's error at the
+  /// sensor's rate, less on keyframe logs, whose increments are long); along a corridor that
+  /// looks the same everywhere it keeps the pose moving with the odometry, where a match alone
+  /// would stick to the last scan inserted. 0: no prior.
+  double prior_residual_sigma = 0.2;
+  /// A scan whose wall normals spread less than this (the smaller eigenvalue of their scatter
+  /// over the larger: a corridor) constrains no position along the thin direction: there the
+  /// match's position is the map's hit pattern, good to about unconstrained_match_sigma_m, and
+  /// is weighed against the prediction's (its odometry sigma above), and the outcome is
+  /// degenerate (scan_geometry.hpp). At the sensor's rate the prediction wins, on keyframe logs
+  /// the two share. 0: never.
+  double unconstrained_ratio = 0.05;
+  double unconstrained_match_sigma_m = 0.05;
+  double odometry_translation_sigma_m = 0.01;
+  double odometry_translation_sigma_per_m = 0.05;
+  double odometry_rotation_sigma_rad = 0.005;
+  double odometry_rotation_sigma_per_rad = 0.05;
 };
 
 /// The occupancy grid: log-odds updates of hits and ray-cast misses, clamped (probabilities in

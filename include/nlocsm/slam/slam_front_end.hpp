@@ -10,6 +10,8 @@
 #include <deque>
 #include <memory>
 #include <optional>
+#include <utility>
+#include <vector>
 
 #include "nlocsm/match_status.hpp"
 #include "nlocsm/point_scan.hpp"
@@ -44,6 +46,9 @@ struct ScanResult {
   MatchResult match;  ///< when a match ran
   double match_us = 0.0;
   bool odometry_rejected = false;  ///< non-finite or longer than max_odometry_step_m: not used
+  /// The direction (unit, map frame) the scan's surfaces do not constrain, along which the
+  /// pose is the prediction's (outcome kDegenerate); nothing when they constrain all.
+  std::optional<Eigen::Vector2d> unconstrained;
   /// Inserted into the active submaps: a node. Only nodes have the fields below.
   bool node = false;
   PointScan robot_points;  ///< the scan's finite points in the robot frame
@@ -68,6 +73,9 @@ class SlamFrontEnd {
   SlamFrontEnd& operator=(const SlamFrontEnd&) = delete;
 
   ScanResult add_scan(const ScanInput& scan);
+  /// Before the first scan: starts the map with scans of an earlier session (robot poses in
+  /// this front end's frame, points in the robot frame), so that the first scans match it.
+  void seed(const std::vector<std::pair<Pose2D, const PointScan*>>& scans);
 
   /// The pose of the last scan (the start before any).
   const Pose2D& pose() const { return pose_; }
@@ -83,6 +91,7 @@ class SlamFrontEnd {
 
  private:
   bool is_node(const Pose2D& pose, double stamp) const;
+  static bool past(const Pose2D& motion, const NodeConfig& n);
   void insert(const Pose2D& pose, const PointScan& sensor_points, ScanResult& r);
   /// Matches `robot_points` around the prediction; fills r's match, pose and outcome.
   void match(const PointScan& robot_points, const Prediction& pred, ScanResult& r);
@@ -99,6 +108,7 @@ class SlamFrontEnd {
   bool have_node_ = false;
   Pose2D node_pose_;  // the last node's
   double node_stamp_ = 0.0;
+  Pose2D odometry_since_node_;  // the odometry's motion since the last node
   PointScan world_points_;  // reused
 };
 
