@@ -11,6 +11,7 @@
 #include "scan_line_target.hpp"
 #include "scan_matcher_target.hpp"
 #include "slam_config_target.hpp"
+#include "slam_state_target.hpp"
 
 namespace nlocsm::fuzz {
 
@@ -26,6 +27,7 @@ inline constexpr FuzzTarget kFuzzTargets[] = {
     {"carmen_log", fuzz_carmen_log},
     {"slam_config", fuzz_slam_config},
     {"scan_matcher", fuzz_scan_matcher},
+    {"slam_state", fuzz_slam_state},
 };
 
 }  // namespace nlocsm::fuzz

@@ -5,8 +5,9 @@
 
 Seeds are small on purpose (crops of the maps, a few scan lines, short log slices): libFuzzer
 mutates them, it does not need the whole data. --nlocsm adds `nlocsm slam --print-config` as a
-slam_config seed (without it the committed dump stays). The hand-written seeds below cover
-what the shared data never holds (a P2 image, ROBOTLASER1 lines, partial configs).
+slam_config seed and the slam_state seeds saved by `nlocsm slam --save-state` on short slices
+of the intel log (without it the committed ones stay). The hand-written seeds below cover what
+the shared data never holds (a P2 image, ROBOTLASER1 lines, partial configs, small states).
 """
 
 import argparse
@@ -17,6 +18,8 @@ import math
 import pathlib
 import struct
 import subprocess
+import tempfile
+import zlib
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CORPUS = ROOT / "fuzz" / "corpus"
@@ -241,10 +244,97 @@ def slam_config_seeds(nlocsm):
     write_seed("slam_config", "empty", "")
 
 
+# The SLAM state file (include/nlocsm/io/slam_state_io.hpp): a 32-byte header, then the payload,
+# zlib-compressed, laid out as src/io/slam_state_io.cpp writes it.
+def state_file(raw, version=1):
+    stored = zlib.compress(raw, 1)
+    return (b"NLOCSMST" + struct.pack("<IQQI", version, len(raw), len(stored), zlib.crc32(stored))
+            + stored)
+
+
+def state_payload(config, nodes=(), submaps=(), edges=(), mount=(0.0, 0.0, 0.0),
+                  last_pose=(0.0, 0.0, 0.0), last_stamp=0.0, scans=0, next_node=0, next_submap=0):
+    """nodes: (id, stamp, pose, points, submap ids); submaps: (id, pose, anchor, first node,
+    last node, scans, origin, width, height, cells); edges: (from, to, pose, information (9),
+    kind, robust)."""
+    config = config.encode()
+    out = struct.pack("<Q", len(config)) + config
+    out += struct.pack("<3d3dd", *mount, *last_pose, last_stamp)
+    out += struct.pack("<Qqi", scans, next_node, next_submap)
+    out += struct.pack("<Q", len(nodes))
+    for nid, stamp, pose, points, ids in nodes:
+        out += struct.pack("<qd3dQ", nid, stamp, *pose, len(points))
+        out += b"".join(struct.pack("<2d", *p) for p in points)
+        out += struct.pack(f"<Q{len(ids)}i", len(ids), *ids)
+    out += struct.pack("<Q", len(submaps))
+    for sid, pose, anchor, first, last, count, origin, width, height, cells in submaps:
+        out += struct.pack("<i3d3dqqi2dii", sid, *pose, *anchor, first, last, count, *origin, width,
+                           height)
+        out += struct.pack("<Q", len(cells)) + bytes(cells)
+    out += struct.pack("<Q", len(edges))
+    for a, b, pose, info, kind, robust in edges:
+        out += struct.pack("<ii3d9dBB", a, b, *pose, *info, kind, robust)
+    return out
+
+
+def slam_state_seeds(shared, nlocsm):
+    small = "grid: {resolution_m: 0.2}\n"
+    info = (400.0, 0.0, 0.0, 0.0, 400.0, 0.0, 0.0, 0.0, 1e4)
+    graph = state_payload(
+        small,
+        nodes=[(1, 10.0, (0.0, 0.0, 0.0), [(1.0, 0.0), (0.0, 2.0)], [1]),
+               (3, 11.0, (0.5, 0.2, 0.1), [(1.5, -0.5)], [1])],
+        submaps=[(1, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 1, 3, 2, (-1.0, -1.0), 4, 3,
+                  [0, 10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 250])],
+        edges=[(0, 1, (0.5, 0.2, 0.1), info, 0, 0), (2, 0, (0.0, 0.0, 0.0), info, 1, 0),
+               (2, 1, (0.5, 0.2, 0.1), info, 2, 1)],
+        mount=(0.1, 0.0, 0.0), last_pose=(1.0, 0.5, 0.25), last_stamp=12.5, scans=9, next_node=5,
+        next_submap=2)
+    write_seed("slam_state", "small-graph", state_file(graph))
+    write_seed("slam_state", "no-scans", state_file(state_payload(small)))
+    write_seed("slam_state", "default-config-no-scans", state_file(state_payload("")))
+    write_seed("slam_state", "blind-nodes", state_file(state_payload(
+        small, nodes=[(0, 0.0, (0.0, 0.0, 0.0), [], []), (1, 0.5, (0.3, 0.0, 0.0), [], [])],
+        edges=[(0, 1, (0.3, 0.0, 0.0), info, 0, 0)], last_pose=(0.3, 0.0, 0.0), scans=6,
+        next_node=2)))
+    write_seed("slam_state", "newer-version", state_file(graph, version=2))
+    write_seed("slam_state", "header-only", b"NLOCSMST" + struct.pack("<IQQI", 1, 0, 0, 0))
+    write_seed("slam_state", "truncated", state_file(graph)[:100])
+    write_seed("slam_state", "empty", b"")
+    if not nlocsm:
+        return
+    # Real sessions on the head of the intel log: coarse grids keep the submaps small.
+    lines = gzip.decompress((shared / "datasets" / "intel-corrected.log.gz").read_bytes()) \
+        .decode().splitlines(keepends=True)
+    scans = [k for k, line in enumerate(lines) if line.startswith("FLASER")]
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        (tmp / "coarse.yaml").write_text(
+            "grid: {resolution_m: 0.5}\nrange: {max_range_m: 4.0}\nsubmaps: {nodes_per_submap: 2}\n")
+        (tmp / "small.yaml").write_text(
+            "grid: {resolution_m: 0.2}\nrange: {max_range_m: 8.0}\nsubmaps: {nodes_per_submap: 3}\n")
+
+        def run(name, first, last, config, resume=None):
+            log = tmp / f"{name}.log"
+            log.write_text("".join(lines[:scans[0]] if first == 0 else [])
+                           + "".join(lines[scans[first]:scans[last] + 1]))
+            command = [nlocsm, "slam", str(log), "--config", str(tmp / config), "-q",
+                       "--out", str(tmp / name), "--save-state", str(tmp / f"{name}.state")]
+            if resume:
+                command += ["--resume", str(tmp / f"{resume}.state")]
+            subprocess.run(command, check=True)
+            write_seed("slam_state", f"intel-{name}", (tmp / f"{name}.state").read_bytes())
+
+        run("4-scans-0.5m", 0, 3, "coarse.yaml")
+        run("4-more-scans-resumed-0.5m", 4, 7, "coarse.yaml", resume="4-scans-0.5m")
+        run("4-scans-0.2m", 0, 3, "small.yaml")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--shared", type=pathlib.Path, default=ROOT.parent / "shared")
-    parser.add_argument("--nlocsm", help="the nlocsm binary, for the default config's dump")
+    parser.add_argument("--nlocsm", help="the nlocsm binary, for the default config's dump and "
+                        "the saved SLAM states")
     args = parser.parse_args()
     cases = sorted(p for p in (args.shared / "cases").iterdir() if (p / "map.yaml").exists())
     map_seeds(cases)
@@ -253,6 +343,7 @@ def main():
     scan_matcher_seeds(cases)
     carmen_seeds(args.shared)
     slam_config_seeds(args.nlocsm)
+    slam_state_seeds(args.shared, args.nlocsm)
     total = sum(f.stat().st_size for f in CORPUS.rglob("*") if f.is_file())
     print(f"make_corpus: {sum(1 for f in CORPUS.rglob('*') if f.is_file())} seeds, {total} bytes")
 

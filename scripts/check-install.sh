@@ -71,6 +71,25 @@ print('check-install: C++ example within %.1f mm / %.2f deg of the reference pos
 PY
 "$prefix/bin/nlocsm" match examples/cpp/data --out "$prefix/results.jsonl" -q
 echo "check-install: installed nlocsm ran"
+# The streaming SLAM example on the synthetic office log: the CLI's trajectory exactly, and the
+# log's true poses (its FLASER pose fields) within a few cells after alignment.
+"$prefix/example-build/slam_stream" examples/cpp/data/office.log.gz "$prefix/stream" | tail -n 1
+"$prefix/bin/nlocsm" slam examples/cpp/data/office.log.gz --out "$prefix/slam" -q
+cmp "$prefix/stream/trajectory-stamp.txt" "$prefix/slam/trajectory-stamp.txt" ||
+  { echo "check-install: slam_stream and nlocsm slam differ" >&2; exit 1; }
+/usr/bin/python3 - examples/cpp/data/office.log.gz "$prefix/stream/trajectory-stamp.txt" <<'PY'
+import gzip, math, sys
+truth = [list(map(float, l.split()[182:185])) for l in gzip.open(sys.argv[1], 'rt') if l.startswith('FLASER')]
+est = [list(map(float, l.split()[1:4])) for l in open(sys.argv[2])]
+# The estimate starts at the origin: put it on the first true pose, then compare positions.
+x0, y0, t0 = truth[0]
+c, s = math.cos(t0), math.sin(t0)
+worst = max(math.hypot(x0 + c * x - s * y - tx, y0 + s * x + c * y - ty)
+            for (x, y, _), (tx, ty, _) in zip(est, truth))
+if len(est) != len(truth) or worst > 0.15:
+    sys.exit('check-install: slam_stream %d poses of %d, worst %.3f m off' % (len(est), len(truth), worst))
+print('check-install: slam_stream equals nlocsm slam, worst pose %.1f cm off the truth' % (100 * worst))
+PY
 # The Python module from the prefix alone (the system interpreter: Debian's numpy).
 pkg="$prefix/lib/python3/dist-packages"
 [ -e "$pkg/nlocsm/__init__.py" ] || { echo "check-install: the Python module is not installed" >&2; exit 1; }
@@ -85,3 +104,8 @@ if cli != py:
     sys.exit('check-install: the Python example and nlocsm match differ: %s / %s' % (cli, py))
 print('check-install: the Python example from the prefix gives nlocsm match\'s results')
 PY
+(cd "$prefix" && PYTHONPATH="$pkg" PYTHONDONTWRITEBYTECODE=1 /usr/bin/python3 \
+   "$OLDPWD/examples/python/slam_log.py" "$OLDPWD/examples/cpp/data/office.log.gz" --out "$prefix/py-slam" >/dev/null)
+cmp "$prefix/py-slam/trajectory-stamp.txt" "$prefix/slam/trajectory-stamp.txt" ||
+  { echo "check-install: slam_log.py and nlocsm slam differ" >&2; exit 1; }
+echo "check-install: the Python streaming example from the prefix gives nlocsm slam's trajectory"

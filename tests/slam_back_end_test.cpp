@@ -18,6 +18,7 @@
 
 #include "nlocsm/slam/occupancy_update_table.hpp"
 #include "nlocsm/slam/submap.hpp"
+#include "drifting_run.hpp"
 #include "synthetic_carmen_log.hpp"
 #include "test_support.hpp"
 
@@ -29,62 +30,17 @@ std::uint64_t test_seed(std::uint64_t fallback) {
   return fallback;
 }
 
-struct DriftingRun {
-  std::vector<Pose2D> truth;
-  std::vector<Pose2D> drifted;
-  std::vector<NodeJob> jobs;  // every scan a node
-};
+using testing::DriftingRun;
 
 // Heading drift of `bias` rad per scan plus noise: the front end's error on a long loop.
 DriftingRun drive_with_drift(const SlamConfig& config, double bias, std::uint64_t seed) {
-  DriftingRun run;
-  run.truth = testing::drive();
-  const sim::PolygonWorld world = testing::building();
   sim::LaserModel laser;
   laser.beams = 180;
   laser.angle_min = -testing::kPi / 2;
   laser.angle_increment = testing::kPi / 180;
   laser.range_max = 30.0;
   laser.noise_sigma = testing::kRangeSigma;
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  static const OccupancyUpdateTable table(config.grid);
-  std::deque<std::shared_ptr<Submap>> active;
-  int started = 0;
-  const int n = config.submaps.nodes_per_submap;
-  for (std::size_t k = 0; k < run.truth.size(); ++k) {
-    if (k == 0) {
-      run.drifted.push_back(run.truth[0]);
-    } else {
-      Pose2D inc = run.truth[k - 1].inverse() * run.truth[k];
-      inc.x += 0.003 * gauss(rng);
-      inc.y += 0.003 * gauss(rng);
-      inc.theta += bias + 0.0005 * gauss(rng);
-      run.drifted.push_back((run.drifted.back() * inc).normalized());
-    }
-    PointScan scan = world.simulate_scan(run.truth[k], laser, &rng);
-    NodeJob job;
-    job.id = static_cast<std::int64_t>(k);
-    job.stamp = static_cast<double>(k);
-    job.pose = run.drifted.back();
-    if (active.empty() || active.back()->scans() >= n) {
-      active.push_back(std::make_shared<Submap>(config.grid, config.match, table));
-      ++started;
-    }
-    PointScan hits;
-    for (const auto& p : scan) hits.push_back(job.pose.transform(p));
-    for (auto& s : active) s->insert({job.pose.x, job.pose.y}, hits);
-    job.submap_count = static_cast<int>(active.size());
-    job.submap_first = started - job.submap_count;
-    if (active.size() > 1 && active.front()->scans() >= 2 * n) {
-      job.finished = std::move(active.front());
-      job.finished_id = job.submap_first;
-      active.pop_front();
-    }
-    job.robot_points = std::make_shared<const PointScan>(std::move(scan));
-    run.jobs.push_back(std::move(job));
-  }
-  return run;
+  return testing::drifting_run(testing::building(), testing::drive(), laser, config, bias, seed);
 }
 
 SlamConfig test_config() {
@@ -181,6 +137,41 @@ TEST(SlamBackEnd, WithoutClosuresKeepsTheFrontEndsPoses) {
     EXPECT_LT(testing::translation_error(poses[k], run.drifted[k]), 1e-6);
   }
   EXPECT_THROW(back_end.finish(), std::logic_error);
+}
+
+// A full queue refuses a node at once (the caller never waits), but never one that finished a
+// submap; what it took is a graph like any other. 200 nodes given as fast as a loop can, one
+// place in the queue: the worker, at tens of microseconds a node and more, takes few of them.
+TEST(SlamBackEnd, AFullQueueRefusesNodesButNotFinishedSubmaps) {
+  SlamConfig config = test_config();
+  config.back_end.queue_capacity = 1;
+  const DriftingRun run = drive_with_drift(config, 0.0, 13);
+  SlamBackEnd back_end(config);
+  std::size_t taken = 0, finished = 0;
+  std::int64_t id = 0;
+  for (NodeJob job : run.jobs) {
+    job.id = id;  // ids count the nodes taken
+    const bool had_submap = job.finished != nullptr;
+    const bool ok = back_end.add_node(job);
+    if (had_submap) {
+      EXPECT_TRUE(ok) << "a node that finished a submap was refused";
+    }
+    if (ok) {
+      ++taken;
+      ++id;
+      finished += had_submap ? 1 : 0;
+    }
+  }
+  back_end.finish();
+  const BackEndStats st = back_end.stats();
+  std::printf("%zu nodes given, %zu taken (%zu finishing a submap), %zu refused\n",
+              run.jobs.size(), taken, finished, st.nodes_refused);
+  EXPECT_GT(st.nodes_refused, 0u);
+  EXPECT_EQ(st.nodes_refused + taken, run.jobs.size());
+  EXPECT_EQ(st.nodes_received, taken);
+  EXPECT_EQ(back_end.snapshot()->nodes.size(), taken);
+  EXPECT_LE(st.max_nodes_waiting, 1 + finished);
+  EXPECT_TRUE(st.error.empty()) << st.error;
 }
 
 // Destroyed without finish() (the caller failed mid-run): returns promptly, the queue dropped.

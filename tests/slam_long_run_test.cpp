@@ -61,9 +61,9 @@ double node_rate(const Checkpoint& a, const Checkpoint& b) {
 TEST(SlamLongRun, CostPerScanAndMemoryStayFlat) {
   const std::uint64_t seed = 20261218;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  // 12 loops, 36,000 scans standing (an hour at 10 Hz), 12 loops: about 64,000 scans. The
+  // 16 loops, 36,000 scans standing (an hour at 10 Hz), 16 loops: about 75,000 scans. The
   // first and the last tenth both drive the loop; the first includes the map's first pass.
-  const int loops = 12, still = 36000;
+  const int loops = 16, still = 36000;
   const testing::Stream s = testing::office_stream(loops, still, loops, seed);
   const sim::PolygonWorld world = sim::office_floor();
   std::mt19937_64 rng(seed);

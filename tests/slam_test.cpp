@@ -354,18 +354,23 @@ TEST(Slam, AFullQueueRefusesNodesButKeepsEveryScan) {
   const Stream s = office_stream(1, 0, 0, seed);
   SlamConfig config;
   config.back_end.queue_capacity = 1;
-  // Every node searches wide: the worker falls behind the caller.
-  config.loop_closure.linear_window_m = 4.0;
-  config.loop_closure.angular_window_rad = 1.0;
-  config.loop_closure.max_angular_window_rad = 1.0;
-  config.loop_closure.min_search_score = 0.0;
+  // Every node searches every submap, and every finished submap every older node: the worker
+  // falls behind the caller.
+  config.loop_closure.node_stride = 1;
+  config.loop_closure.max_submaps_per_node = 1000;
+  config.loop_closure.max_older_searches = 100000;
   const RunResult r = run(s, config, seed);
   std::printf("nodes %zu, refused %zu, received %zu, at most %zu waiting\n", r.stats.nodes,
               r.stats.back_end.nodes_refused, r.stats.back_end.nodes_received,
               r.stats.back_end.max_nodes_waiting);
   ASSERT_EQ(r.trajectory.size(), s.truth.size());
   EXPECT_EQ(r.stats.back_end.nodes_received, r.stats.nodes);
-  EXPECT_LE(r.stats.back_end.max_nodes_waiting, 2u);  // one, and a submap's node past it
+  // One, and the nodes that finished a submap past it (always taken: a submap must reach the
+  // graph).
+  const std::size_t made = r.stats.nodes + r.stats.back_end.nodes_refused;
+  EXPECT_LE(r.stats.back_end.max_nodes_waiting,
+            1 + made / static_cast<std::size_t>(config.submaps.nodes_per_submap));
+
   for (const auto& p : r.trajectory) ASSERT_TRUE(p.pose.is_finite());
   EXPECT_LT(mean(errors(r.trajectory, s.truth)), kCell);
 }

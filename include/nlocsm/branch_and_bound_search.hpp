@@ -18,6 +18,7 @@
 // force's order (angle, then y, then x, each from low to high).
 
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include "nlocsm/correlative_search.hpp"
@@ -54,6 +55,15 @@ GridLevel pool_by_two(const GridLevel& below);
 /// its edges).
 GridLevel max_of_two_by_two(const GridLevel& level);
 
+/// Candidates a search leaves out: within radius_m of the pose's translation and angle_rad of
+/// its heading (both on the search's lattice). For the second best of a window: is the best
+/// one alone?
+struct SearchExclusion {
+  Pose2D pose;
+  double radius_m = 0.0;
+  double angle_rad = 0.0;
+};
+
 class BranchAndBoundSearch {
  public:
   /// The brute force's result on pyramid.finest() (pose, sum of cells, candidates), with
@@ -63,9 +73,11 @@ class BranchAndBoundSearch {
   /// bound is below it is dropped at once (a loop-closure search that finds nothing is then
   /// cheap): the result is the brute force's when its best sum reaches min_raw; otherwise
   /// raw_score 0 at `center`.
+  /// With `exclude`, the candidates it names are not offered: the best of the others.
   CorrelativeSearchResult search(const BoundPyramid& pyramid, const PointBuffer& points,
                                  const Pose2D& center, const SearchWindow& window,
-                                 std::uint64_t min_raw = 0);
+                                 std::uint64_t min_raw = 0,
+                                 const SearchExclusion* exclude = nullptr);
 
  private:
   struct Node {
@@ -85,6 +97,11 @@ class BranchAndBoundSearch {
   /// Scores the candidates of the 8 x 8 block at (q0, r0) and offers them.
   void score_block(const GridLevel& finest, int angle, int q0, int r0);
   void offer(std::uint32_t raw, int angle, int q, int r);
+  bool excluded(int angle, int q, int r) const {
+    if (!exclude_) return false;
+    const int dq = q - ex_q_, dr = r - ex_r_;
+    return dq * dq + dr * dr <= ex_radius2_ && std::abs(angle - ex_angle_) <= ex_angles_;
+  }
   std::uint32_t bound(const GridLevel& level, int h, int angle, int q0, int r0) const;
   std::uint32_t score(const GridLevel& finest, int angle, int q, int r) const;
   long min_rank(int angle, int q0, int r0, int size) const;
@@ -101,6 +118,9 @@ class BranchAndBoundSearch {
   std::vector<std::ptrdiff_t> offsets_;
   Best best_;
   std::size_t evaluated_ = 0;
+  // The exclusion on the lattice: centre (q, r, angle), squared radius in cells, angle steps.
+  bool exclude_ = false;
+  int ex_q_ = 0, ex_r_ = 0, ex_angle_ = 0, ex_radius2_ = 0, ex_angles_ = 0;
 };
 
 }  // namespace nlocsm

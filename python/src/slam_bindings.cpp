@@ -408,6 +408,7 @@ py::dict stats_dict(const slam::SlamStats& s) {
   back_end["optimisations"] = b.optimisations;
   back_end["global_optimisations"] = b.global_optimisations;
   back_end["widened_optimisations"] = b.widened_optimisations;
+  back_end["trusted_solves_undone"] = b.trusted_solves_undone;
   back_end["optimisation_seconds"] = b.optimisation_seconds;
   back_end["final_optimisation_seconds"] = b.final_optimisation_seconds;
   back_end["largest_optimisation_nodes"] = b.largest_optimisation_nodes;

@@ -112,6 +112,7 @@ std::uint32_t BranchAndBoundSearch::score(const GridLevel& finest, int angle, in
 }
 
 void BranchAndBoundSearch::offer(std::uint32_t raw, int angle, int q, int r) {
+  if (excluded(angle, q, r)) return;
   const long rank = min_rank(angle, q, r, 1);
   const long index = (static_cast<long>(angle) * side_ + r) * side_ + q;
   if (raw > best_.raw ||
@@ -180,7 +181,8 @@ CorrelativeSearchResult BranchAndBoundSearch::search(const BoundPyramid& pyramid
                                                      const PointBuffer& points,
                                                      const Pose2D& center,
                                                      const SearchWindow& window,
-                                                     std::uint64_t min_raw) {
+                                                     std::uint64_t min_raw,
+                                                     const SearchExclusion* exclude) {
   if (window.translation_penalty > 0.0 || window.rotation_penalty > 0.0) {
     throw std::invalid_argument("the branch-and-bound search does not take a search penalty");
   }
@@ -207,13 +209,25 @@ CorrelativeSearchResult BranchAndBoundSearch::search(const BoundPyramid& pyramid
     }
   }
 
+  exclude_ = exclude != nullptr;
+  if (exclude_) {
+    const double cell = finest.cell_size();
+    ex_q_ = n_ + static_cast<int>(std::lround((exclude->pose.x - center.x) / cell));
+    ex_r_ = n_ + static_cast<int>(std::lround((exclude->pose.y - center.y) / cell));
+    ex_angle_ = na_ + static_cast<int>(std::lround(
+                          normalize_angle(exclude->pose.theta - center.theta) / window.angular_step_rad));
+    const double rc = exclude->radius_m / cell;
+    ex_radius2_ = static_cast<int>(std::min(1e9, rc * rc));
+    ex_angles_ = static_cast<int>(std::min(1e6, exclude->angle_rad / window.angular_step_rad));
+  }
   // The initial pose first: it holds the lowest rank, so a block that only ties its score is
   // dropped at once (a blank map costs one bound per top block).
   evaluated_ = 1;
+  constexpr long kNone = std::numeric_limits<long>::max();
   best_ = Best{score(finest, na_, n_, n_), 0, (static_cast<long>(na_) * side_ + n_) * side_ + n_,
                na_, n_, n_};
+  if (excluded(na_, n_, n_)) best_ = Best{0, kNone, kNone, na_, n_, n_};
   // Below the wanted sum: a stand-in that any candidate reaching min_raw beats.
-  constexpr long kNone = std::numeric_limits<long>::max();
   const std::uint32_t wanted = static_cast<std::uint32_t>(
       std::min<std::uint64_t>(min_raw, std::numeric_limits<std::uint32_t>::max()));
   if (best_.raw < wanted) best_ = Best{wanted, kNone, kNone, na_, n_, n_};

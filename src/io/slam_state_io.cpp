@@ -260,6 +260,11 @@ slam::SlamState decode_slam_state(std::string_view b, const std::string& name) {
   if (b.size() - kHeader > stored_size)
     throw fail("corrupted: " + std::to_string(b.size() - kHeader - stored_size) +
                " bytes after the payload");
+  // The header is outside the checksum: deflate expands at most 1032:1, so a stated size past
+  // that is corrupted, and is refused before memory is allocated for it.
+  if (raw_size > 1032 * stored_size + 1024)
+    throw fail("corrupted: the header states " + std::to_string(raw_size) + " bytes from " +
+               std::to_string(stored_size) + " stored");
   const auto* stored = reinterpret_cast<const Bytef*>(b.data() + kHeader);
   std::uint32_t sum = 0;
   for (std::uint64_t at = 0; at < stored_size;) {  // crc32 takes at most 4 GiB a call
@@ -289,19 +294,23 @@ void write_slam_state(const std::filesystem::path& path, const slam::SlamState& 
   const std::string bytes = encode_slam_state(state);
   std::filesystem::path tmp = path;
   tmp += ".tmp";
+  std::error_code ec;
+  // Whatever fails, the temporary file goes and an existing file at `path` stays as it was.
+  auto fail = [&](const std::string& why) {
+    std::filesystem::remove(tmp, ec);
+    return std::runtime_error(why);
+  };
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+    if (!out) throw fail(tmp.string() + ": cannot write");
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
     out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": writing failed");
+    if (!out) throw fail(tmp.string() + ": writing failed");
+    out.close();
+    if (!out) throw fail(tmp.string() + ": writing failed");
   }
-  std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": cannot write (rename failed)");
-  }
+  if (ec) throw fail(path.string() + ": cannot write (rename failed)");
 }
 
 slam::SlamState read_slam_state(const std::filesystem::path& path) {
@@ -322,7 +331,7 @@ std::unique_ptr<slam::Slam> load_slam(const std::filesystem::path& path,
   const slam::SlamState state = read_slam_state(path);
   try {
     return std::make_unique<slam::Slam>(state, config);
-  } catch (const std::invalid_argument& e) {
+  } catch (const std::logic_error& e) {  // invalid_argument, length_error
     throw std::runtime_error(path.string() + ": " + e.what());
   }
 }

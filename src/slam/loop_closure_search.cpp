@@ -29,6 +29,8 @@ const char* to_string(LoopVerdict v) {
       return "degenerate";
     case LoopVerdict::kUnstable:
       return "unstable";
+    case LoopVerdict::kAmbiguous:
+      return "ambiguous";
     case LoopVerdict::kFailed:
       return "failed";
   }
@@ -88,6 +90,19 @@ LoopClosureMatch LoopClosureSearch::match(const FrozenSubmap& submap,
     out.verdict = LoopVerdict::kUnstable;
   } else {
     out.verdict = LoopVerdict::kAccepted;
+  }
+  if (out.verdict == LoopVerdict::kAccepted && config_.max_ambiguity < 1.0) {
+    // The best of the rest of the window, the found pose's neighbourhood left out.
+    const SearchExclusion around{found.pose, config_.ambiguity_radius_m,
+                                 config_.ambiguity_angle_rad};
+    const auto rival_raw = static_cast<std::uint64_t>(
+        std::ceil(config_.max_ambiguity * static_cast<double>(found.raw_score)));
+    const CorrelativeSearchResult rival =
+        search_.search(submap.bounds(), buffer_, guess,
+                       SearchWindow{linear_window_m, angular_window_rad, config_.angular_step_rad},
+                       std::max<std::uint64_t>(rival_raw, 1), &around);
+    out.evaluated += rival.evaluated;
+    if (rival.raw_score > 0) out.verdict = LoopVerdict::kAmbiguous;
   }
   return out;
 }

@@ -44,10 +44,17 @@ Slam::Slam(const SlamState& state, const std::optional<SlamConfig>& config)
   std::sort(near.begin(), near.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
   std::vector<std::pair<Pose2D, const PointScan*>> seed;
   for (const auto& [d, k] : near) seed.emplace_back(state.nodes[k].pose, &state.nodes[k].robot_points);
-  front_end_->seed(seed);
+  try {
+    front_end_->seed(seed);
+  } catch (const std::length_error& e) {
+    throw std::invalid_argument(std::string("slam state: ") + e.what());
+  }
   back_end_ = std::make_unique<SlamBackEnd>(config_, &state);
   next_node_ = state.next_node_id;
   scans_before_ = state.scans;
+  // Stamps go on from the saved session's last.
+  have_stamp_ = state.scans > 0;
+  last_stamp_ = state.last_stamp;
 }
 
 Slam::~Slam() = default;

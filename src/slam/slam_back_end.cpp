@@ -133,7 +133,7 @@ void SlamBackEnd::finish() {
   if (stats_.error.empty()) {
     try {
       closing_final_ = true;
-      optimise(std::numeric_limits<std::int64_t>::min());
+      optimise(std::numeric_limits<std::int64_t>::min(), false);
     } catch (const std::exception& e) {
       stats_.error = std::string("final optimisation: ") + e.what();
     }
@@ -322,9 +322,10 @@ void SlamBackEnd::process(NodeJob& job) {
   if (new_loop) {
     optimise(std::min(window_start, corrected_closure_node_ < 0
                                         ? std::numeric_limits<std::int64_t>::min()
-                                        : corrected_closure_node_ - pg.local_window_nodes));
+                                        : corrected_closure_node_ - pg.local_window_nodes),
+             true);
   } else if (nodes_since_optimisation_ >= pg.optimize_every_nodes) {
-    optimise(window_start);
+    optimise(window_start, false);
   }
   std::size_t bytes = 0;
   for (const auto& [sid, s] : submaps_) {
@@ -372,7 +373,11 @@ void SlamBackEnd::search_loops(std::int64_t node) {
     near.emplace_back(s.last_node > node - recent, d, sid);
   }
   std::sort(near.begin(), near.end());
-  const auto budget = static_cast<std::size_t>(lc.max_submaps_per_node);
+  // A node soon after an accepted closure is linked to the map already: a few searches keep the
+  // link (the recent window, each cheap); the full budget is for finding one.
+  const bool linked = last_closure_node_ >= 0 && node - last_closure_node_ <= lc.recent_closure_nodes;
+  const auto budget = static_cast<std::size_t>(linked ? lc.max_submaps_per_linked_node
+                                                      : lc.max_submaps_per_node);
   if (near.size() > budget) {
     stats_.budget_skips += near.size() - budget;
     near.resize(budget);
@@ -393,8 +398,12 @@ void SlamBackEnd::search_older_nodes(int submap) {
     if (id % lc.node_stride != 0) continue;
     if (distance(graph_.pose(n.graph), centre) <= lc.max_distance_m + linear) near.push_back(id);
   }
-  // Over the budget: the nearest first, the rest counted.
-  const auto budget = static_cast<std::size_t>(lc.max_older_searches);
+  // Over the budget: the nearest first, the rest counted. A submap made while its nodes were
+  // linked to the map (a closure among the last recent_closure_nodes) needs fewer links back.
+  const bool linked =
+      last_closure_node_ >= 0 && s.last_node - last_closure_node_ <= lc.recent_closure_nodes;
+  const auto budget = static_cast<std::size_t>(linked ? lc.max_older_searches_linked
+                                                      : lc.max_older_searches);
   if (near.size() > budget) {
     std::stable_sort(near.begin(), near.end(), [&](std::int64_t a, std::int64_t b) {
       return distance(graph_.pose(nodes_.at(a).graph), centre) <
@@ -581,7 +590,43 @@ void SlamBackEnd::trim() {
   stats_.trimmed_nodes += dead_nodes.size();
 }
 
-void SlamBackEnd::optimise(std::int64_t from) {
+void SlamBackEnd::optimise(std::int64_t from, bool loop) {
+  const PoseGraphConfig& pg = config_.pose_graph;
+  if (loop) {
+    // A loop's first closures may be metres from where the drift put them: under the robust
+    // loss they would barely pull (Cauchy's pull fades with the error). Checked as they are
+    // (agreeing, unambiguous), they first pull as plain least squares, and the solve with the
+    // loss after it weighs them where they fit. Unless that bends the front end's chain past
+    // its sigmas somewhere (a drift spreads over the loop, a wrong closure breaks it at one
+    // place): then the poses go back, and the robust solve alone decides.
+    std::vector<Pose2D> before(graph_.node_count());
+    for (std::size_t i = 0; i < before.size(); ++i) before[i] = graph_.pose(static_cast<int>(i));
+    PoseGraphOptions trusting = options_;
+    trusting.robust_loss_scale = 1e12;
+    std::swap(options_, trusting);
+    solve_from(from);
+    std::swap(options_, trusting);
+    bool broken = false;
+    for (std::size_t e = 0; e < graph_.edge_count() && !broken; ++e) {
+      const PoseGraphEdge& edge = graph_.edges()[e];
+      broken = edge.kind == EdgeKind::kFrontEnd && graph_.squared_error(e) > pg.global_strain;
+    }
+    if (broken) {
+      ++stats_.trusted_solves_undone;
+      for (std::size_t i = 0; i < before.size(); ++i) graph_.set_pose(static_cast<int>(i), before[i]);
+    }
+  }
+  solve_from(from);
+  corrected_closure_node_ = last_closure_node_;  // now in the correction
+  nodes_since_optimisation_ = 0;
+  if (!nodes_.empty()) {
+    const NodeRecord& last = nodes_.rbegin()->second;
+    correction_ = (graph_.pose(last.graph) * last.front_end.inverse()).normalized();
+  }
+  publish();
+}
+
+void SlamBackEnd::solve_from(std::int64_t from) {
   const PoseGraphConfig& pg = config_.pose_graph;
   // The nodes after `from` and the submaps they are in are freed, the rest held. Where the freed
   // part meets the held one under strain, the correction wants to go further back: the part
@@ -623,13 +668,6 @@ void SlamBackEnd::optimise(std::int64_t from) {
     ++stats_.widened_optimisations;
     from = last_node_ - 2 * (last_node_ - from);
   }
-  corrected_closure_node_ = last_closure_node_;  // now in the correction
-  nodes_since_optimisation_ = 0;
-  if (!nodes_.empty()) {
-    const NodeRecord& last = nodes_.rbegin()->second;
-    correction_ = (graph_.pose(last.graph) * last.front_end.inverse()).normalized();
-  }
-  publish();
 }
 
 void SlamBackEnd::publish() {

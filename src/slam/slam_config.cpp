@@ -130,14 +130,20 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (!(l.min_search_score >= 0.0 && l.min_search_score <= 1.0))
     return "loop_closure: min_search_score must be in [0, 1]";
   if (l.consistency_nodes < 0) return "loop_closure: consistency_nodes must be >= 0";
-  if (l.max_submaps_per_node < 0 || l.max_older_searches < 0)
-    return "loop_closure: max_submaps_per_node and max_older_searches must be >= 0";
+  if (l.max_submaps_per_node < 0 || l.max_submaps_per_linked_node < 0 ||
+      l.max_older_searches < 0 || l.max_older_searches_linked < 0)
+    return "loop_closure: the search budgets must be >= 0";
   if (l.consistent_closures < 1 || l.consistent_closures > 100)
     return "loop_closure: consistent_closures must be in [1, 100]";
   if (!non_negative(l.consistency_translation_m) || !non_negative(l.consistency_rotation_rad))
     return "loop_closure: consistency tolerances must be >= 0";
   if (!non_negative(l.max_refinement_cells))
     return "loop_closure: max_refinement_cells must be >= 0";
+  if (!(l.max_ambiguity > 0.0 && l.max_ambiguity <= 1.0))
+    return "loop_closure: max_ambiguity must be in (0, 1]";
+  if (!non_negative(l.ambiguity_radius_m) || l.ambiguity_radius_m > 100.0 ||
+      !non_negative(l.ambiguity_angle_rad) || l.ambiguity_angle_rad > 3.2)
+    return "loop_closure: ambiguity_radius_m must be in [0, 100] and ambiguity_angle_rad in [0, 3.2]";
   const PoseGraphConfig& pg = c.pose_graph;
   if (pg.optimize_every_nodes < 1) return "pose_graph: optimize_every_nodes must be >= 1";
   if (pg.local_window_nodes < 1) return "pose_graph: local_window_nodes must be >= 1";

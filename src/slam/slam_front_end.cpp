@@ -34,6 +34,8 @@ SlamFrontEnd::SlamFrontEnd(const SlamConfig& config, const Pose2D& laser_mount,
       pose_(start.normalized()) {
   if (!laser_mount.is_finite() || !start.is_finite())
     throw std::invalid_argument("slam front end: laser mount and start pose must be finite");
+  if (std::hypot(laser_mount.x, laser_mount.y) > 100.0)
+    throw std::invalid_argument("slam front end: the laser mount is more than 100 m from the robot");
   if (first_submap_id < 0) throw std::invalid_argument("slam front end: first_submap_id < 0");
 }
 
@@ -91,12 +93,15 @@ void SlamFrontEnd::seed(const std::vector<std::pair<Pose2D, const PointScan*>>& 
 
 ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   ScanResult r;
-  // Only finite points count (a caller's NaN is no reading); the matcher works on robot poses,
-  // so points in the robot frame.
+  // Only finite points within the range limits count (a caller's NaN is no reading, a point
+  // a kilometre away would stretch the submaps); the matcher works on robot poses, so points
+  // in the robot frame.
   PointScan points;
   points.reserve(scan.points.size());
+  const double lo = config_.range.min_range_m, hi = config_.range.max_range_m;
   for (const auto& p : scan.points) {
-    if (p.allFinite()) points.push_back(laser_mount_.transform(p));
+    const double range = p.norm();  // NaN for a non-finite point
+    if (range >= lo && range <= hi) points.push_back(laser_mount_.transform(p));
   }
   if (started_ || !active_.empty()) {
     // (A seeded map is matched from the first scan on, at the start pose.)
@@ -119,9 +124,10 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     r.pose = r.predicted = pose_;
     r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
+  const bool node = !points.empty() && is_node(r.pose, scan.stamp);
   started_ = true;
   pose_ = r.pose;
-  if (!points.empty() && is_node(r.pose, scan.stamp)) {
+  if (node) {
     insert(r.pose, points, r);
     have_node_ = true;
     node_pose_ = r.pose;
@@ -168,7 +174,11 @@ void SlamFrontEnd::match(const PointScan& robot_points, const Prediction& pred, 
   r.pose = r.match.pose;
   r.outcome =
       r.match.status == MatchStatus::kOk ? ScanOutcome::kMatched : ScanOutcome::kDegenerate;
-  if (w.unconstrained_ratio > 0.0) {
+  // The hit pattern a match locks onto is that of the last nodes, seen from nearby, scan after
+  // scan: at the sensor's rate. A scan that moved a node's distance since the previous one
+  // (keyframe logs) sees them from afar, and its match stands.
+  const bool sensor_rate = !past(pred.increment, config_.nodes);
+  if (w.unconstrained_ratio > 0.0 && sensor_rate) {
     if (const auto free = unconstrained_direction(robot_points, w.unconstrained_ratio)) {
       // Along the free direction the map's structure is the hit pattern of the scans inserted,
       // not the world's: the match and the prediction weighed by their errors there.

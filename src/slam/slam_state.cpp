@@ -9,6 +9,11 @@ std::optional<std::string> validate(const SlamState& s) {
   if (auto err = validate(s.config)) return "config: " + *err;
   if (!s.laser_mount.is_finite() || !s.last_pose.is_finite())
     return "the laser mount or the last pose is not finite";
+  // A mount on the robot, points within the sensor's range of it: what a session stores. Beyond
+  // them a resumed session would grow its first submap without bound.
+  const double reach = s.config.range.max_range_m + std::hypot(s.laser_mount.x, s.laser_mount.y);
+  if (std::hypot(s.laser_mount.x, s.laser_mount.y) > 100.0)
+    return "the laser mount is more than 100 m from the robot";
   for (std::size_t k = 0; k < s.nodes.size(); ++k) {
     const SlamState::Node& n = s.nodes[k];
     const std::string which = "node " + std::to_string(n.id);
@@ -17,6 +22,7 @@ std::optional<std::string> validate(const SlamState& s) {
     if (!n.pose.is_finite()) return which + ": pose not finite";
     for (const auto& p : n.robot_points) {
       if (!p.allFinite()) return which + ": a point is not finite";
+      if (p.norm() > reach + 1.0) return which + ": a point beyond the sensor's range";
     }
     for (int sid : n.submaps) {
       if (sid < 0 || sid >= s.next_submap_id) return which + ": submap id out of range";

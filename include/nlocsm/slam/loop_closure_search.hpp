@@ -37,6 +37,7 @@ enum class LoopVerdict {
   kLowScore,       ///< no pose of the window fits the submap well enough
   kDegenerate,     ///< the scan does not observe all three directions there
   kUnstable,       ///< Gauss-Newton moved far from the search's pose
+  kAmbiguous,      ///< another place of the window fits nearly as well
   kFailed,         ///< no point on the submap, or no usable point
 };
 const char* to_string(LoopVerdict verdict);

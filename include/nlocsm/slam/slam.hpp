@@ -101,7 +101,8 @@ struct TrajectoryPose {
 class Slam {
  public:
   /// `laser_mount`: the sensor's pose in the robot frame. Throws std::invalid_argument on a
-  /// config validate() refuses or a non-finite mount. Starts the back end's worker.
+  /// config validate() refuses or a mount not finite or more than 100 m from the robot. Starts
+  /// the back end's worker.
   explicit Slam(const SlamConfig& config = {}, const Pose2D& laser_mount = {});
   /// Continues a saved session: its submaps and graph, the robot starting at its last pose.
   /// `config` replaces the saved one (same grid resolution); throws std::invalid_argument on a
@@ -125,7 +126,7 @@ class Slam {
   /// finish()): nodes at theirs, other scans where they were relative to the nearer node.
   std::vector<TrajectoryPose> trajectory() const;
   /// The map so far: every node's scan at its optimised pose (unobserved cells 0.5). Empty
-  /// before the first scan with points.
+  /// before the first scan with points; std::length_error past 2^30 cells (50 km^2 at 5 cm).
   ProbabilityGrid map() const;
   SlamStats stats() const;
   BackEndLag lag() const;

@@ -86,6 +86,9 @@ struct BackEndStats {
   int optimisations = 0;         ///< all, the final one included
   int global_optimisations = 0;  ///< of them, with every node free
   int widened_optimisations = 0;  ///< local ones strained at their edge, solved again wider
+  /// A loop's first closures solved without the robust loss bent the front end's chain past
+  /// global_strain somewhere: undone, the robust solve alone kept.
+  int trusted_solves_undone = 0;
   double optimisation_seconds = 0.0;
   double final_optimisation_seconds = 0.0;
   std::size_t largest_optimisation_nodes = 0;  ///< free nodes of the largest periodic one
@@ -182,8 +185,10 @@ class SlamBackEnd {
   Pose2D corrected_centre(const SubmapRecord& s) const;
   /// Trims the submaps newer ones cover and the nodes only they held.
   void trim();
-  /// Frees the nodes after `from` (the lowest id: all of them), and more while strained.
-  void optimise(std::int64_t from);
+  /// Frees the nodes after `from` (the lowest id: all of them), and more while strained;
+  /// `loop`: a loop's first closures, solved without the robust loss first. Publishes.
+  void optimise(std::int64_t from, bool loop);
+  void solve_from(std::int64_t from);
   void publish();
   void count_graph();
   static Eigen::Matrix3d diagonal_information(double translation_sigma, double rotation_sigma);

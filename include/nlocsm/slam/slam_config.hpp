@@ -54,8 +54,10 @@ struct WindowConfig {
   /// over the larger: a corridor) constrains no position along the thin direction: there the
   /// match's position is the map's hit pattern, good to about unconstrained_match_sigma_m, and
   /// is weighed against the prediction's (its odometry sigma above), and the outcome is
-  /// degenerate (scan_geometry.hpp). At the sensor's rate the prediction wins, on keyframe logs
-  /// the two share. 0: never.
+  /// degenerate (scan_geometry.hpp). Only for a scan that moved less than the node thresholds
+  /// since the previous one (the sensor's rate, where a match locks onto the hit pattern of the
+  /// last nodes seen from nearby); a scan a node's distance on (keyframe logs) keeps its
+  /// match. 0: never.
   double unconstrained_ratio = 0.05;
   double unconstrained_match_sigma_m = 0.05;
   double odometry_translation_sigma_m = 0.01;
@@ -165,6 +167,14 @@ struct LoopClosureConfig {
   /// ... the scan observes all three directions there, and Gauss-Newton moved the searched pose
   /// by at most this many cells (farther: the search's pose was not a basin of the map).
   double max_refinement_cells = 2.0;
+  /// ... and it is the only place in the window that fits: no candidate farther than
+  /// ambiguity_radius_m or ambiguity_angle_rad from it reaches max_ambiguity of its sum of
+  /// cells (a second search, the first's neighbourhood left out). A corridor of identical doors
+  /// fits a scan at several places, and consecutive scans agree on the wrong one as readily as
+  /// on the right one; 1: no check.
+  double max_ambiguity = 0.9;
+  double ambiguity_radius_m = 0.5;
+  double ambiguity_angle_rad = 0.1;
   /// ... and it and closures of nodes at most consistency_nodes before it into the same
   /// submap, consistent_closures in all, agree: their poses in the submap differ by the front
   /// end's motion between them within these tolerances. A repeated structure (the same door,
@@ -174,10 +184,16 @@ struct LoopClosureConfig {
   int consistency_nodes = 20;
   double consistency_translation_m = 0.15;
   double consistency_rotation_rad = 0.05;
-  /// The budget: a node searches at most this many finished submaps (the nearest first), and a
-  /// finished submap at most max_older_searches older nodes (the nearest first).
-  int max_submaps_per_node = 6;
-  int max_older_searches = 120;
+  /// The budget: a node searches at most this many finished submaps (those of earlier passes
+  /// first, the nearest first), a node within recent_closure_nodes of an accepted closure (linked
+  /// to the map already) at most max_submaps_per_linked_node, and a finished submap at most
+  /// max_older_searches older nodes (the nearest first; max_older_searches_linked when its
+  /// nodes were linked). Driving the same loop again and again then costs as much as the
+  /// first passes.
+  int max_submaps_per_node = 12;
+  int max_submaps_per_linked_node = 4;
+  int max_older_searches = 400;
+  int max_older_searches_linked = 120;
 };
 
 /// The pose graph: scan poses and submap origins, edges from the front end (consecutive scans,
@@ -189,7 +205,7 @@ struct PoseGraphConfig {
   /// tie the freed part to the held one (whitened squared error above global_strain), and the
   /// final optimisation free every node.
   int optimize_every_nodes = 30;
-  int local_window_nodes = 120;
+  int local_window_nodes = 400;
   double global_strain = 16.0;
   /// Standard deviations of the front end's relative pose of consecutive nodes.
   double front_end_translation_sigma_m = 0.05;
@@ -202,7 +218,7 @@ struct PoseGraphConfig {
   double submap_rotation_sigma_rad = 0.1;
   /// A loop closure's covariance is sigma^2 H^-1 (H of its match), floored at these standard
   /// deviations so that a nearly perfect fit does not become an absolute.
-  double loop_closure_sigma = 3.0;
+  double loop_closure_sigma = 2.0;
   double loop_closure_min_translation_sigma_m = 0.02;
   double loop_closure_min_rotation_sigma_rad = 0.005;
   /// The Cauchy loss's scale on loop closures, in squared sigmas (chi^2 of 3 dof).
