@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   std::printf("nlocsm_slam_long_run: %zu scans (%ld loops, %ld standing, %ld loops), seed %llu\n",
               truth.size(), before, still, loops, static_cast<unsigned long long>(seed));
   std::printf("| tenth | scans | add_scan us/scan | worker us/scan | RSS MB | peak RSS MB | "
-              "accounted MB | nodes | submaps | graph nodes |\n|---|---|---|---|---|---|---|---|---|---|\n");
+              "accounted MB | nodes | submaps | graph nodes | graph edges |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
   slam::Slam slam;
   const std::size_t n = truth.size();
   double caller_s = 0.0, tenth_caller_s = 0.0, worker_before = 0.0;
@@ -94,11 +94,11 @@ int main(int argc, char** argv) {
       const slam::SlamStats st = slam.stats();
       const auto [rss, hwm] = resident_mb();
       const double scans = static_cast<double>(k + 1 - tenth_start);
-      std::printf("| %zu | %zu-%zu | %.1f | %.1f | %.1f | %.1f | %.1f | %zu | %zu | %zu |\n",
+      std::printf("| %zu | %zu-%zu | %.1f | %.1f | %.1f | %.1f | %.1f | %zu | %zu | %zu | %zu |\n",
                   (k + 1) * 10 / n, tenth_start, k, 1e6 * tenth_caller_s / scans,
                   1e6 * (st.back_end.worker_seconds - worker_before) / scans, rss, hwm,
                   static_cast<double>(st.memory_bytes) / 1e6, st.nodes, st.back_end.submaps,
-                  st.back_end.nodes);
+                  st.back_end.nodes, st.back_end.edges);
       std::fflush(stdout);
       worker_before = st.back_end.worker_seconds;
       tenth_caller_s = 0.0;

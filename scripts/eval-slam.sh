@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Runs nlocsm slam on every log of ../shared/datasets, with loop closure and without
-# (--no-loop-closure), and scores each trajectory with ../shared/tools/eval_trajectory.py
-# (relation errors at steps 1 and 10, ATE), then one table.
+# Runs nlocsm slam on every keyframe log of ../shared/datasets (*-corrected*), with loop closure
+# and without (--no-loop-closure), and scores each trajectory with
+# ../shared/tools/eval_trajectory.py (relation errors at steps 1 and 10, ATE), then one table.
+# The sensor-rate intel-raw log has no corrected poses: scripts/eval-raw.sh scores it on the
+# benchmark's relations.
 #   scripts/eval-slam.sh [--build DIR] [--out DIR] [nlocsm slam flags...]
 # e.g. scripts/eval-slam.sh --no-odometry;  scripts/eval-slam.sh --config my.yaml
 set -euo pipefail
@@ -17,11 +19,11 @@ while [ $# -gt 0 ]; do
   esac
 done
 shared=${NLOCSM_SHARED_DIR:-../shared}
-compgen -G "$shared/datasets/*.log*" > /dev/null || { echo "eval-slam: no logs in $shared/datasets" >&2; exit 1; }
+compgen -G "$shared/datasets/*-corrected.log*" > /dev/null || { echo "eval-slam: no logs in $shared/datasets" >&2; exit 1; }
 mkdir -p "$out"
 table=$(mktemp)
 trap 'rm -f "$table"' EXIT
-for log in "$shared"/datasets/*.log*; do
+for log in "$shared"/datasets/*-corrected.log*; do
   for mode in loops front-end; do
   name=$(basename "$log"); name=${name%%.*}
   run=$name-$mode

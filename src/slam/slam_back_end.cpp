@@ -1,5 +1,6 @@
 #include "nlocsm/slam/slam_back_end.hpp"
 
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -512,7 +513,8 @@ void SlamBackEnd::trim() {
   if (dead_submaps.empty()) return;
   std::vector<int> dead_vertices;
   for (int sid : dead_submaps) {
-    dead_vertices.push_back(submaps_.at(sid).graph);
+    const SubmapRecord& dead = submaps_.at(sid);
+    dead_vertices.push_back(dead.graph);
     submaps_.erase(sid);
   }
   // The nodes no live submap holds go with them. Each hangs from the live node nearest to it
