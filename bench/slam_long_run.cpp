@@ -49,12 +49,7 @@ int main(int argc, char** argv) {
   const long before = arg(argc, argv, "--loops-before", 0);
   const auto seed = static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1));
   const sim::PolygonWorld world = sim::office_floor();
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -M_PI / 2;
-  laser.angle_increment = M_PI / 180;
-  laser.range_max = 30.0;
-  laser.noise_sigma = 0.01;
+  const sim::LaserModel laser = sim::half_circle_laser(30.0, 0.01);
   // The truth: loops before, standing, loops after (5 cm and 2 degree steps at most).
   std::vector<Pose2D> truth;
   auto add_loops = [&](long n) {

@@ -77,23 +77,11 @@ void mutate_payload(std::string& raw, std::minstd_rand& rng) {
 
 /// A file of format `version` around `raw`, with the right sizes and checksum.
 std::string pack(const std::string& raw, std::uint32_t version) {
-  uLongf stored = compressBound(static_cast<uLong>(raw.size()));
-  std::string out(kHeader + stored, '\0');
-  if (compress2(reinterpret_cast<Bytef*>(out.data() + kHeader), &stored,
-                reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
-                1) != Z_OK) {
+  try {
+    return nlocsm::io::frame_slam_state(raw, version);
+  } catch (const std::runtime_error&) {
     return {};
   }
-  out.resize(kHeader + stored);
-  const std::uint64_t raw_size = raw.size(), stored_size = stored;
-  const auto crc = static_cast<std::uint32_t>(
-      crc32(0, reinterpret_cast<const Bytef*>(out.data() + kHeader), static_cast<uInt>(stored)));
-  std::memcpy(out.data(), "NLOCSMST", 8);
-  std::memcpy(out.data() + 8, &version, 4);
-  std::memcpy(out.data() + 12, &raw_size, 8);
-  std::memcpy(out.data() + 20, &stored_size, 8);
-  std::memcpy(out.data() + 28, &crc, 4);
-  return out;
 }
 
 }  // namespace

@@ -34,13 +34,9 @@ using testing::DriftingRun;
 
 // Heading drift of `bias` rad per scan plus noise: the front end's error on a long loop.
 DriftingRun drive_with_drift(const SlamConfig& config, double bias, std::uint64_t seed) {
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -testing::kPi / 2;
-  laser.angle_increment = testing::kPi / 180;
-  laser.range_max = 30.0;
-  laser.noise_sigma = testing::kRangeSigma;
-  return testing::drifting_run(testing::building(), testing::drive(), laser, config, bias, seed);
+  return testing::drifting_run(testing::building(), testing::drive(),
+                               sim::half_circle_laser(30.0, testing::kRangeSigma), config, bias,
+                               seed);
 }
 
 SlamConfig test_config() {

@@ -76,12 +76,7 @@ Outcome close_ring(const SlamConfig& config, const testing::DriftingRun& run) {
 TEST(SlamBigLoop, TheWindowGrownWithTheDriftClosesTheLoop) {
   const std::uint64_t seed = 4;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -M_PI / 2;
-  laser.angle_increment = M_PI / 180;
-  laser.range_max = 10.0;
-  laser.noise_sigma = 0.01;
+  const sim::LaserModel laser = sim::half_circle_laser(10.0, 0.01);
   const SlamConfig config;
   // 0.025 degrees a scan: metres off when back at the start, 250 m on, past the base window.
   const testing::DriftingRun run =

@@ -308,22 +308,7 @@ std::string payload_of(const SlamState& s) {
 
 // A file around `raw`: compressed, with the right sizes and CRC (zlib's, as the format says).
 std::string file_of(const std::string& raw, std::uint32_t version = kSlamStateVersion) {
-  uLongf stored = compressBound(static_cast<uLong>(raw.size()));
-  std::string out(kHeader + stored, '\0');
-  EXPECT_EQ(compress2(reinterpret_cast<Bytef*>(out.data() + kHeader), &stored,
-                      reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
-                      6),
-            Z_OK);
-  out.resize(kHeader + stored);
-  const std::uint64_t raw_size = raw.size(), stored_size = stored;
-  const auto crc = static_cast<std::uint32_t>(
-      crc32(0, reinterpret_cast<const Bytef*>(out.data() + kHeader), static_cast<uInt>(stored)));
-  std::memcpy(out.data(), "NLOCSMST", 8);
-  std::memcpy(out.data() + 8, &version, 4);
-  std::memcpy(out.data() + 12, &raw_size, 8);
-  std::memcpy(out.data() + 20, &stored_size, 8);
-  std::memcpy(out.data() + 28, &crc, 4);
-  return out;
+  return frame_slam_state(raw, version, 6);
 }
 
 // The payload of a file, decompressed.

@@ -21,15 +21,7 @@ struct Stream {
   std::vector<double> stamps;
 };
 
-inline sim::LaserModel stream_laser() {
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -M_PI / 2;
-  laser.angle_increment = M_PI / 180;
-  laser.range_max = 30.0;
-  laser.noise_sigma = 0.01;
-  return laser;
-}
+inline sim::LaserModel stream_laser() { return sim::half_circle_laser(30.0, 0.01); }
 
 // `loops` times round the office loop, then `still` scans standing at the start, then
 // `loops_after` loops more.

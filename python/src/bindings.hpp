@@ -52,6 +52,9 @@ PointScan points_from_array(const py::handle& obj, const std::string& what);
 std::vector<double> numbers_from_sequence(const py::handle& obj, std::size_t count,
                                           const std::string& what, const char* layout);
 
+/// Points as an (N, 2) float64 array.
+py::array_t<double> points_to_array(const PointScan& points);
+
 /// A Pose2D, or a sequence of three numbers (x, y, theta). Raises TypeError otherwise.
 Pose2D pose_from_object(const py::handle& obj, const std::string& what);
 

@@ -78,6 +78,15 @@ std::vector<std::optional<double>> ranges_from_object(const py::handle& obj) {
   return out;
 }
 
+
+const char* const kPoseDoc = R"doc(A rigid 2D pose (SE(2)): x and y in metres, theta in radians.
+
+Pose2D(x=0.0, y=0.0, theta=0.0). It behaves as the sequence (x, y, theta): tuple(pose),
+numpy.asarray(pose) and x, y, theta = pose work, and wherever nlocsm takes a pose a 3-sequence
+is accepted too.)doc";
+
+}  // namespace
+
 py::array_t<double> points_to_array(const PointScan& points) {
   py::array_t<double> out({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
   auto o = out.mutable_unchecked<2>();
@@ -88,14 +97,6 @@ py::array_t<double> points_to_array(const PointScan& points) {
   }
   return out;
 }
-
-const char* const kPoseDoc = R"doc(A rigid 2D pose (SE(2)): x and y in metres, theta in radians.
-
-Pose2D(x=0.0, y=0.0, theta=0.0). It behaves as the sequence (x, y, theta): tuple(pose),
-numpy.asarray(pose) and x, y, theta = pose work, and wherever nlocsm takes a pose a 3-sequence
-is accepted too.)doc";
-
-}  // namespace
 
 std::string shape_text(const py::array& a) {
   std::ostringstream s;

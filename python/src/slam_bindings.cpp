@@ -128,16 +128,6 @@ py::array_t<double> poses_array(const std::vector<Pose2D>& poses) {
   return out;
 }
 
-py::array_t<double> points_array(const PointScan& points) {
-  py::array_t<double> out({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
-  auto o = out.mutable_unchecked<2>();
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const auto r = static_cast<py::ssize_t>(k);
-    o(r, 0) = points[k].x();
-    o(r, 1) = points[k].y();
-  }
-  return out;
-}
 
 // ranges: a 1-D numeric array, or a sequence of numbers and None (numpy's float conversion:
 // None becomes NaN, no return).
@@ -822,7 +812,7 @@ void bind_carmen(py::module_& m) {
                                           {"no_return", no_return}}) {
               if (std::isnan(v)) throw py::value_error(std::string(name) + " must not be NaN");
             }
-            return points_array(io::carmen_points(r.scan, min_range, max_range, no_return));
+            return points_to_array(io::carmen_points(r.scan, min_range, max_range, no_return));
           },
           "min_range"_a = 0.0, "max_range"_a = std::numeric_limits<double>::infinity(),
           "no_return"_a = std::numeric_limits<double>::infinity(),

@@ -213,28 +213,31 @@ T read_le(std::string_view b, std::size_t at) {
 
 }  // namespace
 
-std::string encode_slam_state(const slam::SlamState& state) {
-  if (auto err = slam::validate(state)) throw std::invalid_argument("slam state: " + *err);
-  const std::string raw = payload(state);
+std::string frame_slam_state(std::string_view raw, unsigned version, int level) {
   uLongf stored = compressBound(static_cast<uLong>(raw.size()));
   std::string out(kHeader + stored, '\0');
-  // Level 1: the cells are mostly zero, and speed matters more than the last bytes.
+  // Level 1 by default: the cells are mostly zero, and speed matters more than the last bytes.
   if (compress2(reinterpret_cast<Bytef*>(out.data() + kHeader), &stored,
                 reinterpret_cast<const Bytef*>(raw.data()), static_cast<uLong>(raw.size()),
-                1) != Z_OK) {
+                level) != Z_OK) {
     throw std::runtime_error("slam state: compression failed");
   }
   out.resize(kHeader + stored);
   std::memcpy(out.data(), kMagic, 8);
-  const std::uint32_t version = kSlamStateVersion;
+  const std::uint32_t v = version;
   const std::uint64_t raw_size = raw.size(), stored_size = stored;
   const auto crc = static_cast<std::uint32_t>(
       crc32(0, reinterpret_cast<const Bytef*>(out.data() + kHeader), static_cast<uInt>(stored)));
-  std::memcpy(out.data() + 8, &version, 4);
+  std::memcpy(out.data() + 8, &v, 4);
   std::memcpy(out.data() + 12, &raw_size, 8);
   std::memcpy(out.data() + 20, &stored_size, 8);
   std::memcpy(out.data() + 28, &crc, 4);
   return out;
+}
+
+std::string encode_slam_state(const slam::SlamState& state) {
+  if (auto err = slam::validate(state)) throw std::invalid_argument("slam state: " + *err);
+  return frame_slam_state(payload(state));
 }
 
 slam::SlamState decode_slam_state(std::string_view b, const std::string& name) {

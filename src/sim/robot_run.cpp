@@ -44,6 +44,16 @@ PolygonWorld office_floor() {
   return w;
 }
 
+LaserModel half_circle_laser(double range_max, double noise_sigma) {
+  LaserModel laser;
+  laser.beams = 180;
+  laser.angle_min = -std::numbers::pi / 2;
+  laser.angle_increment = std::numbers::pi / 180;
+  laser.range_max = range_max;
+  laser.noise_sigma = noise_sigma;
+  return laser;
+}
+
 std::vector<Eigen::Vector2d> office_loop() {
   return {{3, 7},       {10, 7},    {10.75, 11.5}, {10.75, 7}, {18, 7},
           {18.75, 2.5}, {18.75, 7}, {22, 7},       {22, 7.5},  {3, 7.5}, {3, 7}};

@@ -68,18 +68,7 @@ void Submap::ensure_contains(Eigen::Vector2d lo, Eigen::Vector2d hi, double marg
   if (!matchable_) return;
 
   std::vector<GridLevel> old = std::move(levels_);
-  levels_.clear();
-  pooled_mark_.clear();
-  touched_.clear();
-  std::vector<int> factors;
-  for (int f = 1; f < pool_factor_; f *= 2) factors.push_back(f);
-  factors.push_back(pool_factor_);
-  for (int f : factors) {
-    const int lw = (w + f - 1) / f, lh = (h + f - 1) / f;
-    levels_.emplace_back(f, resolution_ * f, origin_, lw, lh);
-    pooled_mark_.emplace_back(static_cast<std::size_t>(lw) * lh, std::uint8_t{0});
-    touched_.emplace_back();
-  }
+  make_levels();
   if (old.empty()) return;  // a new submap: every cell unobserved
   // A level whose factor does not divide the shift (a pool factor not a power of two) is
   // pooled again from the finest.
@@ -234,6 +223,21 @@ ProbabilityGrid Submap::probability_grid() const {
 
 namespace nlocsm::slam {
 
+void Submap::make_levels() {
+  levels_.clear();
+  pooled_mark_.clear();
+  touched_.clear();
+  std::vector<int> factors;
+  for (int f = 1; f < pool_factor_; f *= 2) factors.push_back(f);
+  factors.push_back(pool_factor_);
+  for (int f : factors) {
+    const int lw = (width_ + f - 1) / f, lh = (height_ + f - 1) / f;
+    levels_.emplace_back(f, resolution_ * f, origin_, lw, lh);
+    pooled_mark_.emplace_back(static_cast<std::size_t>(lw) * lh, std::uint8_t{0});
+    touched_.emplace_back();
+  }
+}
+
 void Submap::reset(GridLevel probabilities) {
   probabilities_ = std::move(probabilities);
   origin_ = probabilities_.origin();
@@ -245,15 +249,7 @@ void Submap::reset(GridLevel probabilities) {
   pooled_mark_.clear();
   touched_.clear();
   if (!matchable_) return;
-  std::vector<int> factors;
-  for (int f = 1; f < pool_factor_; f *= 2) factors.push_back(f);
-  factors.push_back(pool_factor_);
-  for (int f : factors) {
-    const int lw = (width_ + f - 1) / f, lh = (height_ + f - 1) / f;
-    levels_.emplace_back(f, resolution_ * f, origin_, lw, lh);
-    pooled_mark_.emplace_back(static_cast<std::size_t>(lw) * lh, std::uint8_t{0});
-    touched_.emplace_back();
-  }
+  make_levels();
   for (int j = 0; j < height_; ++j) {
     const std::uint8_t* row = probabilities_.cell_ptr(0, j);
     for (int i = 0; i < width_; ++i) {

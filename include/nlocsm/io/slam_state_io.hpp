@@ -28,6 +28,11 @@ inline constexpr unsigned kSlamStateVersion = 1;
 
 /// The file's bytes.
 std::string encode_slam_state(const slam::SlamState& state);
+/// A file around an uncompressed `payload` of format `version`: the header with its sizes and
+/// CRC, the payload compressed (zlib level `level`). What encode_slam_state writes around its
+/// payload; for tools and tests that make payloads of their own.
+std::string frame_slam_state(std::string_view payload, unsigned version = kSlamStateVersion,
+                             int level = 1);
 /// Throws std::runtime_error "NAME: ..." saying what is wrong.
 slam::SlamState decode_slam_state(std::string_view bytes, const std::string& name);
 

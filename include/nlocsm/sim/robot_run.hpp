@@ -16,6 +16,9 @@ namespace nlocsm::sim {
 /// A 24 m x 14 m floor: outer walls, two rows of offices with doorways, a corridor between
 /// them, boxes in a hall. Enough structure that every pose sees walls in two directions.
 PolygonWorld office_floor();
+/// The shared logs' laser: 180 beams 1 degree apart from -90 degrees, Gaussian range noise.
+LaserModel half_circle_laser(double range_max = 30.0, double noise_sigma = 0.01);
+
 /// A loop through office_floor's corridor and two offices, from (3, 7) and back.
 std::vector<Eigen::Vector2d> office_loop();
 

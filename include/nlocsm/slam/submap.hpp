@@ -87,6 +87,8 @@ class Submap {
   void ensure_contains(Eigen::Vector2d lo, Eigen::Vector2d hi, double margin);
   /// Replaces the grid by `probabilities` and computes every level from it.
   void reset(GridLevel probabilities);
+  /// Empty levels (and their marks) for the grid's size: factors 1, 2, 4, ..., pool factor.
+  void make_levels();
   void finish_scan();
   bool marked(std::size_t c) const { return (marks_[c >> 6] >> (c & 63)) & 1u; }
   void flip_mark(std::size_t c) { marks_[c >> 6] ^= std::uint64_t{1} << (c & 63); }
