@@ -48,8 +48,10 @@ struct WindowConfig {
   /// constrains the pose it barely moves it (a few percent of the prediction's error at the
   /// sensor's rate, less on keyframe logs, whose increments are long); along a corridor that
   /// looks the same everywhere it keeps the pose moving with the odometry, where a match alone
-  /// would stick to the last scan inserted. 0: no prior.
-  double prior_residual_sigma = 0.2;
+  /// would stick to the last scan inserted. 0: no prior. Stronger (0.2) it pulled intel's
+  /// keyframes toward an odometry that turns wrong (mean ATE over ten start scans 0.089 m
+  /// against 0.077 m); none at all lost aces' corridors (0.149 m against 0.117 m).
+  double prior_residual_sigma = 0.05;
   /// A scan whose wall normals spread less than this (the smaller eigenvalue of their scatter
   /// over the larger: a corridor) constrains no position along the thin direction: there the
   /// match's position is the map's hit pattern, good to about unconstrained_match_sigma_m, and
@@ -189,9 +191,11 @@ struct LoopClosureConfig {
   /// to the map already) at most max_submaps_per_linked_node, and a finished submap at most
   /// max_older_searches older nodes (the nearest first; max_older_searches_linked when its
   /// nodes were linked). Driving the same loop again and again then costs as much as the
-  /// first passes.
+  /// first passes. A linked node's searches are in the small window and cheap, and each closure
+  /// keeps the next nodes linked: a smaller budget for them (4 was tried) closes fewer loops
+  /// and leaves more nodes to the wide, dear searches.
   int max_submaps_per_node = 12;
-  int max_submaps_per_linked_node = 4;
+  int max_submaps_per_linked_node = 12;
   int max_older_searches = 400;
   int max_older_searches_linked = 120;
 };
