@@ -2,14 +2,16 @@
 # The saved state measured: ../shared/datasets/intel-raw.log.gz mapped in two sessions (its first
 # half, saved with --save-state; its second half with --resume) against one session over the
 # whole, scored on the Freiburg relations whose two scans both lie in the second half, and on all.
-#   scripts/eval-resume.sh [--build DIR] [--out DIR] [slam flags...]
+# --split N: the first session takes the first N scans instead of half.
+#   scripts/eval-resume.sh [--build DIR] [--out DIR] [--split N] [slam flags...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build/release out=out/resume flags=()
+build=build/release out=out/resume split= flags=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --split) split=$2; shift 2 ;;
     *) flags+=("$1"); shift ;;
   esac
 done
@@ -20,6 +22,11 @@ log=$data/intel-raw.log.gz
 mkdir -p "$out"
 scans=$(zcat "$log" | grep -c '^FLASER')
 half=$((scans / 2))
+if [ -n "$split" ]; then
+  [[ "$split" =~ ^[0-9]+$ ]] && [ "$split" -gt 0 ] && [ "$split" -lt "$scans" ] ||
+    { echo "eval-resume: --split takes a scan count between 1 and $((scans - 1))" >&2; exit 2; }
+  half=$split
+fi
 zcat "$log" | awk -v h="$half" '/^FLASER/{n++} n <= h' > "$out/first.log"
 zcat "$log" | awk -v h="$half" '/^FLASER/{n++} n > h || /^(#|PARAM)/' > "$out/second.log"
 "$build/nlocsm" slam "$log" --out "$out/whole" -q "${flags[@]}"
