@@ -33,7 +33,7 @@ zcat "$log" | awk -v h="$half" '/^FLASER/{n++} n > h || /^(#|PARAM)/' > "$out/se
 "$build/nlocsm" slam "$out/first.log" --out "$out/first" --save-state "$out/first.state" -q "${flags[@]}"
 "$build/nlocsm" slam "$out/second.log" --out "$out/second" --resume "$out/first.state" -q "${flags[@]}"
 cat "$out/first/trajectory-stamp.txt" "$out/second/trajectory-stamp.txt" > "$out/sessions-stamp.txt"
-# The relations of the second half: both stamps among its scans'.
+# The relations of the second session's part: both stamps among its scans'.
 /usr/bin/python3 - "$out/second/trajectory-stamp.txt" "$data/intel.relations" "$out/second.relations" <<'PY'
 import sys
 stamps = sorted(float(l.split()[0]) for l in open(sys.argv[1]))
@@ -43,7 +43,7 @@ def has(t):
     return k < len(stamps) and abs(stamps[k] - t) <= 1e-4
 kept = [l for l in open(sys.argv[2]) if l.split() and has(float(l.split()[0])) and has(float(l.split()[1]))]
 open(sys.argv[3], 'w').writelines(kept)
-print('eval-resume: %d relations in the second half' % len(kept))
+print('eval-resume: %d relations in the second session\'s part' % len(kept))
 PY
 for run in whole sessions; do
   traj=$out/whole/trajectory-stamp.txt

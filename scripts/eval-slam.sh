@@ -11,6 +11,7 @@
 # e.g. scripts/eval-slam.sh --no-odometry;  scripts/eval-slam.sh --config my.yaml
 #      scripts/eval-slam.sh --starts 10 --nlocsm /other/build/nlocsm   (another version)
 set -euo pipefail
+here=$PWD
 cd "$(dirname "$0")/.."
 build=build/release
 out=out/slam
@@ -26,8 +27,9 @@ while [ $# -gt 0 ]; do
     *) flags+=("$1"); shift ;;
   esac
 done
-[ -n "$nlocsm" ] || nlocsm=$build/nlocsm
-[[ "$starts" =~ ^[0-9]+$ ]] || { echo "eval-slam: --starts takes a count" >&2; exit 2; }
+# --nlocsm is the caller's path; --build and --out are the repository's.
+if [ -z "$nlocsm" ]; then nlocsm=$build/nlocsm; elif [[ "$nlocsm" != /* ]]; then nlocsm=$here/$nlocsm; fi
+[[ "$starts" =~ ^(0|[1-9][0-9]*)$ ]] || { echo "eval-slam: --starts takes a count" >&2; exit 2; }
 shared=${NLOCSM_SHARED_DIR:-../shared}
 compgen -G "$shared/datasets/*-corrected.log*" > /dev/null || { echo "eval-slam: no logs in $shared/datasets" >&2; exit 1; }
 mkdir -p "$out"
@@ -84,12 +86,13 @@ opener = gzip.open if src.endswith('.gz') else open
 seen = 0
 with opener(src, 'rt') as f, gzip.open(dst, 'wt') as g:
     for line in f:
-        kind = line.split(' ', 1)[0]
+        fields = line.split(None, 1)
+        kind = fields[0] if fields else ''
         if kind in ('FLASER', 'ROBOTLASER1'):
             seen += 1
             if seen <= k:
                 continue
-        elif kind not in ('PARAM', '#') and seen < k:
+        elif kind != 'PARAM' and not line.startswith('#') and seen < k:
             continue
         g.write(line)
 PY
@@ -98,9 +101,11 @@ PY
       > "$run/eval.json"
     /usr/bin/python3 -c "
 import json, sys
-ev = json.load(open(sys.argv[1])); r = ev['relations'][0]
-print(r['abs_trans_m']['mean'], r['abs_rot_deg']['mean'], ev['ate']['rmse_trans_m'])" "$run/eval.json" >> "$rows"
-    rm -f "$run/log.gz" "$run/map.pgm"
+ev = json.load(open(sys.argv[1]))
+r = next(x for x in ev['relations'] if x['step'] == 1)
+ate = ev['ate']['rmse_trans_m'] if ev.get('ate') else float('nan')
+print(r['abs_trans_m']['mean'], r['abs_rot_deg']['mean'], ate)" "$run/eval.json" >> "$rows"
+    rm -f "$run/log.gz" "$run/map.pgm" "$run/map.png" "$run/map.yaml"
   done
   /usr/bin/python3 - "$name" "$rows" <<'PY'
 import sys

@@ -374,8 +374,8 @@ void SlamBackEnd::search_loops(std::int64_t node) {
     near.emplace_back(s.last_node > node - recent, d, sid);
   }
   std::sort(near.begin(), near.end());
-  // A node soon after an accepted closure is linked to the map already: a few searches keep the
-  // link (the recent window, each cheap); the full budget is for finding one.
+  // A node soon after an accepted closure is linked to the map already and searches in the small
+  // window; its budget may differ (by default it is the same: each such search is cheap).
   const bool linked = last_closure_node_ >= 0 && node - last_closure_node_ <= lc.recent_closure_nodes;
   const auto budget = static_cast<std::size_t>(linked ? lc.max_submaps_per_linked_node
                                                       : lc.max_submaps_per_node);

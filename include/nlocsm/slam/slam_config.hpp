@@ -44,13 +44,12 @@ struct WindowConfig {
   double max_odometry_step_m = 10.0;
   /// The prediction as a prior of the full-resolution refinement, with the odometry's error:
   /// sigma = base + per-motion terms (times no_odometry_factor without odometry), weighed
-  /// against the matcher's residuals (prior_residual_sigma, in probability). Where the scan
-  /// constrains the pose it barely moves it (a few percent of the prediction's error at the
-  /// sensor's rate, less on keyframe logs, whose increments are long); along a corridor that
-  /// looks the same everywhere it keeps the pose moving with the odometry, where a match alone
-  /// would stick to the last scan inserted. 0: no prior. Stronger (0.2) it pulled intel's
-  /// keyframes toward an odometry that turns wrong (mean ATE over ten start scans 0.089 m
-  /// against 0.077 m); none at all lost aces' corridors (0.149 m against 0.117 m).
+  /// against the matcher's residuals (prior_residual_sigma, in probability: the larger, the
+  /// stronger the prior). Where the scan constrains the pose it barely moves it; along a
+  /// corridor that looks the same everywhere it keeps the pose moving with the odometry, where a
+  /// match alone would stick to the last scan inserted. 0: no prior. At 0.2 (16 times the
+  /// weight) it pulled intel's keyframes toward an odometry that turns wrong; with none, aces
+  /// lost its corridors (README, the keyframe logs).
   double prior_residual_sigma = 0.05;
   /// A scan whose wall normals spread less than this (the smaller eigenvalue of their scatter
   /// over the larger: a corridor) constrains no position along the thin direction: there the
@@ -193,7 +192,7 @@ struct LoopClosureConfig {
   /// nodes were linked). Driving the same loop again and again then costs as much as the
   /// first passes. A linked node's searches are in the small window and cheap, and each closure
   /// keeps the next nodes linked: a smaller budget for them (4 was tried) closes fewer loops
-  /// and leaves more nodes to the wide, dear searches.
+  /// and leaves more nodes to the wide, costly searches; by default the two are equal.
   int max_submaps_per_node = 12;
   int max_submaps_per_linked_node = 12;
   int max_older_searches = 400;
