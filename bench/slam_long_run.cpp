@@ -6,6 +6,7 @@
 // (/proc/self/status), the memory the library accounts for, the nodes, submaps and graph size.
 //
 //   nlocsm_slam_long_run [--still 100000] [--loops 50] [--loops-before 0] [--seed 1]
+//                        [--release-every N]   (trimming.release_memory_every; 0: never)
 
 #include <chrono>
 #include <cstdio>
@@ -48,6 +49,9 @@ int main(int argc, char** argv) {
   const long loops = arg(argc, argv, "--loops", 50);
   const long before = arg(argc, argv, "--loops-before", 0);
   const auto seed = static_cast<std::uint64_t>(arg(argc, argv, "--seed", 1));
+  slam::SlamConfig config;
+  config.trimming.release_memory_every = static_cast<int>(
+      arg(argc, argv, "--release-every", config.trimming.release_memory_every));
   const sim::PolygonWorld world = sim::office_floor();
   const sim::LaserModel laser = sim::half_circle_laser(30.0, 0.01);
   // The truth: loops before, standing, loops after (5 cm and 2 degree steps at most).
@@ -71,7 +75,7 @@ int main(int argc, char** argv) {
               truth.size(), before, still, loops, static_cast<unsigned long long>(seed));
   std::printf("| tenth | scans | add_scan us/scan | worker us/scan | RSS MB | peak RSS MB | "
               "accounted MB | nodes | submaps | graph nodes | graph edges |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
-  slam::Slam slam;
+  slam::Slam slam(config);
   const std::size_t n = truth.size();
   double caller_s = 0.0, tenth_caller_s = 0.0, worker_before = 0.0;
   std::size_t tenth_start = 0;

@@ -63,6 +63,7 @@ std::vector<std::pair<std::string, double>> values(const SlamConfig& c) {
       {"submaps.nodes_per_submap", c.submaps.nodes_per_submap},
       {"trimming.enabled", static_cast<double>(c.trimming.enabled)},
       {"trimming.cell_m", c.trimming.cell_m},
+      {"trimming.release_memory_every", static_cast<double>(c.trimming.release_memory_every)},
       {"trimming.fresh_submaps", c.trimming.fresh_submaps},
       {"trimming.min_fresh_cells", c.trimming.min_fresh_cells},
       {"loop_closure.enabled", static_cast<double>(c.loop_closure.enabled)},

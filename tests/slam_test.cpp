@@ -179,6 +179,28 @@ TEST(Slam, FinalTrajectoryDoesNotDependOnTheWorkersTiming) {
   }
 }
 
+// Handing the heap's free pages back (malloc_trim after trims) changes memory, never a result.
+TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
+  const std::uint64_t seed = 6;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const Stream s = office_stream(3, 0, 0, seed);
+  SlamConfig keep;
+  keep.trimming.fresh_submaps = 2;  // trims on the second pass already
+  keep.trimming.release_memory_every = 0;
+  SlamConfig release = keep;
+  release.trimming.release_memory_every = 1;
+  const RunResult a = run(s, keep, seed);
+  const RunResult b = run(s, release, seed);
+  ASSERT_GT(a.stats.back_end.trimmed_submaps, 0u);
+  EXPECT_EQ(a.stats.back_end.trimmed_submaps, b.stats.back_end.trimmed_submaps);
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t k = 0; k < a.trajectory.size(); ++k) {
+    ASSERT_EQ(a.trajectory[k].pose.x, b.trajectory[k].pose.x) << k;
+    ASSERT_EQ(a.trajectory[k].pose.y, b.trajectory[k].pose.y) << k;
+    ASSERT_EQ(a.trajectory[k].pose.theta, b.trajectory[k].pose.theta) << k;
+  }
+}
+
 // map = map_to_odom * odometry, and the covariance is a covariance.
 TEST(Slam, PerScanOutputsAreConsistent) {
   const std::uint64_t seed = 11;

@@ -59,6 +59,7 @@ std::vector<Field> fields(slam::SlamConfig& c) {
       {"trimming", "cell_m", &c.trimming.cell_m},
       {"trimming", "fresh_submaps", &c.trimming.fresh_submaps},
       {"trimming", "min_fresh_cells", &c.trimming.min_fresh_cells},
+      {"trimming", "release_memory_every", &c.trimming.release_memory_every},
       {"loop_closure", "enabled", &c.loop_closure.enabled},
       {"loop_closure", "node_stride", &c.loop_closure.node_stride},
       {"loop_closure", "max_distance_m", &c.loop_closure.max_distance_m},

@@ -9,6 +9,10 @@
 #include <string>
 #include <tuple>
 
+#if defined(__GLIBC__)
+#include <malloc.h>  // malloc_trim
+#endif
+
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 
@@ -590,6 +594,13 @@ void SlamBackEnd::trim() {
   if (!nodes_.empty()) graph_.set_fixed(nodes_.begin()->second.graph);
   stats_.trimmed_submaps += dead_submaps.size();
   stats_.trimmed_nodes += dead_nodes.size();
+  const int every = config_.trimming.release_memory_every;
+  if (every > 0 && !dead_submaps.empty() && ++trims_since_release_ >= every) {
+    trims_since_release_ = 0;
+#if defined(__GLIBC__)
+    malloc_trim(0);
+#endif
+  }
 }
 
 void SlamBackEnd::optimise(std::int64_t from, bool loop) {

@@ -94,6 +94,7 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (!(tr.cell_m >= 0.05 && tr.cell_m <= 100.0)) return "trimming: cell_m must be in [0.05, 100]";
   if (tr.fresh_submaps < 1) return "trimming: fresh_submaps must be >= 1";
   if (tr.min_fresh_cells < 0) return "trimming: min_fresh_cells must be >= 0";
+  if (tr.release_memory_every < 0) return "trimming: release_memory_every must be >= 0";
   if (c.back_end.queue_capacity < 1) return "back_end: queue_capacity must be >= 1";
   const CovarianceConfig& cv = c.covariance;
   for (double v : {cv.sigma, cv.min_translation_sigma_m, cv.min_rotation_sigma_rad,

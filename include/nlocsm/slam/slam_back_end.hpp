@@ -203,6 +203,7 @@ class SlamBackEnd {
   std::map<int, SubmapRecord> submaps_;       ///< live submaps by id
   std::int64_t last_node_ = -1;               ///< the newest node processed
   std::int64_t nodes_since_optimisation_ = 0;
+  int trims_since_release_ = 0;  // trims that dropped a submap since the heap was trimmed
   std::int64_t last_closure_node_ = -1;       ///< the newest node with an accepted closure
   std::int64_t corrected_closure_node_ = -1;  ///< ... as of the last optimisation
   double travel_since_closure_ = 0.0;  ///< front end's metres since the last accepted closure

@@ -109,6 +109,12 @@ struct TrimmingConfig {
   double cell_m = 1.0;
   int fresh_submaps = 12;
   int min_fresh_cells = 20;
+  /// After every this many trims that dropped a submap, the worker hands the heap's free pages
+  /// back to the system (glibc's malloc_trim; nothing with another C library). The grids that
+  /// trimming frees are of changing sizes, and the allocator would otherwise keep their memory
+  /// (on the long synthetic run: resident 94-110 MB instead of 115-192 MB, the worker's time the
+  /// same; every trim: +8 %). 0: never.
+  int release_memory_every = 8;
 };
 
 /// The back end's worker thread.
