@@ -35,8 +35,10 @@ struct RunResult {
   SlamStats stats;
 };
 
-// Feeds the stream; `pause_every` > 0 sleeps every that many scans, so that the worker idles.
-RunResult run(const Stream& s, const SlamConfig& config, std::uint64_t seed, int pause_every = 0) {
+// Feeds the stream; `pause_every` > 0 sleeps every that many scans, so that the worker idles;
+// `in_step` waits for the worker after every scan.
+RunResult run(const Stream& s, const SlamConfig& config, std::uint64_t seed, int pause_every = 0,
+              bool in_step = false) {
   const sim::PolygonWorld world = sim::office_floor();
   std::mt19937_64 rng(seed);
   Slam slam(config);
@@ -45,6 +47,7 @@ RunResult run(const Stream& s, const SlamConfig& config, std::uint64_t seed, int
     r.updates.push_back(slam.add_scan(stream_scan(s, k, world, rng)));
     if (pause_every > 0 && k % static_cast<std::size_t>(pause_every) == 0)
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (in_step) slam.wait_for_back_end();
   }
   slam.finish();
   r.trajectory = slam.trajectory();
@@ -183,20 +186,6 @@ TEST(Slam, FinalTrajectoryDoesNotDependOnTheWorkersTiming) {
 // The worker is waited for after every scan: with trimming this heavy the final trajectory was
 // seen to depend on the worker's timing (under valgrind, and once under a loaded ctest), which
 // this test is not about.
-std::vector<TrajectoryPose> run_in_step(const Stream& s, const SlamConfig& config,
-                                        std::uint64_t seed, std::size_t* trimmed) {
-  const sim::PolygonWorld world = sim::office_floor();
-  std::mt19937_64 rng(seed);
-  Slam slam(config);
-  for (std::size_t k = 0; k < s.truth.size(); ++k) {
-    slam.add_scan(stream_scan(s, k, world, rng));
-    slam.wait_for_back_end();
-  }
-  slam.finish();
-  *trimmed = slam.stats().back_end.trimmed_submaps;
-  return slam.trajectory();
-}
-
 TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   const std::uint64_t seed = 6;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
@@ -206,11 +195,12 @@ TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   keep.trimming.release_memory_every = 0;
   SlamConfig release = keep;
   release.trimming.release_memory_every = 1;
-  std::size_t trimmed_a = 0, trimmed_b = 0;
-  const std::vector<TrajectoryPose> a = run_in_step(s, keep, seed, &trimmed_a);
-  const std::vector<TrajectoryPose> b = run_in_step(s, release, seed, &trimmed_b);
-  ASSERT_GT(trimmed_a, 0u);
-  EXPECT_EQ(trimmed_a, trimmed_b);
+  const RunResult ra = run(s, keep, seed, 0, /*in_step=*/true);
+  const RunResult rb = run(s, release, seed, 0, /*in_step=*/true);
+  ASSERT_GT(ra.stats.back_end.trimmed_submaps, 0u);
+  EXPECT_EQ(ra.stats.back_end.trimmed_submaps, rb.stats.back_end.trimmed_submaps);
+  const std::vector<TrajectoryPose>& a = ra.trajectory;
+  const std::vector<TrajectoryPose>& b = rb.trajectory;
   ASSERT_EQ(a.size(), b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     ASSERT_EQ(a[k].pose.x, b[k].pose.x) << k;

@@ -78,7 +78,6 @@ std::vector<std::optional<double>> ranges_from_object(const py::handle& obj) {
   return out;
 }
 
-
 const char* const kPoseDoc = R"doc(A rigid 2D pose (SE(2)): x and y in metres, theta in radians.
 
 Pose2D(x=0.0, y=0.0, theta=0.0). It behaves as the sequence (x, y, theta): tuple(pose),

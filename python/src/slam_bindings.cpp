@@ -128,7 +128,6 @@ py::array_t<double> poses_array(const std::vector<Pose2D>& poses) {
   return out;
 }
 
-
 // ranges: a 1-D numeric array, or a sequence of numbers and None (numpy's float conversion:
 // None becomes NaN, no return).
 std::vector<double> ranges_of(const py::handle& obj) {

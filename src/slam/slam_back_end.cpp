@@ -1,6 +1,5 @@
 #include "nlocsm/slam/slam_back_end.hpp"
 
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -517,8 +516,7 @@ void SlamBackEnd::trim() {
   if (dead_submaps.empty()) return;
   std::vector<int> dead_vertices;
   for (int sid : dead_submaps) {
-    const SubmapRecord& dead = submaps_.at(sid);
-    dead_vertices.push_back(dead.graph);
+    dead_vertices.push_back(submaps_.at(sid).graph);
     submaps_.erase(sid);
   }
   // The nodes no live submap holds go with them. Each hangs from the live node nearest to it
@@ -595,7 +593,7 @@ void SlamBackEnd::trim() {
   stats_.trimmed_submaps += dead_submaps.size();
   stats_.trimmed_nodes += dead_nodes.size();
   const int every = config_.trimming.release_memory_every;
-  if (every > 0 && !dead_submaps.empty() && ++trims_since_release_ >= every) {
+  if (every > 0 && ++trims_since_release_ >= every) {  // (a trim that dropped nothing returned)
     trims_since_release_ = 0;
 #if defined(__GLIBC__)
     malloc_trim(0);
