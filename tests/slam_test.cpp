@@ -183,9 +183,6 @@ TEST(Slam, FinalTrajectoryDoesNotDependOnTheWorkersTiming) {
 }
 
 // Handing the heap's free pages back (malloc_trim after trims) changes memory, never a result.
-// The worker is waited for after every scan: with trimming this heavy the final trajectory was
-// seen to depend on the worker's timing (under valgrind, and once under a loaded ctest), which
-// this test is not about.
 TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   const std::uint64_t seed = 6;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
@@ -206,6 +203,35 @@ TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
     ASSERT_EQ(a[k].pose.x, b[k].pose.x) << k;
     ASSERT_EQ(a[k].pose.y, b[k].pose.y) << k;
     ASSERT_EQ(a[k].pose.theta, b[k].pose.theta) << k;
+  }
+}
+
+// Heavy trimming while the worker is far behind: nodes the caller still holds as recent when the
+// stream ends are trimmed while finish() drains the queue. Their scans must follow the trim's
+// forwarding, as they do when the worker keeps up; a fast caller and one that waits for the
+// worker after every scan give the same poses to the bit. (The wide, every-node search keeps the
+// worker behind the caller.)
+TEST(Slam, TrimmedNodesTheCallerStillHeldFollowTheirForwarding) {
+  const std::uint64_t seed = 6;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const Stream s = office_stream(3, 0, 0, seed);
+  SlamConfig config;
+  config.trimming.fresh_submaps = 2;
+  config.loop_closure.node_stride = 1;
+  config.loop_closure.linear_window_m = config.loop_closure.max_linear_window_m;
+  const RunResult fast = run(s, config, seed);
+  const RunResult step = run(s, config, seed, 0, /*in_step=*/true);
+  std::printf("fast caller: at most %zu nodes waiting; trimmed %zu submaps, %zu nodes\n",
+              fast.stats.back_end.max_nodes_waiting, fast.stats.back_end.trimmed_submaps,
+              fast.stats.back_end.trimmed_nodes);
+  ASSERT_GT(fast.stats.back_end.trimmed_nodes, 0u);
+  EXPECT_GT(fast.stats.back_end.max_nodes_waiting, 10u);  // the worker was behind
+  EXPECT_EQ(fast.stats.back_end.trimmed_nodes, step.stats.back_end.trimmed_nodes);
+  ASSERT_EQ(fast.trajectory.size(), step.trajectory.size());
+  for (std::size_t k = 0; k < fast.trajectory.size(); ++k) {
+    ASSERT_EQ(fast.trajectory[k].pose.x, step.trajectory[k].pose.x) << k;
+    ASSERT_EQ(fast.trajectory[k].pose.y, step.trajectory[k].pose.y) << k;
+    ASSERT_EQ(fast.trajectory[k].pose.theta, step.trajectory[k].pose.theta) << k;
   }
 }
 

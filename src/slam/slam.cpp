@@ -183,7 +183,9 @@ std::function<Pose2D(std::int64_t)> Slam::node_poses(const BackEndSnapshot& snap
           snap.nodes.begin(), snap.nodes.end(), id,
           [](const BackEndSnapshot::Node& n, std::int64_t v) { return n.id < v; });
       if (it != snap.nodes.end() && it->id == id) return (it->pose * rel).normalized();
-      if (!recent_.empty() && id >= recent_.front().id) {
+      // Recent: not in the back end's snapshot yet. A node the snapshot has passed but whose
+      // entry the caller still holds (add_scan prunes them) may have been trimmed since.
+      if (!recent_.empty() && id > snap.last_node && id >= recent_.front().id) {
         const RecentNode& r = recent_[static_cast<std::size_t>(id - recent_.front().id)];
         return (snap.correction * r.front_end * rel).normalized();
       }
