@@ -269,10 +269,14 @@ void SlamBackEnd::process(NodeJob& job) {
   if (prev != nodes_.end()) {
     // The first edge of a resumed run ties it loosely to where the last run ended: the robot
     // may have been moved in between, and its closures into the old submaps will say where.
+    // A hop shorter than a node's distance (a turn on the spot, a creep) is measured better.
+    const double hop = distance(prev->second.front_end, job.pose);
+    const double fe_sigma = std::max(
+        pg.front_end_min_translation_sigma_m,
+        pg.front_end_translation_sigma_m * std::min(1.0, hop / config_.nodes.min_translation_m));
     const Eigen::Matrix3d info =
         resumed_ ? diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad)
-                 : diagonal_information(pg.front_end_translation_sigma_m,
-                                        pg.front_end_rotation_sigma_rad);
+                 : diagonal_information(fe_sigma, pg.front_end_rotation_sigma_rad);
     graph_.add_edge({prev->second.graph, rec.graph,
                      (prev->second.front_end.inverse() * job.pose).normalized(), info,
                      EdgeKind::kFrontEnd, false});
@@ -472,9 +476,16 @@ void SlamBackEnd::try_closure(int sid, std::int64_t node, double linear, double 
     return std::hypot(e.x, e.y) <= lc.consistency_translation_m &&
            std::abs(normalize_angle(e.theta)) <= lc.consistency_rotation_rad;
   };
-  const auto agreeing =
-      static_cast<int>(std::count_if(s.candidates.begin(), s.candidates.end(), agrees));
-  if (agreeing + 1 >= lc.consistent_closures) {
+  int agreeing = 0;
+  double spread = 0.0;  // the farthest agreeing node from this one, by the front end
+  for (const Candidate& p : s.candidates) {
+    if (!agrees(p)) continue;
+    ++agreeing;
+    const Pose2D& q = nodes_.at(p.node).front_end;
+    spread = std::max(spread, std::hypot(q.x - n.front_end.x, q.y - n.front_end.y));
+  }
+  if (agreeing + 1 >= lc.consistent_closures &&
+      (agreeing == 0 || spread >= lc.consistency_min_spread_m)) {
     for (Candidate& p : s.candidates) {
       if (!p.added && agrees(p)) add_closure(s, p);
     }

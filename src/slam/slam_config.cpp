@@ -136,7 +136,8 @@ std::optional<std::string> validate(const SlamConfig& c) {
     return "loop_closure: the search budgets must be >= 0";
   if (l.consistent_closures < 1 || l.consistent_closures > 100)
     return "loop_closure: consistent_closures must be in [1, 100]";
-  if (!non_negative(l.consistency_translation_m) || !non_negative(l.consistency_rotation_rad))
+  if (!non_negative(l.consistency_translation_m) || !non_negative(l.consistency_rotation_rad) ||
+      !non_negative(l.consistency_min_spread_m))
     return "loop_closure: consistency tolerances must be >= 0";
   if (!non_negative(l.max_refinement_cells))
     return "loop_closure: max_refinement_cells must be >= 0";
@@ -149,7 +150,8 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (pg.optimize_every_nodes < 1) return "pose_graph: optimize_every_nodes must be >= 1";
   if (pg.local_window_nodes < 1) return "pose_graph: local_window_nodes must be >= 1";
   if (!positive(pg.global_strain)) return "pose_graph: global_strain must be > 0";
-  for (double v : {pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad,
+  for (double v : {pg.front_end_translation_sigma_m, pg.front_end_min_translation_sigma_m,
+                   pg.front_end_rotation_sigma_rad,
                    pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad,
                    pg.loop_closure_sigma, pg.loop_closure_min_translation_sigma_m,
                    pg.loop_closure_min_rotation_sigma_rad, pg.robust_loss_scale}) {

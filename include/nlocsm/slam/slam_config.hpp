@@ -191,6 +191,10 @@ struct LoopClosureConfig {
   int consistency_nodes = 20;
   double consistency_translation_m = 0.15;
   double consistency_rotation_rad = 0.05;
+  /// ... and the agreeing nodes span at least this distance (by the front end): a wrong match
+  /// that shifts the submap does so alike for every node at one spot (a robot turning on the
+  /// spot leaves a node every min_rotation_rad there), so agreeing there is no evidence.
+  double consistency_min_spread_m = 0.3;
   /// The budget: a node searches at most this many finished submaps (those of earlier passes
   /// first, the nearest first), a node within recent_closure_nodes of an accepted closure (linked
   /// to the map already) at most max_submaps_per_linked_node, and a finished submap at most
@@ -218,6 +222,9 @@ struct PoseGraphConfig {
   double global_strain = 16.0;
   /// Standard deviations of the front end's relative pose of consecutive nodes.
   double front_end_translation_sigma_m = 0.05;
+  /// A hop shorter than nodes.min_translation_m gets the translation sigma in proportion, down
+  /// to this: the nodes of a turn on the spot are held together as the front end measured them.
+  double front_end_min_translation_sigma_m = 0.01;
   double front_end_rotation_sigma_rad = 0.01;
   /// ... and of a node in each submap it went into. Looser: a submap spans 2 x nodes_per_submap
   /// nodes of travel and the front end's drift within it is real; these edges only tie the
