@@ -5,6 +5,7 @@
 
 #include "nlocsm/slam/slam_back_end.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -133,6 +134,96 @@ TEST(SlamBackEnd, WithoutClosuresKeepsTheFrontEndsPoses) {
     EXPECT_LT(testing::translation_error(poses[k], run.drifted[k]), 1e-6);
   }
   EXPECT_THROW(back_end.finish(), std::logic_error);
+}
+
+// The front end's edge between consecutive nodes: 5 cm for a hop of a node's distance or more, in
+// proportion below it down to 1 cm (a turn on the spot is measured far better than a hop).
+TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
+  const SlamConfig config = test_config();
+  const PoseGraphConfig& pg = config.pose_graph;
+  const double node_m = config.nodes.min_translation_m;
+  // Hops: none (a turn), a tenth of a node's distance (the floor), half of it, one, three.
+  const std::vector<double> hops = {0.0, 0.1 * node_m, 0.5 * node_m, node_m, 3.0 * node_m};
+  SlamBackEnd back_end(config);
+  Pose2D pose;
+  for (std::size_t k = 0; k <= hops.size(); ++k) {
+    if (k > 0) pose = (pose * Pose2D{hops[k - 1], 0.0, 0.2}).normalized();
+    NodeJob job;
+    job.id = static_cast<std::int64_t>(k);
+    job.pose = pose;
+    job.robot_points = std::make_shared<const PointScan>();
+    ASSERT_TRUE(back_end.add_node(std::move(job)));
+  }
+  back_end.finish();
+  const SlamState st = back_end.state({});
+  std::vector<double> sigmas;
+  for (const SlamState::Edge& e : st.edges) {
+    ASSERT_EQ(e.kind, EdgeKind::kFrontEnd);
+    sigmas.push_back(1.0 / std::sqrt(e.information(0, 0)));
+    EXPECT_NEAR(1.0 / std::sqrt(e.information(2, 2)), pg.front_end_rotation_sigma_rad, 1e-12);
+  }
+  ASSERT_EQ(sigmas.size(), hops.size());
+  for (std::size_t k = 0; k < hops.size(); ++k) {
+    const double expected =
+        std::max(pg.front_end_min_translation_sigma_m,
+                 pg.front_end_translation_sigma_m * std::min(1.0, hops[k] / node_m));
+    EXPECT_NEAR(sigmas[k], expected, 1e-12) << "hop " << hops[k] << " m";
+  }
+  EXPECT_NEAR(sigmas[0], 0.01, 1e-12);
+  EXPECT_NEAR(sigmas[2], 0.025, 1e-12);
+  EXPECT_NEAR(sigmas[4], 0.05, 1e-12);
+}
+
+// Closures that agree must come from nodes that span consistency_min_spread_m: a wrong match is
+// wrong alike for every node at one spot. The loop ends beside its start with a turn on the spot,
+// and only the turn's nodes may search the first submaps (min_node_separation): their closures
+// agree with each other but are kept out, until a node 0.3 m on agrees with them.
+TEST(SlamBackEnd, AgreeingClosuresMustSpanADistance) {
+  const std::uint64_t seed = test_seed(11);
+  std::cout << "seed " << seed << "\n";
+  std::vector<Pose2D> loop = testing::drive();
+  const auto n_loop = static_cast<std::int64_t>(loop.size());
+  std::vector<Pose2D> turn = loop;
+  for (int k = 0; k < 20; ++k) turn.push_back((turn.back() * Pose2D{0.0, 0.0, 0.2}).normalized());
+  std::vector<Pose2D> turn_then_on = turn;
+  for (int k = 0; k < 6; ++k)
+    turn_then_on.push_back((turn_then_on.back() * Pose2D{0.3, 0.0, 0.0}).normalized());
+  SlamConfig config = test_config();
+  // The first submap holds nodes up to 2 x nodes_per_submap - 1: only nodes after the loop reach it.
+  config.loop_closure.min_node_separation =
+      static_cast<int>(n_loop) - (2 * config.submaps.nodes_per_submap - 1);
+  config.loop_closure.node_stride = 1;
+  const auto laser = sim::half_circle_laser(30.0, testing::kRangeSigma);
+  // Loop closures into the submaps of the loop's first 2 x nodes_per_submap nodes, by node.
+  auto closures_of_late_nodes = [&](const SlamConfig& c, const std::vector<Pose2D>& truth,
+                                    std::int64_t from_node) {
+    const DriftingRun run = testing::drifting_run(testing::building(), truth, laser, c, 0.0, seed);
+    SlamBackEnd back_end(c);
+    run_back_end(back_end, run);
+    EXPECT_TRUE(back_end.stats().error.empty()) << back_end.stats().error;
+    const SlamState st = back_end.state({});
+    const auto nodes = static_cast<int>(st.nodes.size());
+    int count = 0;
+    for (const SlamState::Edge& e : st.edges) {
+      if (e.kind != EdgeKind::kLoopClosure || e.from < nodes || e.to >= nodes) continue;
+      if (st.submaps[static_cast<std::size_t>(e.from - nodes)].first_node <
+              2 * c.submaps.nodes_per_submap &&
+          st.nodes[static_cast<std::size_t>(e.to)].id >= from_node)
+        ++count;
+    }
+    return count;
+  };
+  SlamConfig any_spread = config;
+  any_spread.loop_closure.consistency_min_spread_m = 0.0;
+  const int turn_any = closures_of_late_nodes(any_spread, turn, n_loop);
+  const int turn_spread = closures_of_late_nodes(config, turn, n_loop);
+  const int on_spread = closures_of_late_nodes(config, turn_then_on, n_loop);
+  std::cout << "closures of the turn's nodes into the first submaps: " << turn_any
+            << " without the spread, " << turn_spread << " with it, " << on_spread
+            << " with it once the robot drives on\n";
+  ASSERT_GE(turn_any, config.loop_closure.consistent_closures) << "the turn must find closures";
+  EXPECT_EQ(turn_spread, 0);
+  EXPECT_GE(on_spread, config.loop_closure.consistent_closures);
 }
 
 // A full queue refuses a node at once (the caller never waits), but never one that finished a
