@@ -60,6 +60,7 @@ std::vector<std::pair<std::string, double>> values(const SlamConfig& c) {
       {"nodes.min_translation_m", c.nodes.min_translation_m},
       {"nodes.min_rotation_rad", c.nodes.min_rotation_rad},
       {"nodes.max_interval_s", c.nodes.max_interval_s},
+      {"nodes.sparse_window", static_cast<double>(c.nodes.sparse_window)},
       {"submaps.nodes_per_submap", c.submaps.nodes_per_submap},
       {"trimming.enabled", static_cast<double>(c.trimming.enabled)},
       {"trimming.cell_m", c.trimming.cell_m},

@@ -16,6 +16,7 @@
 
 #include "nlocsm/io/carmen_log.hpp"
 #include "nlocsm/io/carmen_slam.hpp"
+#include "nlocsm/sim/polygon_world.hpp"
 #include "nlocsm/slam/slam_front_end.hpp"
 #include "synthetic_carmen_log.hpp"
 
@@ -303,6 +304,58 @@ TEST(SlamFrontEnd, MapStartsAtTheFirstScanWithPoints) {
   const Errors e = errors(log.truth, poses);
   print("slam from scan 2", e);
   EXPECT_LT(e.mean_t, kCell / 4);
+}
+
+// Which scans become nodes: in a sparse stream (a keyframe log: most scans past the node
+// thresholds from the one before) every scan, even one that barely moved; at the sensor's rate
+// only the moved ones, and one long step among short ones does not make the stream sparse.
+TEST(SlamFrontEnd, EveryScanOfASparseStreamIsANode) {
+  const std::uint64_t seed = 17;
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  const sim::PolygonWorld world = testing::building();
+  const sim::LaserModel laser = sim::half_circle_laser(30.0, testing::kRangeSigma);
+  const std::vector<Pose2D> loop = testing::drive();  // 0.3 m, 12 deg a step
+  auto nodes_of = [&](const std::vector<Pose2D>& truth, int sparse_window) {
+    slam::SlamConfig config;
+    config.nodes.sparse_window = sparse_window;
+    slam::SlamFrontEnd fe(config, Pose2D{});
+    std::mt19937_64 rng(seed);
+    std::vector<bool> node;
+    for (std::size_t k = 0; k < truth.size(); ++k) {
+      slam::ScanInput in;
+      in.stamp = static_cast<double>(k);
+      in.points = world.simulate_scan(truth[k], laser, &rng);
+      if (k > 0) in.odometry = (truth[k - 1].inverse() * truth[k]).normalized();
+      node.push_back(fe.add_scan(in).node);
+    }
+    return node;
+  };
+  // Keyframes 0.6 m apart, one of them 2 cm after the one before.
+  std::vector<Pose2D> sparse;
+  for (std::size_t k = 0; k < 48; k += 2) {
+    sparse.push_back(loop[k]);
+    if (k == 22) sparse.push_back((loop[k] * Pose2D{0.02, 0.0, 0.0}).normalized());
+  }
+  const std::vector<bool> all = nodes_of(sparse, 8);
+  EXPECT_EQ(std::count(all.begin(), all.end(), true), static_cast<long>(sparse.size()));
+  EXPECT_FALSE(nodes_of(sparse, 0)[12]) << "without the rule the short step is no node";
+  // The sensor's rate: each keyframe step in six, then one step of 0.6 m, then short ones.
+  std::vector<Pose2D> dense;
+  for (std::size_t k = 0; k + 1 < 12; ++k) {
+    const Pose2D step = (loop[k].inverse() * loop[k + 1]).normalized();
+    for (int i = 0; i < 6; ++i)
+      dense.push_back((loop[k] * Pose2D{step.x * i / 6, step.y * i / 6, step.theta * i / 6}).normalized());
+  }
+  const std::size_t jump = dense.size();
+  dense.push_back((dense.back() * Pose2D{0.6, 0.0, 0.0}).normalized());
+  for (int i = 1; i <= 3; ++i) dense.push_back((dense[jump] * Pose2D{0.05 * i, 0.0, 0.0}).normalized());
+  const std::vector<bool> d = nodes_of(dense, 8);
+  const auto count = std::count(d.begin(), d.end(), true);
+  std::printf("sensor's rate: %ld nodes of %zu scans\n", static_cast<long>(count), dense.size());
+  EXPECT_LE(count, static_cast<long>(dense.size() / 6 + 3));
+  EXPECT_TRUE(d[jump]);
+  EXPECT_FALSE(d[jump + 1]);
+  EXPECT_FALSE(d[jump + 2]);
 }
 
 // A corrected log whose restart ODOM line after one scan is broken: still the ODOM chain (never

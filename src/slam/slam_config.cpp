@@ -88,6 +88,7 @@ std::optional<std::string> validate(const SlamConfig& c) {
   if (!non_negative(n.min_translation_m) || !non_negative(n.min_rotation_rad) ||
       !non_negative(n.max_interval_s))
     return "nodes: min_translation_m, min_rotation_rad and max_interval_s must be >= 0";
+  if (n.sparse_window < 0 || n.sparse_window > 32) return "nodes: sparse_window must be in [0, 32]";
   if (c.submaps.nodes_per_submap < 1 || c.submaps.nodes_per_submap > 100000)
     return "submaps: nodes_per_submap must be in [1, 100000]";
   const TrimmingConfig& tr = c.trimming;

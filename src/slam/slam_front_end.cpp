@@ -1,5 +1,7 @@
 #include "nlocsm/slam/slam_front_end.hpp"
 
+#include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -48,6 +50,14 @@ std::size_t SlamFrontEnd::memory_bytes() const {
 bool SlamFrontEnd::past(const Pose2D& d, const NodeConfig& n) {
   return std::hypot(d.x, d.y) >= n.min_translation_m ||
          std::abs(normalize_angle(d.theta)) >= n.min_rotation_rad;
+}
+
+bool SlamFrontEnd::sparse() const {
+  const int window = config_.nodes.sparse_window;
+  const int seen = std::min(steps_seen_, window);
+  if (seen == 0) return false;
+  const std::uint32_t mask = seen >= 32 ? ~0u : (1u << seen) - 1u;
+  return 2 * std::popcount(far_steps_ & mask) >= seen;
 }
 
 bool SlamFrontEnd::is_node(const Pose2D& pose, double stamp) const {
@@ -119,12 +129,14 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
       match(points, pred, r);
     }
     last_motion_ = (pose_.inverse() * r.pose).normalized();
+    far_steps_ = (far_steps_ << 1) | (past(last_motion_, config_.nodes) ? 1u : 0u);
+    ++steps_seen_;
   } else {
     // The first scan: at the start pose; it starts the map when it has points.
     r.pose = r.predicted = pose_;
     r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
-  const bool node = !points.empty() && is_node(r.pose, scan.stamp);
+  const bool node = !points.empty() && (is_node(r.pose, scan.stamp) || sparse());
   started_ = true;
   pose_ = r.pose;
   if (node) {

@@ -88,6 +88,11 @@ struct NodeConfig {
   /// A scan this long after the last node becomes one too (the map refreshed where the robot
   /// waits); 0: never by time alone.
   double max_interval_s = 60.0;
+  /// When at least half of the last `sparse_window` scans each moved past the thresholds from the
+  /// scan before it, the stream is sparse (a keyframe log, a fast robot at a slow rate) and every
+  /// scan becomes a node: scans that far apart are not redundant, and one that happens to have
+  /// barely moved still refreshes the map. 0: off; at most 32.
+  int sparse_window = 8;
 };
 
 /// Submaps in the manner of Cartographer: a new one every `nodes_per_submap` nodes; each takes

@@ -7,6 +7,7 @@
 // the last poses: its memory does not grow with the scans. No I/O.
 
 #include <cstddef>
+#include <cstdint>
 #include <deque>
 #include <memory>
 #include <optional>
@@ -91,6 +92,8 @@ class SlamFrontEnd {
 
  private:
   bool is_node(const Pose2D& pose, double stamp) const;
+  /// Most of the last nodes.sparse_window scans moved past the thresholds from the one before.
+  bool sparse() const;
   static bool past(const Pose2D& motion, const NodeConfig& n);
   void insert(const Pose2D& pose, const PointScan& sensor_points, ScanResult& r);
   /// Matches `robot_points` around the prediction; fills r's match, pose and outcome.
@@ -109,6 +112,8 @@ class SlamFrontEnd {
   Pose2D node_pose_;  // the last node's
   double node_stamp_ = 0.0;
   Pose2D odometry_since_node_;  // the odometry's motion since the last node
+  std::uint32_t far_steps_ = 0;  // bit k: the k-th last scan moved past the node thresholds
+  int steps_seen_ = 0;
   PointScan world_points_;  // reused
 };
 
