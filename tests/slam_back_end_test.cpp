@@ -142,8 +142,11 @@ TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
   const SlamConfig config = test_config();
   const PoseGraphConfig& pg = config.pose_graph;
   const double node_m = config.nodes.min_translation_m;
-  // Hops: none (a turn), a tenth of a node's distance (the floor), half of it, one, three.
-  const std::vector<double> hops = {0.0, 0.1 * node_m, 0.5 * node_m, node_m, 3.0 * node_m};
+  // Hops: none (a turn), a tenth of a node's distance (the floor), half of it, one, three; then
+  // one of a tenth by the match whose odometry went a node's distance (a match lagging in a
+  // corridor): not tightened.
+  const std::vector<double> hops = {0.0, 0.1 * node_m, 0.5 * node_m, node_m, 3.0 * node_m,
+                                    0.1 * node_m};
   SlamBackEnd back_end(config);
   Pose2D pose;
   for (std::size_t k = 0; k <= hops.size(); ++k) {
@@ -151,6 +154,7 @@ TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
     NodeJob job;
     job.id = static_cast<std::int64_t>(k);
     job.pose = pose;
+    if (k == hops.size()) job.travel_m = node_m;
     job.robot_points = std::make_shared<const PointScan>();
     ASSERT_TRUE(back_end.add_node(std::move(job)));
   }
@@ -163,7 +167,7 @@ TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
     EXPECT_NEAR(1.0 / std::sqrt(e.information(2, 2)), pg.front_end_rotation_sigma_rad, 1e-12);
   }
   ASSERT_EQ(sigmas.size(), hops.size());
-  for (std::size_t k = 0; k < hops.size(); ++k) {
+  for (std::size_t k = 0; k + 1 < hops.size(); ++k) {
     const double expected =
         std::max(pg.front_end_min_translation_sigma_m,
                  pg.front_end_translation_sigma_m * std::min(1.0, hops[k] / node_m));
@@ -172,6 +176,7 @@ TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
   EXPECT_NEAR(sigmas[0], 0.01, 1e-12);
   EXPECT_NEAR(sigmas[2], 0.025, 1e-12);
   EXPECT_NEAR(sigmas[4], 0.05, 1e-12);
+  EXPECT_NEAR(sigmas[5], pg.front_end_translation_sigma_m, 1e-12) << "by the odometry's travel";
 }
 
 // Closures that agree must come from nodes that span consistency_min_spread_m: a wrong match is
@@ -189,7 +194,8 @@ TEST(SlamBackEnd, AgreeingClosuresMustSpanADistance) {
   for (int k = 0; k < 6; ++k)
     turn_then_on.push_back((turn_then_on.back() * Pose2D{0.3, 0.0, 0.0}).normalized());
   SlamConfig config = test_config();
-  // The first submap holds nodes up to 2 x nodes_per_submap - 1: only nodes after the loop reach it.
+  // The first submap holds nodes up to 2 x nodes_per_submap - 1: only the nodes after the loop
+  // reach it.
   config.loop_closure.min_node_separation =
       static_cast<int>(n_loop) - (2 * config.submaps.nodes_per_submap - 1);
   config.loop_closure.node_stride = 1;

@@ -344,14 +344,17 @@ TEST(SlamFrontEnd, EveryScanOfASparseStreamIsANode) {
   for (std::size_t k = 0; k + 1 < 12; ++k) {
     const Pose2D step = (loop[k].inverse() * loop[k + 1]).normalized();
     for (int i = 0; i < 6; ++i)
-      dense.push_back((loop[k] * Pose2D{step.x * i / 6, step.y * i / 6, step.theta * i / 6}).normalized());
+      dense.push_back(
+          (loop[k] * Pose2D{step.x * i / 6, step.y * i / 6, step.theta * i / 6}).normalized());
   }
   const std::size_t jump = dense.size();
   dense.push_back((dense.back() * Pose2D{0.6, 0.0, 0.0}).normalized());
-  for (int i = 1; i <= 3; ++i) dense.push_back((dense[jump] * Pose2D{0.05 * i, 0.0, 0.0}).normalized());
+  for (int i = 1; i <= 3; ++i)
+    dense.push_back((dense[jump] * Pose2D{0.05 * i, 0.0, 0.0}).normalized());
   const std::vector<bool> d = nodes_of(dense, 8);
   const auto count = std::count(d.begin(), d.end(), true);
   std::printf("sensor's rate: %ld nodes of %zu scans\n", static_cast<long>(count), dense.size());
+  // One node per keyframe step (six short steps make one), the jump, the first scan, rounding.
   EXPECT_LE(count, static_cast<long>(dense.size() / 6 + 3));
   EXPECT_TRUE(d[jump]);
   EXPECT_FALSE(d[jump + 1]);

@@ -182,7 +182,8 @@ TEST(Slam, FinalTrajectoryDoesNotDependOnTheWorkersTiming) {
   }
 }
 
-// Handing the heap's free pages back (malloc_trim after trims) changes memory, never a result.
+// Handing the heap's free pages back (malloc_trim after trims) changes memory, never a result;
+// both runs as fast as they go, trimming heavily.
 TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   const std::uint64_t seed = 6;
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
@@ -192,8 +193,8 @@ TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   keep.trimming.release_memory_every = 0;
   SlamConfig release = keep;
   release.trimming.release_memory_every = 1;
-  const RunResult ra = run(s, keep, seed, 0, /*in_step=*/true);
-  const RunResult rb = run(s, release, seed, 0, /*in_step=*/true);
+  const RunResult ra = run(s, keep, seed);
+  const RunResult rb = run(s, release, seed);
   ASSERT_GT(ra.stats.back_end.trimmed_submaps, 0u);
   EXPECT_EQ(ra.stats.back_end.trimmed_submaps, rb.stats.back_end.trimmed_submaps);
   const std::vector<TrajectoryPose>& a = ra.trajectory;

@@ -269,11 +269,13 @@ void SlamBackEnd::process(NodeJob& job) {
   if (prev != nodes_.end()) {
     // The first edge of a resumed run ties it loosely to where the last run ended: the robot
     // may have been moved in between, and its closures into the old submaps will say where.
-    // A hop shorter than a node's distance (a turn on the spot, a creep) is measured better.
-    const double hop = distance(prev->second.front_end, job.pose);
+    // A hop shorter than a node's distance (a turn on the spot, a creep) is measured better; by
+    // the odometry's travel too, which a match lagging in a corridor understates.
+    const double hop = std::max(distance(prev->second.front_end, job.pose), job.travel_m);
+    const double node_m = config_.nodes.min_translation_m;
     const double fe_sigma = std::max(
         pg.front_end_min_translation_sigma_m,
-        pg.front_end_translation_sigma_m * std::min(1.0, hop / config_.nodes.min_translation_m));
+        pg.front_end_translation_sigma_m * (node_m > 0.0 ? std::min(1.0, hop / node_m) : 1.0));
     const Eigen::Matrix3d info =
         resumed_ ? diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad)
                  : diagonal_information(fe_sigma, pg.front_end_rotation_sigma_rad);
@@ -485,7 +487,7 @@ void SlamBackEnd::try_closure(int sid, std::int64_t node, double linear, double 
     spread = std::max(spread, std::hypot(q.x - n.front_end.x, q.y - n.front_end.y));
   }
   if (agreeing + 1 >= lc.consistent_closures &&
-      (agreeing == 0 || spread >= lc.consistency_min_spread_m)) {
+      (lc.consistent_closures <= 1 || spread >= lc.consistency_min_spread_m)) {
     for (Candidate& p : s.candidates) {
       if (!p.added && agrees(p)) add_closure(s, p);
     }

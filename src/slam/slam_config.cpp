@@ -159,11 +159,15 @@ std::optional<std::string> validate(const SlamConfig& c) {
     if (!positive(v) || v > 1e6) return "pose_graph: sigmas and the loss scale must be in (0, 1e6]";
   }
   // Diagonal information 1/t^2, 1/t^2, 1/r^2: the graph refuses condition numbers past 1e12.
-  for (const auto& [ts, rs] : {std::pair{pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad},
-                             std::pair{pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad}}) {
+  for (const auto& [ts, rs] :
+       {std::pair{pg.front_end_translation_sigma_m, pg.front_end_rotation_sigma_rad},
+        std::pair{pg.front_end_min_translation_sigma_m, pg.front_end_rotation_sigma_rad},
+        std::pair{pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad}}) {
     if (ts / rs > 1e5 || rs / ts > 1e5)
       return "pose_graph: a translation and rotation sigma more than 1e5 apart";
   }
+  if (pg.front_end_min_translation_sigma_m > pg.front_end_translation_sigma_m)
+    return "pose_graph: front_end_min_translation_sigma_m must be <= front_end_translation_sigma_m";
   if (pg.max_iterations < 1 || pg.max_iterations > 10000)
     return "pose_graph: max_iterations must be in [1, 10000]";
   if (c.match.search != SearchMethod::kBruteForce)

@@ -53,11 +53,11 @@ bool SlamFrontEnd::past(const Pose2D& d, const NodeConfig& n) {
 }
 
 bool SlamFrontEnd::sparse() const {
+  // Steps not seen yet (the first scans, a resumed session's) count as short ones.
   const int window = config_.nodes.sparse_window;
-  const int seen = std::min(steps_seen_, window);
-  if (seen == 0) return false;
-  const std::uint32_t mask = seen >= 32 ? ~0u : (1u << seen) - 1u;
-  return 2 * std::popcount(far_steps_ & mask) >= seen;
+  if (window == 0) return false;
+  const std::uint32_t mask = window >= 32 ? ~0u : (1u << window) - 1u;
+  return 2 * std::popcount(far_steps_ & mask) >= window;
 }
 
 bool SlamFrontEnd::is_node(const Pose2D& pose, double stamp) const {
@@ -130,16 +130,22 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
     }
     last_motion_ = (pose_.inverse() * r.pose).normalized();
     far_steps_ = (far_steps_ << 1) | (past(last_motion_, config_.nodes) ? 1u : 0u);
-    ++steps_seen_;
   } else {
     // The first scan: at the start pose; it starts the map when it has points.
     r.pose = r.predicted = pose_;
     r.outcome = points.empty() ? ScanOutcome::kNoPoints : ScanOutcome::kFirst;
   }
-  const bool node = !points.empty() && (is_node(r.pose, scan.stamp) || sparse());
+  // (A failed match is inserted only by the thresholds: its pose is the prediction's.)
+  const bool node = !points.empty() && (is_node(r.pose, scan.stamp) ||
+                                        (sparse() && r.outcome != ScanOutcome::kFailed));
   started_ = true;
   pose_ = r.pose;
   if (node) {
+    if (have_node_) {
+      const Pose2D d = node_pose_.inverse() * r.pose;
+      r.node_travel_m = std::max(std::hypot(d.x, d.y),
+                                 std::hypot(odometry_since_node_.x, odometry_since_node_.y));
+    }
     insert(r.pose, points, r);
     have_node_ = true;
     node_pose_ = r.pose;

@@ -77,11 +77,11 @@ struct GridConfig {
   double max_probability = 0.97;  ///< clamp: a wall that moved clears in a few misses
 };
 
-/// Which scans become nodes: every scan is matched and gets a pose, but only a scan that moved,
-/// turned or aged past these since the last node is inserted into the submaps and becomes a node
-/// of the pose graph (a motion filter, as Cartographer's). A robot that stands still or crawls
-/// then adds nothing, so that the map's cost follows the area, not the time. On the shared
-/// keyframe logs (scans 0.5-1 m or 0.3-0.6 rad apart) every scan but a few is a node.
+/// Which scans become nodes: every scan is matched and gets a pose, but at the sensor's rate only
+/// a scan that moved, turned or aged past these since the last node is inserted into the submaps
+/// and becomes a node of the pose graph (a motion filter, as Cartographer's). A robot that stands still or crawls
+/// then adds nothing, so that the map's cost follows the area, not the time. On a sparse stream
+/// (the shared keyframe logs: scans 0.5-1 m or 0.3-0.6 rad apart) every scan is a node.
 struct NodeConfig {
   double min_translation_m = 0.3;
   double min_rotation_rad = 0.2;
@@ -196,9 +196,10 @@ struct LoopClosureConfig {
   int consistency_nodes = 20;
   double consistency_translation_m = 0.15;
   double consistency_rotation_rad = 0.05;
-  /// ... and the agreeing nodes span at least this distance (by the front end): a wrong match
-  /// that shifts the submap does so alike for every node at one spot (a robot turning on the
-  /// spot leaves a node every min_rotation_rad there), so agreeing there is no evidence.
+  /// ... and the farthest of the agreeing nodes lies at least this far from the new one (by the
+  /// front end): a wrong match that shifts the submap does so alike for every node at one spot
+  /// (a robot turning on the spot leaves a node every min_rotation_rad there), so agreeing there
+  /// is no evidence.
   double consistency_min_spread_m = 0.3;
   /// The budget: a node searches at most this many finished submaps (those of earlier passes
   /// first, the nearest first), a node within recent_closure_nodes of an accepted closure (linked

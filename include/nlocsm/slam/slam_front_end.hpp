@@ -57,6 +57,9 @@ struct ScanResult {
   /// (numbered in the order they started, from the front end's first_submap_id).
   int submap_first = -1;
   int submap_count = 0;
+  /// The translation since the previous node by the match and by the odometry, the larger (a
+  /// match that lags in a corridor says less than the odometry).
+  double node_travel_m = 0.0;
   /// A submap that this node finished (it takes no more scans): for loop closure.
   std::shared_ptr<const Submap> finished_submap;
   int finished_submap_id = -1;
@@ -113,7 +116,6 @@ class SlamFrontEnd {
   double node_stamp_ = 0.0;
   Pose2D odometry_since_node_;  // the odometry's motion since the last node
   std::uint32_t far_steps_ = 0;  // bit k: the k-th last scan moved past the node thresholds
-  int steps_seen_ = 0;
   PointScan world_points_;  // reused
 };
 
