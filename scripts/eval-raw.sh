@@ -2,21 +2,29 @@
 # The sensor-rate run: nlocsm slam on ../shared/datasets/intel-raw.log.gz (13,631 scans), timed
 # and measured with /usr/bin/time -v (peak resident memory), scored on the Freiburg benchmark's
 # relations by index and by stamp, with the back end's lag from summary.json.
-#   scripts/eval-raw.sh [--build DIR] [--out DIR] [nlocsm slam flags...]
+# --drop N: the log without its first N scans (another draw of the same run; every relation
+# stays in it).
+#   scripts/eval-raw.sh [--build DIR] [--out DIR] [--drop N] [nlocsm slam flags...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-build=build/release out=out/raw flags=()
+build=build/release out=out/raw drop=0 flags=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build) build=$2; shift 2 ;;
     --out) out=$2; shift 2 ;;
+    --drop) drop=$2; shift 2 ;;
     *) flags+=("$1"); shift ;;
   esac
 done
 shared=${NLOCSM_SHARED_DIR:-../shared}
 log=$shared/datasets/intel-raw.log.gz
 [ -f "$log" ] || { echo "eval-raw: no $log" >&2; exit 1; }
+[[ "$drop" =~ ^(0|[1-9][0-9]*)$ ]] || { echo "eval-raw: --drop takes a scan count" >&2; exit 2; }
 mkdir -p "$out"
+if [ "$drop" -gt 0 ]; then
+  zcat "$log" | awk -v k="$drop" '/^FLASER/ { if (++n <= k) next } { print }' > "$out/log.txt"
+  log=$out/log.txt
+fi
 /usr/bin/time -v "$build/nlocsm" slam "$log" --out "$out" -q ${flags[@]+"${flags[@]}"} 2> "$out/time.txt"
 grep -E "Elapsed|Maximum resident" "$out/time.txt"
 /usr/bin/python3 "$shared/tools/eval_relations.py" "$log" "$out/trajectory.txt" "$shared/datasets/intel.relations"
