@@ -267,8 +267,6 @@ void SlamBackEnd::process(NodeJob& job) {
   if (nodes_.empty()) graph_.set_fixed(rec.graph);  // the gauge: the first node stays put
   const auto prev = nodes_.empty() ? nodes_.end() : std::prev(nodes_.end());
   if (prev != nodes_.end()) {
-    // The first edge of a resumed run ties it loosely to where the last run ended: the robot
-    // may have been moved in between, and its closures into the old submaps will say where.
     // A hop shorter than a node's distance (a turn on the spot, a creep) is measured better; by
     // the odometry's travel too, which a match lagging in a corridor understates.
     const double hop = std::max(distance(prev->second.front_end, job.pose), job.travel_m);
@@ -276,6 +274,8 @@ void SlamBackEnd::process(NodeJob& job) {
     const double fe_sigma = std::max(
         pg.front_end_min_translation_sigma_m,
         pg.front_end_translation_sigma_m * (node_m > 0.0 ? std::min(1.0, hop / node_m) : 1.0));
+    // The first edge of a resumed run ties it loosely to where the last run ended: the robot
+    // may have been moved in between, and its closures into the old submaps will say where.
     const Eigen::Matrix3d info =
         resumed_ ? diagonal_information(pg.submap_translation_sigma_m, pg.submap_rotation_sigma_rad)
                  : diagonal_information(fe_sigma, pg.front_end_rotation_sigma_rad);
