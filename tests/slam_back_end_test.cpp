@@ -154,7 +154,7 @@ TEST(SlamBackEnd, ShortFrontEndHopsGetTighterEdges) {
     NodeJob job;
     job.id = static_cast<std::int64_t>(k);
     job.pose = pose;
-    if (k == hops.size()) job.travel_m = node_m;
+    if (k == hops.size()) job.odometry_travel_m = node_m;
     job.robot_points = std::make_shared<const PointScan>();
     ASSERT_TRUE(back_end.add_node(std::move(job)));
   }

@@ -55,6 +55,23 @@ RunResult run(const Stream& s, const SlamConfig& config, std::uint64_t seed, int
   return r;
 }
 
+// Two trajectories equal to the bit; the first scan where they part, when they do.
+::testing::AssertionResult same_poses(const std::vector<TrajectoryPose>& a,
+                                      const std::vector<TrajectoryPose>& b) {
+  if (a.size() != b.size())
+    return ::testing::AssertionFailure() << a.size() << " poses against " << b.size();
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Pose2D& p = a[k].pose;
+    const Pose2D& q = b[k].pose;
+    if (p.x != q.x || p.y != q.y || p.theta != q.theta) {
+      return ::testing::AssertionFailure() << "scan " << k << ": " << p.x << " " << p.y << " "
+                                           << p.theta << " against " << q.x << " " << q.y << " "
+                                           << q.theta;
+    }
+  }
+  return ::testing::AssertionSuccess();
+}
+
 // Position error of each pose after anchoring the estimate at the first truth pose.
 std::vector<double> errors(const std::vector<TrajectoryPose>& est, const std::vector<Pose2D>& truth) {
   std::vector<double> e;
@@ -166,12 +183,7 @@ TEST(Slam, FinalTrajectoryDoesNotDependOnTheWorkersTiming) {
   const SlamConfig config;
   const RunResult fast = run(s, config, seed);
   const RunResult slow = run(s, config, seed, /*pause_every=*/10);
-  ASSERT_EQ(fast.trajectory.size(), slow.trajectory.size());
-  for (std::size_t k = 0; k < fast.trajectory.size(); ++k) {
-    ASSERT_EQ(fast.trajectory[k].pose.x, slow.trajectory[k].pose.x) << k;
-    ASSERT_EQ(fast.trajectory[k].pose.y, slow.trajectory[k].pose.y) << k;
-    ASSERT_EQ(fast.trajectory[k].pose.theta, slow.trajectory[k].pose.theta) << k;
-  }
+  ASSERT_TRUE(same_poses(fast.trajectory, slow.trajectory));
   EXPECT_EQ(fast.stats.back_end.accepted, slow.stats.back_end.accepted);
   // The per-call poses carry whatever correction had been published: they may differ, but each
   // is the front end's pose with that correction applied.
@@ -197,14 +209,7 @@ TEST(Slam, ReleasingMemoryAfterTrimsChangesNoPose) {
   const RunResult rb = run(s, release, seed);
   ASSERT_GT(ra.stats.back_end.trimmed_submaps, 0u);
   EXPECT_EQ(ra.stats.back_end.trimmed_submaps, rb.stats.back_end.trimmed_submaps);
-  const std::vector<TrajectoryPose>& a = ra.trajectory;
-  const std::vector<TrajectoryPose>& b = rb.trajectory;
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    ASSERT_EQ(a[k].pose.x, b[k].pose.x) << k;
-    ASSERT_EQ(a[k].pose.y, b[k].pose.y) << k;
-    ASSERT_EQ(a[k].pose.theta, b[k].pose.theta) << k;
-  }
+  ASSERT_TRUE(same_poses(ra.trajectory, rb.trajectory));
 }
 
 // Heavy trimming while the worker is far behind: nodes the caller still holds as recent when the
@@ -228,12 +233,7 @@ TEST(Slam, TrimmedNodesTheCallerStillHeldFollowTheirForwarding) {
   ASSERT_GT(fast.stats.back_end.trimmed_nodes, 0u);
   EXPECT_GT(fast.stats.back_end.max_nodes_waiting, 10u);  // the worker was behind
   EXPECT_EQ(fast.stats.back_end.trimmed_nodes, step.stats.back_end.trimmed_nodes);
-  ASSERT_EQ(fast.trajectory.size(), step.trajectory.size());
-  for (std::size_t k = 0; k < fast.trajectory.size(); ++k) {
-    ASSERT_EQ(fast.trajectory[k].pose.x, step.trajectory[k].pose.x) << k;
-    ASSERT_EQ(fast.trajectory[k].pose.y, step.trajectory[k].pose.y) << k;
-    ASSERT_EQ(fast.trajectory[k].pose.theta, step.trajectory[k].pose.theta) << k;
-  }
+  ASSERT_TRUE(same_poses(fast.trajectory, step.trajectory));
 }
 
 // map = map_to_odom * odometry, and the covariance is a covariance.

@@ -132,7 +132,7 @@ SlamUpdate Slam::add_scan(const SlamScan& scan) {
     auto points = std::make_shared<const PointScan>(std::move(r.robot_points));
     NodeJob job{next_node_,         scan.stamp,          r.pose,
                 points,             r.submap_first,      r.submap_count,
-                r.finished_submap,  r.finished_submap_id, r.node_travel_m};
+                r.finished_submap,  r.finished_submap_id, r.odometry_travel_m};
     if (back_end_->add_node(std::move(job))) {
       node = next_node_;
       recent_.push_back({next_node_, r.pose, std::move(points)});

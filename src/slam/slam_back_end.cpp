@@ -269,7 +269,8 @@ void SlamBackEnd::process(NodeJob& job) {
   if (prev != nodes_.end()) {
     // A hop shorter than a node's distance (a turn on the spot, a creep) is measured better; by
     // the odometry's travel too, which a match lagging in a corridor understates.
-    const double hop = std::max(distance(prev->second.front_end, job.pose), job.travel_m);
+    const double hop =
+        std::max(distance(prev->second.front_end, job.pose), job.odometry_travel_m);
     const double node_m = config_.nodes.min_translation_m;
     const double fe_sigma = std::max(
         pg.front_end_min_translation_sigma_m,

@@ -141,11 +141,7 @@ ScanResult SlamFrontEnd::add_scan(const ScanInput& scan) {
   started_ = true;
   pose_ = r.pose;
   if (node) {
-    if (have_node_) {
-      const Pose2D d = node_pose_.inverse() * r.pose;
-      r.node_travel_m = std::max(std::hypot(d.x, d.y),
-                                 std::hypot(odometry_since_node_.x, odometry_since_node_.y));
-    }
+    r.odometry_travel_m = std::hypot(odometry_since_node_.x, odometry_since_node_.y);
     insert(r.pose, points, r);
     have_node_ = true;
     node_pose_ = r.pose;

@@ -49,10 +49,10 @@ struct NodeJob {
   /// A submap it finished.
   std::shared_ptr<const Submap> finished;
   int finished_id = -1;
-  /// How far the robot went since the previous node by the match or by the odometry, the larger
-  /// (ScanResult::node_travel_m); a front-end edge shorter than a node's distance by both is
-  /// tightened. Unknown (< 0): the distance between the two nodes' poses alone.
-  double travel_m = -1.0;
+  /// The odometry's translation since the previous node (ScanResult::odometry_travel_m; 0 without
+  /// odometry): a front-end edge shorter than a node's distance by it and by the poses is
+  /// tightened.
+  double odometry_travel_m = 0.0;
 };
 
 struct BackEndLag {

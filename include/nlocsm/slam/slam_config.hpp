@@ -79,9 +79,10 @@ struct GridConfig {
 
 /// Which scans become nodes: every scan is matched and gets a pose, but at the sensor's rate only
 /// a scan that moved, turned or aged past these since the last node is inserted into the submaps
-/// and becomes a node of the pose graph (a motion filter, as Cartographer's). A robot that stands still or crawls
-/// then adds nothing, so that the map's cost follows the area, not the time. On a sparse stream
-/// (the shared keyframe logs: scans 0.5-1 m or 0.3-0.6 rad apart) every scan is a node.
+/// and becomes a node of the pose graph (a motion filter, as Cartographer's). A robot that stands
+/// still or crawls then adds nothing, so that the map's cost follows the area, not the time. On a
+/// sparse stream (the shared keyframe logs: scans 0.5-1 m or 0.3-0.6 rad apart) every scan is a
+/// node.
 struct NodeConfig {
   double min_translation_m = 0.3;
   double min_rotation_rad = 0.2;

@@ -57,9 +57,9 @@ struct ScanResult {
   /// (numbered in the order they started, from the front end's first_submap_id).
   int submap_first = -1;
   int submap_count = 0;
-  /// The translation since the previous node by the match and by the odometry, the larger (a
-  /// match that lags in a corridor says less than the odometry).
-  double node_travel_m = 0.0;
+  /// The odometry's translation since the previous node (a match that lags in a corridor says
+  /// less than it); 0 without odometry.
+  double odometry_travel_m = 0.0;
   /// A submap that this node finished (it takes no more scans): for loop closure.
   std::shared_ptr<const Submap> finished_submap;
   int finished_submap_id = -1;
