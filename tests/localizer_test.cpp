@@ -941,6 +941,37 @@ TEST(LocalizerBadInput, GarbageWithoutAPoseNeverGivesANaN) {
   return ::testing::AssertionSuccess();
 }
 
+TEST(LooseFit, TheWidestTranslationDirectionCountsWhateverItsHeading) {
+  // A covariance with sigma 0.1 m along one direction and 0.01 m across, turned by every
+  // heading: loose at every heading for the 0.08 m limit (on the axes or not), and not loose
+  // once the limit is above 0.1 m. Per axis alone, at 45 degrees each axis holds only
+  // sqrt((0.1^2 + 0.01^2) / 2) = 0.071 m: under the limit, the loose fit missed.
+  TrackingConfig t;
+  t.max_translation_sigma_m = 0.08;
+  t.max_rotation_sigma_rad = 0.045;
+  for (int k = 0; k < 36; ++k) {
+    const double a = k * 5.0 * kDeg;
+    Eigen::Matrix2d r;
+    r << std::cos(a), -std::sin(a), std::sin(a), std::cos(a);
+    const Eigen::Matrix2d block = r * Eigen::Vector2d(0.1 * 0.1, 0.01 * 0.01).asDiagonal() *
+                                  r.transpose();
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    cov.topLeftCorner<2, 2>() = block;
+    cov(2, 2) = 0.01 * 0.01;
+    EXPECT_TRUE(is_loose_fit(cov, t)) << "heading " << a / kDeg;
+    TrackingConfig wide = t;
+    wide.max_translation_sigma_m = 0.101;
+    EXPECT_FALSE(is_loose_fit(cov, wide)) << "heading " << a / kDeg;
+    // The rotation alone: 0.05 rad over the 0.045 limit.
+    Eigen::Matrix3d turned = cov;
+    turned(2, 2) = 0.05 * 0.05;
+    EXPECT_TRUE(is_loose_fit(turned, wide)) << "heading " << a / kDeg;
+  }
+  Eigen::Matrix3d nan = Eigen::Matrix3d::Identity() * 1e-4;
+  nan(0, 1) = nan(1, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(is_loose_fit(nan, t));
+}
+
 TEST(LocalizerDeterminism, TwoLocalizersOnTheSameInputGiveBitIdenticalUpdates) {
   const std::uint64_t seed = seed_of(71);
   std::printf("seed %llu\n", static_cast<unsigned long long>(seed));

@@ -174,5 +174,19 @@ TEST(SeeThrough, CountsEachBeamOnceAndTheFractionIsTheirShare) {
   EXPECT_DOUBLE_EQ(c.fraction(), 2.0 / 3.0);
 }
 
+TEST(SeeThrough, SensorsFarOffTheMapSeeTheWallTheirBeamsCross) {
+  // The walk covers only the part of a beam over the map: a sensor kilometres away whose beam
+  // crosses the whole map still meets the wall, one whose beam misses the map meets nothing.
+  const ProbabilityGrid g = wall_grid();
+  const double d = 1000.0;
+  EXPECT_EQ(count(g, {-d, 2.55, 0.0}, {{d + 4.0, 0.0}}).through, 1u);         // from the left
+  EXPECT_EQ(count(g, {d, 2.55, std::numbers::pi}, {{d - 1.0, 0.0}}).through, 1u);  // from the right
+  EXPECT_EQ(count(g, {-d, 2.55, 0.0}, {{d + 2.5, 0.0}}).through, 0u);  // returns short of it
+  EXPECT_EQ(count(g, {-d, 7.0, 0.0}, {{d + 4.0, 0.0}}).through, 0u);   // passes above the map
+  // Diagonally from below the map: enters at its bottom edge, crosses the wall at y = 0.5.
+  const Pose2D diag{1.5, -1.0, std::numbers::pi / 4};
+  EXPECT_EQ(count(g, diag, {{4.0, 0.0}}).through, 1u);
+}
+
 }  // namespace
 }  // namespace nlocsm::localization

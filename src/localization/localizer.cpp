@@ -249,10 +249,12 @@ std::vector<Localizer::Hypothesis> Localizer::global_candidates() {
   return out;
 }
 
-bool Localizer::loose(const Eigen::Matrix3d& cov) const {
-  const TrackingConfig& t = config_.tracking;
-  return std::sqrt(std::max(cov(0, 0), cov(1, 1))) > t.max_translation_sigma_m ||
-         std::sqrt(cov(2, 2)) > t.max_rotation_sigma_rad;
+bool is_loose_fit(const Eigen::Matrix3d& cov, const TrackingConfig& t) {
+  const double half_trace = 0.5 * (cov(0, 0) + cov(1, 1));
+  const double half_gap = 0.5 * (cov(0, 0) - cov(1, 1));
+  const double widest = half_trace + std::sqrt(half_gap * half_gap + cov(0, 1) * cov(0, 1));
+  return !(std::sqrt(widest) <= t.max_translation_sigma_m) ||
+         !(std::sqrt(cov(2, 2)) <= t.max_rotation_sigma_rad);
 }
 
 LocalizerUpdate Localizer::add_scan(const LocalizerScan& scan) {
@@ -354,7 +356,7 @@ void Localizer::track(const slam::Prediction& pred, bool empty, LocalizerUpdate&
   u.see_through = c.see_through;
   if (c.verdict == MatchVerdict::kAccepted) {
     const Eigen::Matrix3d cov = slam::match_covariance(c.hessian, config_.covariance);
-    if (loose(cov)) {
+    if (is_loose_fit(cov, config_.tracking)) {
       // The best pose there is, but not one to vouch for: neither a confirmation nor a strike.
       // (Weighing it against the prediction, a Kalman update with the odometry's per-scan error,
       // let the pose follow the odometry through a run of loose fits and lose it on intel-raw.)
@@ -499,7 +501,7 @@ void Localizer::relocalise_step(const slam::Prediction& pred, bool empty, Locali
   if (u.verdict != MatchVerdict::kNoPoints) u.verdict = MatchVerdict::kAccepted;
   if (lead.accepted >= g.confirm_scans && !rival && !empty && lead.mean() >= g.confirm_min_score &&
       lead.mean_see_through() <= g.confirm_max_see_through &&
-      !loose(slam::match_covariance(lead.hessian, config_.covariance))) {
+      !is_loose_fit(slam::match_covariance(lead.hessian, config_.covariance), config_.tracking)) {
     confirmed_ = true;
     pose_ = lead.pose;
     rejections_ = 0;

@@ -93,6 +93,12 @@ struct LocalizerStats {
   std::size_t no_points = 0;
 };
 
+/// A match covariance wider than the tracking limits (a loose fit): the translation's widest
+/// direction (the largest eigenvalue of its 2x2 block, so that a diagonal corridor is as loose
+/// as one along an axis) beyond max_translation_sigma_m, or the rotation's beyond
+/// max_rotation_sigma_rad. A covariance with a NaN is loose.
+bool is_loose_fit(const Eigen::Matrix3d& covariance, const TrackingConfig& tracking);
+
 class Localizer {
  public:
   /// `laser_mount`: the sensor's pose in the robot frame. Throws std::invalid_argument on a
@@ -161,8 +167,6 @@ class Localizer {
   /// the search's, and the leader declared when it has earned it.
   void relocalise_step(const slam::Prediction& pred, bool empty, LocalizerUpdate& u);
   double see_through(const Pose2D& robot) const;
-  /// A covariance wider than the tracking limits: a loose fit.
-  bool loose(const Eigen::Matrix3d& covariance) const;
 
   LocalizerConfig config_;
   Pose2D laser_mount_;

@@ -24,7 +24,7 @@ struct SeeThroughCount {
 /// short of the return is walked over `map` in steps of half a cell; a beam meeting a cell whose
 /// 8-bit value reaches `wall_cell` counts. Beams shorter than 2 margin_m are not checked (a
 /// return on a wall's near side lies within a cell or two of it); non-finite points neither.
-/// Cells off the map are no wall.
+/// Cells off the map are no wall (and are not walked).
 SeeThroughCount count_see_through(const ProbabilityGrid& map, const Pose2D& sensor,
                                   const PointScan& points, std::uint8_t wall_cell, double margin_m);
 
