@@ -20,6 +20,7 @@ option(NLOCSM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(NLOCSM_BUILD_RTL "Simulate rtl/ with Verilator (nlocsm match --engine rtl, RTL tests)" ON)
 option(NLOCSM_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
 option(NLOCSM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; the fuzz preset)" OFF)
+option(NLOCSM_BUILD_ROS "ROS 1 bags (nlocsm slam / localize BAG.bag) and the node (ros/), when Debian's ROS 1 packages are found" ON)
 set(NLOCSM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the benchmark cases (optional; tests that need it skip without it)")
 
@@ -140,6 +141,22 @@ if(NLOCSM_BUILD_RTL)
   endif()
 endif()
 
+# ROS 1 (Debian's packages, no catkin): the bag reader and the node, each built when its
+# packages are found (cmake/ros1.cmake; scripts/install-deps.sh installs them).
+if(NLOCSM_BUILD_ROS)
+  include(cmake/ros1.cmake)
+  if(TARGET nlocsm_ros1_bag)
+    add_subdirectory(src/rosbag)
+  else()
+    message(STATUS "nlocsm: ROS 1 bag input left out (nlocsm slam / localize read Carmen logs "
+                   "only): not found: ${NLOCSM_ROS1_BAG_MISSING} (scripts/install-deps.sh)")
+  endif()
+  if(NOT TARGET nlocsm_ros1_node)
+    message(STATUS "nlocsm: the ROS 1 node (ros/) left out: not found: "
+                   "${NLOCSM_ROS1_NODE_MISSING} (scripts/install-deps.sh)")
+  endif()
+endif()
+
 add_executable(nlocsm
   apps/nlocsm_main.cpp
   apps/match_command.cpp
@@ -187,6 +204,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/nlocsmConfig.cmake
 if(NLOCSM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TARGET nlocsm_ros1_node)
+  add_subdirectory(ros)
 endif()
 if(NLOCSM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

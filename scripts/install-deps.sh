@@ -1,25 +1,45 @@
 #!/usr/bin/env bash
 # Installs the Debian packages nlocsm needs, only those that are missing.
+#   scripts/install-deps.sh          everything: the build, the tests, RTL, Python, ROS 1
+#   scripts/install-deps.sh --demo   only what the nlocsm executable needs (scripts/demo.sh)
 set -euo pipefail
 
-packages=(
+# The nlocsm executable and its libraries.
+demo_packages=(
   g++ cmake make pkg-config
   libeigen3-dev        # linear algebra (3x3 solves, eigen-decomposition)
   libcli11-dev         # command line
   nlohmann-json3-dev   # match-batch JSON / JSONL
   libyaml-cpp-dev      # map_server YAML
   libstb-dev           # PNG pictures
+  libceres-dev         # pose-graph optimisation (nlocsm slam's loop closure)
+  zlib1g-dev           # gzip-compressed Carmen logs
+)
+packages=(
+  "${demo_packages[@]}"
   libgtest-dev libgmock-dev  # tests
   libbenchmark-dev     # benchmarks
-  libceres-dev         # pose-graph optimisation (nlocsm slam's loop closure)
   python3-numpy        # ../shared/tools/eval_matches.py, the Python module's arrays
   python3-dev pybind11-dev  # the Python module (python/)
   python3-pytest       # the Python module's tests
   clang libclang-rt-14-dev  # libFuzzer with ASan/UBSan (fuzz/, scripts/fuzz.sh)
-  verilator zlib1g-dev # RTL simulation of rtl/ (its FST waveforms need zlib)
+  verilator            # RTL simulation of rtl/ (its FST waveforms need zlib)
   yosys                # RTL synthesis (scripts/synth.sh) and the second RTL parser in CI
   nextpnr-ice40 fpga-icestorm  # iCE40 place and route, timing (scripts/synth-ice40.sh)
+  # ROS 1 bags (nlocsm slam / localize BAG.bag): rosbag_storage and its lz4 / bz2 chunks,
+  # tf2 for the odometry and laser mount, the message headers. rosbag/bag.h includes
+  # pluginlib, which Debian packages in ROS 2's layout with dependencies its package omits.
+  librosbag-storage-dev libtf2-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
+  libtf2-msgs-dev pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
+  libament-index-cpp-dev
+  # The node (ros/) and its tests on the real middleware: roscpp, tf2_ros, the services, the
+  # master, roslaunch and the rostopic / rosbag tools.
+  libroscpp-dev libtf2-ros-dev libstd-srvs-dev libstd-msgs-dev ros-core-dev python3-rosmaster
+  python3-roslaunch python3-rostopic python3-rosbag
 )
+if [ "${1:-}" = "--demo" ]; then
+  packages=("${demo_packages[@]}")
+fi
 
 missing=()
 for p in "${packages[@]}"; do
