@@ -33,9 +33,9 @@ packages=(
   libtf2-msgs-dev pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
   libament-index-cpp-dev
   # The node (ros/) and its tests on the real middleware: roscpp, tf2_ros, the services, the
-  # master, roslaunch and the rostopic / rosbag tools.
+  # master, roslaunch, rosrun (rosbash) and the rostopic / rosbag tools.
   libroscpp-dev libtf2-ros-dev libstd-srvs-dev libstd-msgs-dev ros-core-dev python3-rosmaster
-  python3-roslaunch python3-rostopic python3-rosbag
+  python3-roslaunch python3-rostopic python3-rosbag rosbash
 )
 if [ "${1:-}" = "--demo" ]; then
   packages=("${demo_packages[@]}")
