@@ -171,6 +171,13 @@ target_link_libraries(nlocsm PRIVATE nlocsm_core nlocsm_slam nlocsm_localization
 if(TARGET nlocsm_rtlsim)
   target_link_libraries(nlocsm PRIVATE nlocsm_rtlsim)
 endif()
+# The input of nlocsm slam / localize: Carmen logs, and ROS 1 bags when nlocsm_rosbag is built.
+target_sources(nlocsm PRIVATE apps/scan_source.cpp apps/carmen_scan_source.cpp apps/pose_argument.cpp)
+if(TARGET nlocsm_rosbag)
+  target_sources(nlocsm PRIVATE apps/bag_scan_source.cpp)
+  target_link_libraries(nlocsm PRIVATE nlocsm_rosbag)
+  target_compile_definitions(nlocsm PRIVATE NLOCSM_HAVE_ROSBAG)
+endif()
 
 # The installed package: nlocsm::core (Eigen only), nlocsm::accel, nlocsm::slam, nlocsm::io,
 # the headers, the nlocsm executable and lib/cmake/nlocsm/ (find_package(nlocsm)).

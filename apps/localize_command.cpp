@@ -1,12 +1,12 @@
-// nlocsm localize MAP.yaml LOG: localisation of a Carmen log's scans on a fixed map with
-// localization::Localizer, scan by scan. One pass over the file finds the log-wide rules (no-return
-// code, odometry source, laser mount), as nlocsm slam's; the second feeds the scans one at a time.
+// nlocsm localize MAP.yaml LOG: localisation of a Carmen log's or a ROS 1 bag's scans on a fixed
+// map with localization::Localizer, scan by scan. One pass over the file finds what holds for all
+// of it (scan_source.hpp: no-return code or transforms, odometry source, laser mount), as nlocsm
+// slam's; the second feeds the scans one at a time.
 
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -26,12 +26,13 @@
 
 #include "commands.hpp"
 #include "map_preview.hpp"
-#include "nlocsm/io/carmen_log.hpp"
 #include "nlocsm/io/carmen_slam.hpp"
 #include "nlocsm/io/localizer_config_io.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/png_writer.hpp"
 #include "nlocsm/localization/localizer.hpp"
+#include "pose_argument.hpp"
+#include "scan_source.hpp"
 
 namespace nlocsm::app {
 namespace {
@@ -48,7 +49,7 @@ struct LocalizeOptions {
   std::size_t start = 0;
   std::string out = "localize-out";
   std::string config;
-  bool no_odometry = false;
+  InputOptions input;
   bool print_config = false;
   bool quiet = false;
 };
@@ -101,32 +102,6 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// "x,y,theta": three finite numbers; throws naming the option otherwise.
-Pose2D parse_initial(const std::string& text) {
-  std::vector<double> v;
-  bool ok = true;
-  for (std::size_t at = 0; ok && at <= text.size();) {
-    const std::size_t comma = std::min(text.find(',', at), text.size());
-    std::string_view part(text.data() + at, comma - at);
-    while (!part.empty() && part.front() == ' ') part.remove_prefix(1);
-    while (!part.empty() && part.back() == ' ') part.remove_suffix(1);
-    if (!part.empty() && part.front() == '+') part.remove_prefix(1);  // from_chars takes no '+'
-    double x = 0.0;
-    const auto r = std::from_chars(part.data(), part.data() + part.size(), x);
-    ok = !part.empty() && r.ec == std::errc() && r.ptr == part.data() + part.size() &&
-         std::isfinite(x);
-    v.push_back(x);
-    at = comma + 1;
-  }
-  if (!ok || v.size() != 3) {
-    throw std::runtime_error(
-        "--initial: expected x,y,theta (three finite numbers: metres, "
-        "metres, radians in the map frame), got '" +
-        text + "'");
-  }
-  return {v[0], v[1], v[2]};
-}
-
 // "[=====     ] 450/910 scans  1234 scans/s  ETA 0.4 s  tracking", in place.
 void progress(std::size_t done, std::size_t total, double elapsed, std::string_view state) {
   const int width = 30;
@@ -144,14 +119,6 @@ double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   return v[std::min(k, v.size() - 1)];
-}
-
-void report_problems(const std::vector<std::string>& problems) {
-  const std::size_t shown = std::min<std::size_t>(problems.size(), 20);
-  for (std::size_t k = 0; k < shown; ++k) std::cerr << "nlocsm localize: " << problems[k] << "\n";
-  if (problems.size() > shown) {
-    std::cerr << "nlocsm localize: ... and " << problems.size() - shown << " more bad lines\n";
-  }
 }
 
 
@@ -214,16 +181,19 @@ int run_localize(const LocalizeOptions& o) {
     log = o.inputs[1];
   }
   std::optional<Pose2D> initial;
-  if (o.initial_given) initial = parse_initial(o.initial);
+  if (o.initial_given) {
+    initial =
+        parse_pose_argument("--initial", o.initial, "metres, metres, radians in the map frame");
+  }
 
   const auto t0 = Clock::now();
   // The first pass: what holds for the whole log.
-  const io::CarmenLogRules rules = io::carmen_log_rules(log);
-  if (rules.scans == 0) throw std::runtime_error(log + ": no FLASER or ROBOTLASER1 scan");
-  if (o.start >= rules.scans) {
+  const std::unique_ptr<ScanSource> source = open_scan_source(log, o.input);
+  const std::size_t log_scans = source->scans();
+  if (o.start >= log_scans) {
     throw std::runtime_error("--start " + std::to_string(o.start) + ": " + log + " has " +
-                             std::to_string(rules.scans) + " scans (0 to " +
-                             std::to_string(rules.scans - 1) + ")");
+                             std::to_string(log_scans) + " scans (0 to " +
+                             std::to_string(log_scans - 1) + ")");
   }
   const double rules_s = seconds_since(t0);
 
@@ -233,7 +203,7 @@ int run_localize(const LocalizeOptions& o) {
   std::unique_ptr<localization::Localizer> localizer;
   try {
     localizer = std::make_unique<localization::Localizer>(
-        std::move(grid), given ? *given : localization::LocalizerConfig{}, rules.laser_mount);
+        std::move(grid), given ? *given : localization::LocalizerConfig{}, source->laser_mount());
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(map_name + ": " + e.what());
   }
@@ -245,36 +215,25 @@ int run_localize(const LocalizeOptions& o) {
   // The second pass: scan by scan. The skipped scans' odometry is read too (an ODOM chain is
   // chained from the log's start), though the localizer's first increment is the one after its
   // first scan.
-  io::CarmenLogReader reader(log);
-  io::CarmenOdometryPoses odometry(!o.no_odometry, rules.odometry_chain);
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<ScanRecord> scans;
-  scans.reserve(rules.scans - o.start);
+  scans.reserve(log_scans - o.start);
   nlohmann::json events = nlohmann::json::array();
   // Where the running relocalisation began (a global start's first scan, or the lost scan).
   bool relocalising = !initial;
   std::size_t relocalising_since = o.start;
-  io::CarmenScan scan;
-  std::vector<Pose2D> odom_before;
   double read_s = 0.0;
   auto last_bar = Clock::now();
   const auto t_stream = Clock::now();
   for (std::size_t index = 0;; ++index) {
     const auto t_read = Clock::now();
-    if (!reader.next(scan, odom_before)) break;
     localization::LocalizerScan in;
-    in.odometry = odometry.pose(scan, odom_before);
-    if (index < o.start) {
-      read_s += seconds_since(t_read);
-      continue;
-    }
-    in.stamp = scan.ipc_timestamp;
-    in.points = io::carmen_points(scan, config.range.min_range_m, config.range.max_range_m,
-                                  rules.no_return);
+    if (!source->next(in, config.range)) break;
     read_s += seconds_since(t_read);
+    if (index < o.start) continue;
     const localization::LocalizerStats before = localizer->stats();
     const localization::LocalizerUpdate u = localizer->add_scan(in);
-    odometry.after(u.pose);
+    source->after(u.pose);
     const localization::LocalizerStats& after = localizer->stats();
     if (after.lost_events > before.lost_events) {
       events.push_back({{"event", "lost"}, {"scan", index}});
@@ -288,18 +247,18 @@ int run_localize(const LocalizeOptions& o) {
       events.push_back({{"event", "relocalised"}, {"scan", index}, {"scans_taken", taken}});
       relocalising = false;
     }
-    scans.emplace_back(index, scan.ipc_timestamp, u);
+    scans.emplace_back(index, in.stamp, u);
     if (bar && seconds_since(last_bar) > 0.1) {
-      progress(index + 1, rules.scans, seconds_since(t0), localization::to_string(u.state));
+      progress(index + 1, log_scans, seconds_since(t0), localization::to_string(u.state));
       last_bar = Clock::now();
     }
   }
   if (bar) {
-    progress(rules.scans, rules.scans, seconds_since(t0),
+    progress(log_scans, log_scans, seconds_since(t0),
              scans.empty() ? "" : localization::to_string(scans.back().state));
     std::fputc('\n', stderr);
   }
-  report_problems(reader.problems());
+  source->report_problems("nlocsm localize");
   const double localize_s = seconds_since(t_stream) - read_s;
 
   std::vector<std::size_t> indices;
@@ -353,7 +312,7 @@ int run_localize(const LocalizeOptions& o) {
       {"map", path_or_null(map_path)},
       {"state", path_or_null(o.state)},
       {"scans", scans.size()},
-      {"log_scans", rules.scans},
+      {"log_scans", log_scans},
       {"start", o.start},
       {"initial", initial_json},
       {"seconds", wall},
@@ -377,15 +336,13 @@ int run_localize(const LocalizeOptions& o) {
       {"relocalised_events", st.relocalised_events},
       {"global_searches", st.global_searches},
       {"global_search_ms", global_search_ms},
-      {"odometry", o.no_odometry ? std::string("not used") : rules.odometry_source},
-      {"no_return_m", rules.no_return},
-      {"bad_lines", reader.problems().size()},
       {"stamps_backwards", st.stamps_backwards},
       {"odometry_rejected", st.odometry_rejected},
       {"no_points", st.no_points},
       {"map_cells", {localizer->map().width(), localizer->map().height()}},
       {"png", png_written},
       {"config", o.config.empty() ? std::string("defaults") : o.config}};
+  source->describe(summary);
   // Paths need not be UTF-8: replace what is not, rather than fail at the last step.
   std::ofstream(fs::path(o.out) / "summary.json")
       << summary.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
@@ -397,7 +354,7 @@ int run_localize(const LocalizeOptions& o) {
                  scans.size(), wall, n / wall, count_of(LocalizationState::kTracking),
                  count_of(LocalizationState::kUncertain), count_of(LocalizationState::kLost),
                  count_of(LocalizationState::kRelocalising), st.lost_events, st.relocalised_events,
-                 st.global_searches, o.no_odometry ? "not used" : rules.odometry_source.c_str(),
+                 st.global_searches, source->odometry_source().c_str(),
                  o.out.c_str());
   }
   return 0;
@@ -409,7 +366,8 @@ void add_localize_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<LocalizeOptions>();
   CLI::App* cmd = app.add_subcommand(
       "localize",
-      "Localisation of a Carmen log's scans (plain or gzip) on a fixed map, scan by scan: "
+      "Localisation of a Carmen log's (plain or gzip) or a ROS 1 bag's scans on a fixed map, "
+      "scan by scan: "
       "nlocsm localize MAP.yaml LOG, or nlocsm localize --state F LOG on the map of a state "
       "nlocsm slam --save-state wrote; writes trajectory.txt, trajectory-stamp.txt, scans.txt, "
       "map.png and summary.json into --out");
@@ -417,7 +375,8 @@ void add_localize_command(CLI::App& app, int& exit_code) {
   // LOG.
   auto first = std::make_shared<std::string>(), second = std::make_shared<std::string>();
   cmd->add_option("map", *first, "MAP.yaml (a ROS map_server map); with --state, the LOG");
-  cmd->add_option("log", *second, "Carmen log (FLASER / ROBOTLASER1, ODOM, PARAM; plain or gzip)");
+  cmd->add_option("log", *second,
+                  "Carmen log (FLASER / ROBOTLASER1, ODOM, PARAM; plain or gzip) or ROS 1 bag");
   cmd->add_option("--state", opts->state,
                   "Localise on the map of this state (nlocsm slam --save-state) instead of a "
                   "MAP.yaml")
@@ -432,11 +391,12 @@ void add_localize_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", opts->out, "Output folder (default localize-out)");
   cmd->add_option("--config", opts->config, "YAML with any of the parameters of --print-config")
       ->check(CLI::ExistingFile);
-  cmd->add_flag("--no-odometry", opts->no_odometry,
+  cmd->add_flag("--no-odometry", opts->input.no_odometry,
                 "Ignore the log's odometry: predict from the previous motion");
   cmd->add_flag("--print-config", opts->print_config,
                 "Print every parameter (the defaults, or --config's) as YAML and exit");
   cmd->add_flag("--quiet,-q", opts->quiet, "No progress bar, no summary line");
+  add_bag_options(*cmd, opts->input);
   cmd->callback([opts, first, second, initial, &exit_code] {
     for (const auto& given : {first, second}) {
       if (!given->empty()) opts->inputs.push_back(*given);

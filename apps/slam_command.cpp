@@ -1,6 +1,7 @@
-// nlocsm slam LOG: streaming 2D SLAM on a Carmen log with NLO-CSM as the scan matcher. One pass
-// over the file finds the log-wide rules (no-return code, odometry source, laser mount); the
-// second feeds the scans one at a time to slam::Slam, as a robot would.
+// nlocsm slam LOG: streaming 2D SLAM on a Carmen log or a ROS 1 bag with NLO-CSM as the scan
+// matcher. One pass over the file finds what holds for all of it (scan_source.hpp: no-return
+// code or transforms, odometry source, laser mount); the second feeds the scans one at a time to
+// slam::Slam, as a robot would.
 
 #include <malloc.h>
 #include <unistd.h>
@@ -21,13 +22,13 @@
 
 #include "commands.hpp"
 #include "map_preview.hpp"
-#include "nlocsm/io/carmen_log.hpp"
 #include "nlocsm/io/carmen_slam.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/png_writer.hpp"
 #include "nlocsm/io/slam_config_io.hpp"
 #include "nlocsm/io/slam_state_io.hpp"
 #include "nlocsm/slam/slam.hpp"
+#include "scan_source.hpp"
 
 namespace nlocsm::app {
 namespace {
@@ -41,7 +42,7 @@ struct SlamOptions {
   std::string config;
   std::string save_state;
   std::string resume;
-  bool no_odometry = false;
+  InputOptions input;
   bool no_loop_closure = false;
   bool quiet = false;
   bool print_config = false;
@@ -79,14 +80,6 @@ void write_preview(const ProbabilityGrid& map, const std::vector<Pose2D>& poses,
   io::write_png(path, preview.image());
 }
 
-void report_problems(const std::vector<std::string>& problems) {
-  const std::size_t shown = std::min<std::size_t>(problems.size(), 20);
-  for (std::size_t k = 0; k < shown; ++k) std::cerr << "nlocsm slam: " << problems[k] << "\n";
-  if (problems.size() > shown) {
-    std::cerr << "nlocsm slam: ... and " << problems.size() - shown << " more bad lines\n";
-  }
-}
-
 int run_slam(const SlamOptions& o) {
   std::optional<slam::SlamConfig> given;
   if (!o.config.empty()) given = io::read_slam_config(o.config);
@@ -102,8 +95,7 @@ int run_slam(const SlamOptions& o) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const auto t0 = Clock::now();
   // The first pass: what holds for the whole log.
-  const io::CarmenLogRules rules = io::carmen_log_rules(o.log);
-  if (rules.scans == 0) throw std::runtime_error(o.log + ": no FLASER or ROBOTLASER1 scan");
+  const std::unique_ptr<ScanSource> source = open_scan_source(o.log, o.input);
   std::unique_ptr<slam::Slam> slam;
   if (!o.resume.empty()) {
     std::optional<slam::SlamConfig> config = given;
@@ -115,50 +107,42 @@ int run_slam(const SlamOptions& o) {
   } else {
     slam::SlamConfig config = given ? *given : slam::SlamConfig{};
     if (o.no_loop_closure) config.loop_closure.enabled = false;
-    slam = std::make_unique<slam::Slam>(config, rules.laser_mount);
+    slam = std::make_unique<slam::Slam>(config, source->laser_mount());
   }
   const slam::SlamConfig& config = slam->config();
   fs::create_directories(o.out);  // now, so that an unwritable DIR fails before the run
   const double rules_s = seconds_since(t0);
 
   // The second pass: scan by scan.
-  io::CarmenLogReader reader(o.log);
-  io::CarmenOdometryPoses odometry(!o.no_odometry, rules.odometry_chain);
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<float> match_us;
   std::vector<std::uint8_t> outcomes;
   std::vector<double> stamps;
-  io::CarmenScan scan;
-  std::vector<Pose2D> odom_before;
   double read_s = 0.0;
   auto last_bar = Clock::now();
   const auto t_stream = Clock::now();
   for (;;) {
     const auto t_read = Clock::now();
-    if (!reader.next(scan, odom_before)) break;
     slam::SlamScan in;
-    in.stamp = scan.ipc_timestamp;
-    in.points = io::carmen_points(scan, config.range.min_range_m, config.range.max_range_m,
-                                  rules.no_return);
-    in.odometry = odometry.pose(scan, odom_before);
+    if (!source->next(in, config.range)) break;
     read_s += seconds_since(t_read);
     const slam::SlamUpdate u = slam->add_scan(in);
-    odometry.after(u.local_pose);
+    source->after(u.local_pose);
     outcomes.push_back(static_cast<std::uint8_t>(u.outcome));
-    stamps.push_back(scan.ipc_timestamp);
+    stamps.push_back(in.stamp);
     if (u.outcome != slam::ScanOutcome::kFirst && u.outcome != slam::ScanOutcome::kNoPoints) {
       match_us.push_back(static_cast<float>(u.match_us));
     }
     if (bar && seconds_since(last_bar) > 0.1) {
-      progress(outcomes.size(), rules.scans, seconds_since(t0), u.lag.nodes_waiting);
+      progress(outcomes.size(), source->scans(), seconds_since(t0), u.lag.nodes_waiting);
       last_bar = Clock::now();
     }
   }
   if (bar) {
-    progress(outcomes.size(), rules.scans, seconds_since(t0), 0);
+    progress(outcomes.size(), source->scans(), seconds_since(t0), 0);
     std::fputc('\n', stderr);
   }
-  report_problems(reader.problems());
+  source->report_problems("nlocsm slam");
   const double front_s = seconds_since(t_stream) - read_s;
   const auto t_finish = Clock::now();
   slam->finish();
@@ -194,7 +178,7 @@ int run_slam(const SlamOptions& o) {
   const slam::SlamStats st = slam->stats();
   const slam::BackEndStats& b = st.back_end;
   const double wall = seconds_since(t0);
-  const double span = rules.last_stamp - rules.first_stamp;
+  const double span = source->last_stamp() - source->first_stamp();
   const double rate = static_cast<double>(outcomes.size()) / wall;
   std::array<std::size_t, 5> counts{};
   std::vector<std::string> per_scan;
@@ -233,15 +217,13 @@ int run_slam(const SlamOptions& o) {
       {"odometry_rejected", st.odometry_rejected},
       {"stamps_backwards", st.stamps_backwards},
       {"per_scan", per_scan},
-      {"odometry", o.no_odometry ? std::string("not used") : rules.odometry_source},
-      {"no_return_m", rules.no_return},
-      {"bad_lines", reader.problems().size()},
       {"map_cells", {map.width(), map.height()}},
       {"png", png_written},
       {"memory_bytes", st.memory_bytes},
       {"resumed_from", o.resume},
       {"saved_state", o.save_state},
       {"config", o.config.empty() ? (o.resume.empty() ? "defaults" : "saved state's") : o.config}};
+  source->describe(summary);
   summary["back_end"] = {{"nodes_received", b.nodes_received},
                          {"nodes_refused", b.nodes_refused},
                          {"max_nodes_waiting", b.max_nodes_waiting},
@@ -292,7 +274,7 @@ int run_slam(const SlamOptions& o) {
         c[static_cast<int>(slam::ScanOutcome::kDegenerate)],
         c[static_cast<int>(slam::ScanOutcome::kFailed)],
         c[static_cast<int>(slam::ScanOutcome::kNoPoints)], st.stamps_backwards,
-        o.no_odometry ? "not used" : rules.odometry_source.c_str(), closures.c_str(),
+        source->odometry_source().c_str(), closures.c_str(),
         b.max_nodes_waiting, b.max_seconds_behind, o.out.c_str());
   }
   return 0;
@@ -304,10 +286,12 @@ void add_slam_command(CLI::App& app, int& exit_code) {
   auto opts = std::make_shared<SlamOptions>();
   CLI::App* cmd = app.add_subcommand(
       "slam",
-      "2D SLAM on a Carmen log (plain or gzip) with NLO-CSM as the scan matcher, scan by scan; "
-      "writes trajectory.txt, trajectory-stamp.txt, map.yaml + map.pgm, map.png and "
-      "summary.json into --out");
-  cmd->add_option("log", opts->log, "Carmen log (FLASER / ROBOTLASER1, ODOM, PARAM)");
+      "2D SLAM on a Carmen log (plain or gzip) or a ROS 1 bag with NLO-CSM as the scan matcher, "
+      "scan by scan; writes trajectory.txt, trajectory-stamp.txt, map.yaml + map.pgm, map.png "
+      "and summary.json into --out");
+  cmd->add_option("log", opts->log,
+                  "Carmen log (FLASER / ROBOTLASER1, ODOM, PARAM) or ROS 1 bag (LaserScan, /tf "
+                  "or Odometry)");
   cmd->add_option("--out,-o", opts->out, "Output folder (default slam-out)");
   cmd->add_option("--config", opts->config, "YAML with any of the parameters of --print-config")
       ->check(CLI::ExistingFile);
@@ -317,13 +301,14 @@ void add_slam_command(CLI::App& app, int& exit_code) {
                   "Continue a saved session: its map and graph, the robot starting where it "
                   "ended; its configuration unless --config is given")
       ->check(CLI::ExistingFile);
-  cmd->add_flag("--no-odometry", opts->no_odometry,
+  cmd->add_flag("--no-odometry", opts->input.no_odometry,
                 "Ignore the log's odometry: predict from the previous motion");
   cmd->add_flag("--no-loop-closure", opts->no_loop_closure,
                 "No loop closure: the front end's poses, the graph only trims");
   cmd->add_flag("--quiet,-q", opts->quiet, "No progress bar, no summary line");
   cmd->add_flag("--print-config", opts->print_config,
                 "Print every parameter (the defaults, or --config's) as YAML and exit");
+  add_bag_options(*cmd, opts->input);
   cmd->callback([opts, &exit_code] { exit_code = run_slam(*opts); });
 }
 

@@ -63,3 +63,16 @@ if(TARGET nlocsm_rtlsim)
 else()
   message(STATUS "nlocsm: RTL tests skipped (no Verilator simulation in this build)")
 endif()
+
+# ROS 1 bag input: bags the tests write with rosbag_storage (a C++17 writer: ROS headers).
+if(TARGET nlocsm_rosbag)
+  add_library(nlocsm_rosbag_test_writer STATIC rosbag_writer.cpp)
+  set_target_properties(nlocsm_rosbag_test_writer PROPERTIES CXX_STANDARD 17
+                        CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_include_directories(nlocsm_rosbag_test_writer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+                                                              ${PROJECT_SOURCE_DIR}/include)
+  target_link_libraries(nlocsm_rosbag_test_writer PRIVATE nlocsm_ros1_bag nlocsm_warnings)
+  nlocsm_test(rosbag_reader_test nlocsm_rosbag nlocsm_rosbag_test_writer)
+  nlocsm_test(rosbag_command_test nlocsm_rosbag_test_writer nlohmann_json::nlohmann_json)
+  add_dependencies(rosbag_command_test nlocsm)
+endif()

@@ -1,0 +1,50 @@
+#include "nlocsm/rosbag/laser_scan_rules.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <span>
+
+namespace nlocsm::bag {
+
+const char* to_string(ScanFault f) {
+  switch (f) {
+    case ScanFault::kNone:
+      return "none";
+    case ScanFault::kBadGeometry:
+      return "bad_geometry";
+    case ScanFault::kWrongLength:
+      return "wrong_length";
+  }
+  return "unknown";
+}
+
+double expected_readings(const LaserScanMessage& s) {
+  return (static_cast<double>(s.angle_max) - static_cast<double>(s.angle_min)) /
+             static_cast<double>(s.angle_increment) +
+         1.0;
+}
+
+ScanFault check_laser_scan(const LaserScanMessage& s) {
+  for (const float v : {s.angle_min, s.angle_max, s.angle_increment, s.range_min, s.range_max}) {
+    if (!std::isfinite(v)) return ScanFault::kBadGeometry;
+  }
+  if (s.angle_increment == 0.0f || s.range_min > s.range_max) return ScanFault::kBadGeometry;
+  const double expected = expected_readings(s);
+  if (!(std::abs(static_cast<double>(s.ranges.size()) - expected) <= kReadingsTolerance)) {
+    return ScanFault::kWrongLength;
+  }
+  return ScanFault::kNone;
+}
+
+PointScan laser_scan_points(const LaserScanMessage& s, const slam::RangeConfig& range,
+                            std::vector<double>& scratch) {
+  LaserScanGeometry g;
+  g.angle_min = s.angle_min;
+  g.angle_increment = s.angle_increment;
+  g.range_min = std::max(static_cast<double>(s.range_min), range.min_range_m);
+  g.range_max = std::min(static_cast<double>(s.range_max), range.max_range_m);
+  scratch.assign(s.ranges.begin(), s.ranges.end());
+  return points_from_ranges(g, std::span<const double>(scratch));
+}
+
+}  // namespace nlocsm::bag
