@@ -1,0 +1,36 @@
+#pragma once
+// A laser scan as sensor_msgs/LaserScan carries it (both ROS 1's and ROS 2's), without the
+// middleware: the layer copies the message's fields in.
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace nlocsm_node {
+
+struct RangeScan {
+  double stamp = 0.0;  ///< seconds
+  std::string frame_id;
+  float angle_min = 0.0f;
+  float angle_max = 0.0f;
+  float angle_increment = 0.0f;
+  float range_min = 0.0f;
+  float range_max = 0.0f;
+  std::vector<float> ranges;  ///< NaN, inf and readings outside [range_min, range_max]: no return
+};
+
+/// At most this many readings (a guard against a corrupt length, not a sensor's limit).
+constexpr std::size_t kMaxReadings = 100000;
+/// Readings off the count the angles give that are accepted: drivers round the count either way
+/// and the fields are float32 (nlocsm slam's rule for bags, laser_scan_rules.hpp).
+constexpr double kReadingsTolerance = 1.01;
+
+/// Why the scan cannot be used, or nothing when it can: no stamp (0: tf would read it as "the
+/// latest"), no frame, more than kMaxReadings readings, an angle or range field not finite,
+/// angle_increment 0, range_min above range_max, or a reading count off (angle_max - angle_min)
+/// / angle_increment + 1 by more than kReadingsTolerance (a negative increment is good when
+/// angle_max < angle_min). The same rules as nlocsm slam BAG's.
+std::optional<std::string> scan_problem(const RangeScan& scan);
+
+}  // namespace nlocsm_node
