@@ -52,7 +52,7 @@ class BagScanSource : public ScanSource {
 
   void after(const Pose2D&) override {}  // odometry poses, nothing to bridge
 
-  void report_problems(const std::string& command) const override {
+  void report_problems(const std::string& command, bool quiet) const override {
     for (const std::string& p : reader_.problems()) std::cerr << command << ": " << p << "\n";
     const std::size_t n = reader_.problem_count();
     if (n > reader_.problems().size()) {
@@ -63,9 +63,10 @@ class BagScanSource : public ScanSource {
     const bag::BagCounts& c = reader_.counts();
     if (!r.odometry_note.empty()) {
       std::cerr << command << ": " << path_ << ": " << r.odometry_note << "\n";
-    } else if (c.without_odometry_total() > 0) {
-      std::cerr << command << ": " << path_ << ": " << c.without_odometry_total()
-                << " scans without odometry (" << nonzero(c.without_odometry)
+    } else if (c.without_odometry_total() > 0 && !quiet) {
+      const std::size_t scans = c.without_odometry_total();
+      std::cerr << command << ": " << path_ << ": " << scans << (scans == 1 ? " scan" : " scans")
+                << " without odometry (" << nonzero(c.without_odometry)
                 << "), predicted from the previous motion\n";
     }
   }

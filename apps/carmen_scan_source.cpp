@@ -39,7 +39,7 @@ class CarmenScanSource : public ScanSource {
 
   void after(const Pose2D& pose) override { odometry_->after(pose); }
 
-  void report_problems(const std::string& command) const override {
+  void report_problems(const std::string& command, bool) const override {
     const std::vector<std::string>& problems = reader_->problems();
     const std::size_t shown = std::min<std::size_t>(problems.size(), 20);
     for (std::size_t k = 0; k < shown; ++k) std::cerr << command << ": " << problems[k] << "\n";

@@ -258,7 +258,7 @@ int run_localize(const LocalizeOptions& o) {
              scans.empty() ? "" : localization::to_string(scans.back().state));
     std::fputc('\n', stderr);
   }
-  source->report_problems("nlocsm localize");
+  source->report_problems("nlocsm localize", o.quiet);
   const double localize_s = seconds_since(t_stream) - read_s;
 
   std::vector<std::size_t> indices;

@@ -52,8 +52,9 @@ class ScanSource {
   /// The pose the SLAM or the localizer gave the scan next() gave last (a Carmen ODOM chain
   /// bridges a bad line with it).
   virtual void after(const Pose2D& pose) = 0;
-  /// The problems on standard error, "COMMAND: ...": the first 20, then how many more.
-  virtual void report_problems(const std::string& command) const = 0;
+  /// The problems on standard error, "COMMAND: ...": the first 20, then how many more; `quiet`
+  /// leaves out what is no problem (a bag's scans without odometry).
+  virtual void report_problems(const std::string& command, bool quiet) const = 0;
   /// The input's fields of summary.json.
   virtual void describe(nlohmann::json& summary) const = 0;
 };

@@ -142,7 +142,7 @@ int run_slam(const SlamOptions& o) {
     progress(outcomes.size(), source->scans(), seconds_since(t0), 0);
     std::fputc('\n', stderr);
   }
-  source->report_problems("nlocsm slam");
+  source->report_problems("nlocsm slam", o.quiet);
   const double front_s = seconds_since(t_stream) - read_s;
   const auto t_finish = Clock::now();
   slam->finish();

@@ -228,6 +228,21 @@ TEST_F(BagCommand, OdometrySourcesMountOptionAndNoRosEnvironment) {
   EXPECT_TRUE(o.err.empty()) << o.err;
   EXPECT_EQ(slurp(dir / "tf" / "trajectory.txt"), slurp(dir / "bare" / "trajectory.txt"));
 
+  // Scans before the first odometry: kept, and said so unless -q.
+  std::vector<BagRecord> late;
+  std::size_t tf_dropped = 0;
+  for (const BagRecord& r : records) {
+    if (r.topic == "/tf" && tf_dropped < 2) {
+      ++tf_dropped;
+      continue;
+    }
+    late.push_back(r);
+  }
+  o = run_cli("slam " + write_bag("late.bag", late).string() + " --out " + (dir / "late").string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.err.find("2 scans without odometry (before_odometry 2)"), std::string::npos) << o.err;
+  EXPECT_EQ(summary("late")["bag"]["scans_without_odometry"]["before_odometry"], 2);
+
   // A bag is known by its content, not its name.
   const fs::path renamed = dir / "run.data";
   fs::copy_file(bag, renamed);
