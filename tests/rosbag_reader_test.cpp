@@ -244,19 +244,24 @@ TEST_F(BagReader, MissingTransformsAreCountedByReason) {
   records.push_back({"/tf_static", stamp_of(1.0), TfRecord{{upside}}});
   for (double t = 2.0; t <= 8.0; t += 1.0) records.push_back(odom_tf(t, t, 0, 0));
   for (const double t : {1.0, 3.0, 5.0, 9.0}) records.push_back(scan_record(small_scan(t)));
+  BagRecord unstamped = scan_record(small_scan(0.0));  // a driver that leaves the stamp at 0
+  unstamped.time = stamp_of(9.5);
+  records.push_back(unstamped);
   records.push_back(scan_record(small_scan(4.0, "ghost")));
   records.push_back(scan_record(small_scan(4.5, "laser2")));
   records.push_back(scan_record(small_scan(4.6, "upside")));
   const Read r = read_all(write("missing.bag", records));
-  ASSERT_EQ(r.scans.size(), 4u);
-  EXPECT_EQ(r.rules.scans, 4u);
-  EXPECT_EQ(r.rules.scan_messages, 7u);
+  ASSERT_EQ(r.scans.size(), 5u);
+  EXPECT_EQ(r.rules.scans, 5u);
+  EXPECT_EQ(r.rules.scan_messages, 8u);
   EXPECT_EQ(r.rules.laser_frame, "laser");
   EXPECT_FALSE(r.scans[0].odometry);  // 1 s: before the first odometry
   ASSERT_TRUE(r.scans[1].odometry);
   EXPECT_NEAR(r.scans[1].odometry->x, 3.0, kExact);
   ASSERT_TRUE(r.scans[2].odometry);
   EXPECT_FALSE(r.scans[3].odometry);  // 9 s: after the last
+  EXPECT_FALSE(r.scans[4].odometry);  // 0 s: not the latest odometry
+  EXPECT_EQ(r.counts.without_odometry.at("zero_stamp"), 1u);
   EXPECT_EQ(r.counts.without_odometry.at("before_odometry"), 1u);
   EXPECT_EQ(r.counts.without_odometry.at("after_odometry"), 1u);
   EXPECT_EQ(r.counts.without_odometry.at("no_odometry_transform"), 0u);

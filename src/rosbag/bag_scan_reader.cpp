@@ -89,7 +89,8 @@ BagScanReader::BagScanReader(const std::filesystem::path& path, const BagInputOp
     counts_.bad[std::string("transform_") + to_string(r)] = 0;
   if (options_.use_odometry) {
     for (const char* r :
-         {"before_odometry", "after_odometry", "no_odometry_transform", "odometry_lookup_failed"}) {
+         {"before_odometry", "after_odometry", "no_odometry_transform", "odometry_lookup_failed",
+          "zero_stamp"}) {
       counts_.without_odometry[r] = 0;
     }
   }
@@ -329,6 +330,10 @@ void BagScanReader::find_odometry() {
 
 std::optional<Pose2D> BagScanReader::odometry_at(const Stamp& stamp) {
   if (!options_.use_odometry) return std::nullopt;
+  if (stamp == Stamp{}) {  // tf2 would take time 0 for "the latest"
+    ++counts_.without_odometry["zero_stamp"];
+    return std::nullopt;
+  }
   const TransformBuffer& buffer = options_.odometry_topic.empty() ? *tf_ : *odometry_;
   const Lookup l = buffer.lookup(odometry_parent_, odometry_child_, stamp);
   if (l.ok) return Pose2D{l.pose.x, l.pose.y, l.pose.yaw};

@@ -60,7 +60,8 @@ struct BagCounts {
   /// Messages skipped (for /tf and /tf_static: transforms), by reason; every reason is listed.
   std::map<std::string, std::size_t> bad;
   /// Scans given without odometry (kept): before_odometry, after_odometry,
-  /// no_odometry_transform (the frames are not connected), odometry_lookup_failed.
+  /// no_odometry_transform (the frames are not connected), odometry_lookup_failed, zero_stamp
+  /// (a header stamp of 0, which tf2 would read as "the latest").
   std::map<std::string, std::size_t> without_odometry;
   /// Scans given whose stamp is earlier than the scan's given before (kept, in the bag's order).
   std::size_t stamps_backwards = 0;
