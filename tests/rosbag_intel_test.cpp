@@ -98,7 +98,8 @@ TEST(IntelBag, HoldsTheLogsReadingsInStampOrderAndTheOdomLinesOdometry) {
   std::vector<OdomLine> odom;
   ASSERT_TRUE(read_log(log, scans, odom));
   std::size_t log_backwards = 0;
-  for (std::size_t k = 1; k < scans.size(); ++k) log_backwards += scans[k].stamp < scans[k - 1].stamp;
+  for (std::size_t k = 1; k < scans.size(); ++k)
+    log_backwards += scans[k].stamp < scans[k - 1].stamp;
   std::stable_sort(scans.begin(), scans.end(),
                    [](const LogScan& a, const LogScan& b) { return a.stamp < b.stamp; });
   std::sort(odom.begin(), odom.end(),
@@ -156,7 +157,7 @@ TEST(IntelBag, HoldsTheLogsReadingsInStampOrderAndTheOdomLinesOdometry) {
   EXPECT_EQ(log_backwards, 631u);
   EXPECT_LT(worst_point, 1e-5);
   EXPECT_LT(worst_interpolation, 1e-5);  // the log's stamps as doubles: 1e-7 s at 1e9 s
-  EXPECT_GT(over(0.1), 100);  // the difference from the log run's odometry is real
+  EXPECT_GT(over(0.1), 100);             // the difference from the log run's odometry is real
 }
 
 }  // namespace

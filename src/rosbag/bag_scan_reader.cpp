@@ -88,9 +88,8 @@ BagScanReader::BagScanReader(const std::filesystem::path& path, const BagInputOp
   for (const TransformRefusal r : kRefusals)
     counts_.bad[std::string("transform_") + to_string(r)] = 0;
   if (options_.use_odometry) {
-    for (const char* r :
-         {"before_odometry", "after_odometry", "no_odometry_transform", "odometry_lookup_failed",
-          "zero_stamp"}) {
+    for (const char* r : {"before_odometry", "after_odometry", "no_odometry_transform",
+                          "odometry_lookup_failed", "zero_stamp"}) {
       counts_.without_odometry[r] = 0;
     }
   }
