@@ -22,7 +22,7 @@ set(_nlocsm_ros1_node_headers
   ros/ros.h tf2_ros/transform_listener.h tf2_ros/transform_broadcaster.h
   tf2_ros/message_filter.h message_filters/subscriber.h nav_msgs/OccupancyGrid.h
   nav_msgs/MapMetaData.h nav_msgs/Path.h geometry_msgs/PoseWithCovarianceStamped.h
-  std_srvs/Empty.h std_msgs/Float64.h)
+  std_srvs/Empty.h std_srvs/Trigger.h diagnostic_msgs/DiagnosticArray.h)
 set(_nlocsm_ros1_node_libs roscpp tf2_ros message_filters rosconsole xmlrpcpp roscpp_serialization
                            rostime cpp_common boost_system boost_thread)
 # Where Debian puts the ROS 2-layout headers that rosbag/bag.h pulls in.

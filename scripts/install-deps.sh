@@ -33,8 +33,11 @@ packages=(
   libtf2-msgs-dev pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
   libament-index-cpp-dev
   # The node (ros/) and its tests on the real middleware: roscpp, tf2_ros, the services, the
-  # master, roslaunch, rosrun (rosbash) and the rostopic / rosbag tools.
-  libroscpp-dev libtf2-ros-dev libstd-srvs-dev libstd-msgs-dev ros-core-dev python3-rosmaster
+  # master, roslaunch, rosrun (rosbash), the rostopic / rosservice / rosparam / rosbag tools and
+  # the Python messages they print the node's topics and call its services with.
+  libroscpp-dev libtf2-ros-dev libstd-srvs-dev libstd-msgs-dev libdiagnostic-msgs-dev ros-core-dev
+  python3-rosmaster python3-rosservice python3-rosparam python3-diagnostic-msgs python3-std-srvs
+  python3-nav-msgs
   python3-roslaunch python3-rostopic python3-rosbag rosbash
 )
 if [ "${1:-}" = "--demo" ]; then
