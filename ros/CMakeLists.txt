@@ -5,6 +5,7 @@
 #                       headers (core/include/nlocsm_node); no ROS. A ROS 2 node would link it.
 #   nlocsm_node         C++17: the ROS 1 layer over it (ROS 1's message headers are not C++20)
 #   nlocsm_bag_excerpt  C++17: the first seconds of a bag as a bag (the tests' and eval's input)
+#   nlocsm_map_png      C++20: a map_server map (~save_map's) as a PNG
 #
 # The package folder ${CMAKE_CURRENT_BINARY_DIR}/nlocsm holds package.xml, nlocsm_node and the
 # launch files: with its parent on ROS_PACKAGE_PATH, rosrun and roslaunch find the node.
@@ -40,6 +41,9 @@ configure_file(package.xml.in ${NLOCSM_ROS_PACKAGE_DIR}/package.xml @ONLY)
 foreach(launch slam_bag.launch localization.launch)
   configure_file(launch/${launch} ${NLOCSM_ROS_PACKAGE_DIR}/launch/${launch} COPYONLY)
 endforeach()
+
+add_executable(nlocsm_map_png tools/map_png.cpp)
+target_link_libraries(nlocsm_map_png PRIVATE nlocsm_io nlocsm_warnings)
 
 if(TARGET nlocsm_ros1_bag)
   add_executable(nlocsm_bag_excerpt tools/bag_excerpt.cpp)

@@ -125,11 +125,12 @@ void NlocsmNode::spin(const std::function<bool()>& stop) {
 
 void NlocsmNode::finish() {
   const std::size_t dropped = counts_.dropped();
-  ROS_INFO("nlocsm_node: %zu scans received, %zu processed, %zu rejected, %zu dropped "
-           "(queue full %zu, timeout %zu, transform gone %zu), %zu still waiting",
-           counts_.received.load(), counts_.processed.load(), counts_.rejected.load(), dropped,
-           counts_.dropped_full.load(), counts_.dropped_timeout.load(),
-           counts_.dropped_never.load(), waiting_.size());
+  ROS_INFO("nlocsm_node: %zu scans received, %zu processed (%zu without odometry), %zu "
+           "skipped, %zu dropped (queue full %zu, timeout %zu, transform gone %zu), %zu still "
+           "waiting",
+           counts_.received.load(), counts_.processed.load(), counts_.without_odometry.load(),
+           counts_.rejected.load(), dropped, counts_.dropped_full.load(),
+           counts_.dropped_timeout.load(), counts_.dropped_never.load(), waiting_.size());
   if (slam_) {
     slam_->finish();
     const nlocsm_node::SlamCounts c = slam_->counts();
@@ -213,7 +214,7 @@ void NlocsmNode::drain() {
   waiting_.drain(
       wall_seconds(SteadyClock::now()), [this](const PendingScan& p) { return readiness(p); },
       [this](PendingScan p) { process(std::move(p)); },
-      [this](PendingScan p, nlocsm_node::DropReason r) { drop(p, r); });
+      [this](PendingScan p, nlocsm_node::DropReason r) { expire(std::move(p), r); });
 }
 
 std::optional<Pose> NlocsmNode::mount_of(const std::string& frame) const {
@@ -267,7 +268,27 @@ bool NlocsmNode::start_session(const nlocsm_node::RangeScan& scan) {
   return true;
 }
 
-void NlocsmNode::process(PendingScan p) {
+void NlocsmNode::expire(PendingScan p, nlocsm_node::DropReason reason) {
+  const bool mount_known =
+      laser_frame_ ? p.scan.frame_id == *laser_frame_ : mount_of(p.scan.frame_id).has_value();
+  if (!mount_known) {
+    drop(p, reason);
+    return;
+  }
+  // Only the odometry is missing (after the last, before the first, or late): the scan still
+  // counts, predicted from the previous motion, as nlocsm slam keeps such a scan.
+  const std::size_t n = ++counts_.without_odometry;
+  if (n <= kLoggedOneByOne) {
+    ROS_WARN("nlocsm_node: scan at %.6f processed without odometry: %s (%s -> %s); %zu so far",
+             p.scan.stamp, nlocsm_node::to_string(reason), params_.odom_frame.c_str(),
+             params_.base_frame.c_str(), n);
+  } else {
+    ROS_WARN_THROTTLE(5.0, "nlocsm_node: %zu scans processed without odometry so far", n);
+  }
+  process(std::move(p), false);
+}
+
+void NlocsmNode::process(PendingScan p, bool with_odometry) {
   const auto ready = SteadyClock::now();
   const nlocsm_node::RangeScan& scan = p.scan;
   if (laser_frame_ && scan.frame_id != *laser_frame_) {
@@ -276,12 +297,12 @@ void NlocsmNode::process(PendingScan p) {
     return;
   }
   std::optional<Pose> odometry;
-  if (params_.use_odometry) {
+  if (params_.use_odometry && with_odometry) {
     try {
       odometry = to_pose(
           tf_buffer_.lookupTransform(params_.odom_frame, params_.base_frame, p.stamp).transform);
     } catch (const tf2::TransformException& e) {
-      drop(p, nlocsm_node::DropReason::kNever);  // readiness() said it was there
+      expire(std::move(p), nlocsm_node::DropReason::kNever);  // the buffer was cleared since
       return;
     }
   }
@@ -308,6 +329,8 @@ void NlocsmNode::process(PendingScan p) {
       }
       timing.index = r.index;
       timing.lag = r.lag;
+      timing.node = r.node;
+      timing.match_us = static_cast<float>(r.match_us);
       pose = r.pose;
       covariance = r.covariance;
       state = "mapping";
@@ -324,6 +347,7 @@ void NlocsmNode::process(PendingScan p) {
                           p.stamp);
       }
       timing.index = r.index;
+      timing.match_us = static_cast<float>(r.time_us);
       pose = r.pose;
       covariance = r.covariance;
       state = r.state;
@@ -447,19 +471,24 @@ void NlocsmNode::on_diagnostics_timer(const ros::WallTimerEvent&) {
   {
     std::lock_guard lock(status_mutex_);
     state = state_;
-    lag = slam_ ? slam_->lag() : lag_;
+    lag = lag_;
     latency.swap(recent_latency_us_);
   }
-  const std::size_t dropped = counts_.dropped(), rejected = counts_.rejected;
+  if (slam_) lag = slam_->lag();  // now, not at the last scan
+  const std::size_t dropped = counts_.dropped(), rejected = counts_.rejected,
+                    without_odometry = counts_.without_odometry;
   diagnostic_msgs::DiagnosticStatus s;
   s.name = ros::this_node::getName();
   s.hardware_id = params_.scan_topic;
-  s.level = dropped > 0 || rejected > 0 ? diagnostic_msgs::DiagnosticStatus::WARN
-                                        : diagnostic_msgs::DiagnosticStatus::OK;
+  s.level = dropped > 0 || rejected > 0 || without_odometry > 0
+                ? diagnostic_msgs::DiagnosticStatus::WARN
+                : diagnostic_msgs::DiagnosticStatus::OK;
   char line[256];
-  std::snprintf(line, sizeof line, "%s: %zu scans, %zu dropped, %zu skipped; back end %zu nodes / %.2f s behind",
-                state.c_str(), counts_.processed.load(), dropped, rejected, lag.nodes_waiting,
-                lag.seconds_behind);
+  std::snprintf(line, sizeof line,
+                "%s: %zu scans (%zu without odometry), %zu dropped, %zu skipped; back end %zu "
+                "nodes / %.2f s behind",
+                state.c_str(), counts_.processed.load(), without_odometry, dropped, rejected,
+                lag.nodes_waiting, lag.seconds_behind);
   s.message = line;
   auto num = [](double v) {
     char b[32];
@@ -476,6 +505,7 @@ void NlocsmNode::on_diagnostics_timer(const ros::WallTimerEvent&) {
               key_value("dropped_transform_timeout", std::to_string(counts_.dropped_timeout.load())),
               key_value("dropped_transform_gone", std::to_string(counts_.dropped_never.load())),
               key_value("scans_skipped_bad", std::to_string(rejected)),
+              key_value("scans_without_odometry", std::to_string(without_odometry)),
               key_value("back_end_nodes_waiting", std::to_string(lag.nodes_waiting)),
               key_value("back_end_seconds_behind", num(lag.seconds_behind)),
               key_value("latency_p50_ms", num(percentile(latency, 0.5) / 1000.0)),

@@ -57,8 +57,8 @@ class NlocsmNode {
   };
   /// The counters /diagnostics and the shutdown summary report.
   struct Counters {
-    std::atomic<std::size_t> received{0}, processed{0}, rejected{0}, dropped_full{0},
-        dropped_timeout{0}, dropped_never{0};
+    std::atomic<std::size_t> received{0}, processed{0}, without_odometry{0}, rejected{0},
+        dropped_full{0}, dropped_timeout{0}, dropped_never{0};
     std::size_t dropped() const { return dropped_full + dropped_timeout + dropped_never; }
   };
 
@@ -69,7 +69,10 @@ class NlocsmNode {
   void drain();
   nlocsm_node::Readiness readiness(const PendingScan& p) const;
   std::optional<nlocsm_node::Pose> mount_of(const std::string& frame) const;
-  void process(PendingScan p);
+  /// A scan that left the queue unready: processed without odometry when its mount is known,
+  /// else dropped.
+  void expire(PendingScan p, nlocsm_node::DropReason reason);
+  void process(PendingScan p, bool with_odometry = true);
   /// Starts the session at the first scan; false (and logged) when it cannot.
   bool start_session(const nlocsm_node::RangeScan& scan);
   void publish_transform(const nlocsm_node::Pose& parent_to_child, const std::string& child,

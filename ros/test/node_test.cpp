@@ -271,6 +271,7 @@ TEST_F(NodeSlam, EveryScanProcessedNoneDropped) {
   EXPECT_EQ(observer_->value("scans_processed"), static_cast<double>(scans_));
   EXPECT_EQ(observer_->value("scans_dropped"), 0.0);
   EXPECT_EQ(observer_->value("scans_skipped_bad"), 0.0);
+  EXPECT_EQ(observer_->value("scans_without_odometry"), 0.0);
   EXPECT_GE(observer_->value("back_end_nodes_waiting"), 0.0);  // the lag is reported
   EXPECT_GE(observer_->value("back_end_seconds_behind"), 0.0);
   // Every scan's pose came through the transport, with a covariance.

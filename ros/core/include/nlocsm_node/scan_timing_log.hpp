@@ -17,14 +17,16 @@ struct ScanTiming {
   float wait_us = 0.0f;     ///< callback entry -> transforms available (odometry after the scan)
   float process_us = 0.0f;  ///< transforms available -> map -> odom published
   BackEndLag lag;
+  bool node = false;       ///< SLAM: the scan was inserted (a node: the map's update)
+  float match_us = 0.0f;   ///< of the scan matcher, within process_us
 };
 
 class ScanTimingLog {
  public:
   void add(const ScanTiming& t) { records_.push_back(t); }
   std::size_t size() const { return records_.size(); }
-  /// `index stamp wait_us process_us total_us nodes_waiting seconds_behind` per line, a `#`
-  /// header first. Throws std::runtime_error when the file cannot be written.
+  /// `index stamp wait_us process_us total_us nodes_waiting seconds_behind node match_us` per
+  /// line, a `#` header first. Throws std::runtime_error when the file cannot be written.
   void write(const std::string& path) const;
 
  private:
