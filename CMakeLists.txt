@@ -21,6 +21,7 @@ option(NLOCSM_BUILD_RTL "Simulate rtl/ with Verilator (nlocsm match --engine rtl
 option(NLOCSM_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
 option(NLOCSM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; the fuzz preset)" OFF)
 option(NLOCSM_BUILD_ROS "ROS 1 bags (nlocsm slam / localize BAG.bag) and the node (ros/), when Debian's ROS 1 packages are found" ON)
+option(NLOCSM_BUILD_ROS_NODE "The ROS 1 node and its tests on the middleware (with NLOCSM_BUILD_ROS)" ON)
 set(NLOCSM_SHARED_DIR "${CMAKE_SOURCE_DIR}/../shared" CACHE PATH
     "The shared/ folder with the benchmark cases (optional; tests that need it skip without it)")
 
@@ -151,7 +152,9 @@ if(NLOCSM_BUILD_ROS)
     message(STATUS "nlocsm: ROS 1 bag input left out (nlocsm slam / localize read Carmen logs "
                    "only): not found: ${NLOCSM_ROS1_BAG_MISSING} (scripts/install-deps.sh)")
   endif()
-  if(NOT TARGET nlocsm_ros1_node)
+  if(NOT NLOCSM_BUILD_ROS_NODE)
+    message(STATUS "nlocsm: the ROS 1 node (ros/) left out: NLOCSM_BUILD_ROS_NODE is OFF")
+  elseif(NOT TARGET nlocsm_ros1_node)
     message(STATUS "nlocsm: the ROS 1 node (ros/) left out: not found: "
                    "${NLOCSM_ROS1_NODE_MISSING} (scripts/install-deps.sh)")
   endif()
@@ -212,7 +215,7 @@ if(NLOCSM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(TARGET nlocsm_ros1_node)
+if(TARGET nlocsm_ros1_node AND NLOCSM_BUILD_ROS_NODE)
   add_subdirectory(ros)
 endif()
 if(NLOCSM_BUILD_BENCHMARKS)
