@@ -65,7 +65,12 @@ run() {
   rosmaster --core -p "$port" > "$dir/rosmaster.log" 2>&1 &
   local master=$!
   pids+=("$master")
-  until rosparam list > /dev/null 2>&1; do sleep 0.2; done
+  local tries=0
+  until rosparam list > /dev/null 2>&1; do
+    tries=$((tries + 1))
+    [ $tries -lt 150 ] || { echo "eval-node: no master on port $port" >&2; exit 1; }
+    sleep 0.2
+  done
   rosparam set /use_sim_time true
   "$node" __name:=nlocsm _scan_log_file:="$dir/scans.txt" \
       _trajectory_file:="$dir/trajectory-stamp.txt" > "$dir/node.log" 2>&1 &
@@ -74,7 +79,10 @@ run() {
   echo "eval-node: $name: $(basename "$input") at ${rate}x ..." >&2
   local t0 t1 cpu0 cpu1
   # The player waits for the node's subscriptions; the CPU is counted from there.
-  until grep -q "scans on" "$dir/node.log" 2>/dev/null; do sleep 0.1; done
+  until grep -q "scans on" "$dir/node.log" 2>/dev/null; do
+    kill -0 "$pid" 2>/dev/null || { echo "eval-node: the node died: $dir/node.log" >&2; exit 1; }
+    sleep 0.1
+  done
   cpu0=$(awk '{print $14 + $15}' "/proc/$pid/stat")
   t0=$(date +%s.%N)
   rosbag play -q --clock --wait-for-subscribers -r "$rate" "$input" --topics /scan /tf \

@@ -31,6 +31,6 @@
     <param name="scan_log_file" value="$(arg scan_log_file)" />
   </node>
 
-  <node if="$(eval arg('bag') != '')" pkg="rosbag" type="play" name="player" output="screen"
+  <node if="$(eval arg('bag') != '')" pkg="rosbag" type="play" name="player"
         args="--clock --wait-for-subscribers -r $(arg rate) -s $(arg start) $(arg bag) --topics $(arg scan_topic) /tf /tf_static" />
 </launch>

@@ -33,7 +33,8 @@
   </node>
 
   <!-- Only the topics the node reads, so that waiting for subscribers ends (nobody subscribes to
-       a bag's /odom); the player starts once the node listens, no scan lost at the start. -->
-  <node pkg="rosbag" type="play" name="player" output="screen"
+       a bag's /odom); the player starts once the node listens, no scan lost at the start. Its
+       progress goes to its log in $ROS_HOME/log, so that the node's lines stay readable. -->
+  <node pkg="rosbag" type="play" name="player"
         args="--clock --wait-for-subscribers -r $(arg rate) -s $(arg start) $(arg bag) --topics $(arg scan_topic) /tf /tf_static" />
 </launch>
