@@ -37,7 +37,7 @@ packages=(
   # the Python messages they print the node's topics and call its services with.
   libroscpp-dev libtf2-ros-dev libstd-srvs-dev libstd-msgs-dev libdiagnostic-msgs-dev ros-core-dev
   python3-rosmaster python3-rosservice python3-rosparam python3-diagnostic-msgs python3-std-srvs
-  python3-nav-msgs
+  python3-nav-msgs python3-geometry-msgs
   python3-roslaunch python3-rostopic python3-rosbag rosbash
 )
 if [ "${1:-}" = "--demo" ]; then
