@@ -22,7 +22,7 @@ add_library(nlocsm_ros_core STATIC
   core/src/localizer_session.cpp)
 target_include_directories(nlocsm_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(nlocsm_ros_core PRIVATE nlocsm_core nlocsm_slam nlocsm_localization
-                      nlocsm_io nlocsm_warnings)
+                      nlocsm_io nlocsm_rosbag nlocsm_warnings)
 set_target_properties(nlocsm_ros_core PROPERTIES CXX_STANDARD 20)
 
 find_library(NLOCSM_ROS1_NODE_TF2 tf2 REQUIRED)  # tf2_ros's buffer is a tf2::BufferCore

@@ -5,19 +5,30 @@
 #include <vector>
 
 #include "nlocsm/point_scan.hpp"
+#include "nlocsm/rosbag/laser_scan_rules.hpp"
 
 namespace nlocsm_node {
 
+nlocsm::bag::LaserScanMessage to_laser_scan_message(const RangeScan& scan) {
+  nlocsm::bag::LaserScanMessage m;
+  m.frame_id = scan.frame_id;
+  m.angle_min = scan.angle_min;
+  m.angle_max = scan.angle_max;
+  m.angle_increment = scan.angle_increment;
+  m.range_min = scan.range_min;
+  m.range_max = scan.range_max;
+  m.ranges = scan.ranges;
+  return m;
+}
+
 nlocsm::slam::SlamScan to_slam_scan(const RangeScan& scan, const nlocsm::slam::RangeConfig& range,
                                     const std::optional<Pose>& odometry) {
-  const nlocsm::LaserScanGeometry geometry{
-      scan.angle_min, scan.angle_increment,
-      std::max(static_cast<double>(scan.range_min), range.min_range_m),
-      std::min(static_cast<double>(scan.range_max), range.max_range_m)};
-  const std::vector<double> ranges(scan.ranges.begin(), scan.ranges.end());
-  std::optional<nlocsm::Pose2D> odom;
-  if (odometry) odom = to_pose2d(*odometry);
-  return nlocsm::slam::scan_from_ranges(scan.stamp, geometry, ranges, odom);
+  std::vector<double> scratch;
+  nlocsm::slam::SlamScan out;
+  out.stamp = scan.stamp;
+  out.points = nlocsm::bag::laser_scan_points(to_laser_scan_message(scan), range, scratch);
+  if (odometry) out.odometry = to_pose2d(*odometry);
+  return out;
 }
 
 OccupancyGrid to_occupancy_grid(const nlocsm::ProbabilityGrid& grid) {

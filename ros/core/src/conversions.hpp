@@ -7,6 +7,7 @@
 
 #include "nlocsm/pose2d.hpp"
 #include "nlocsm/probability_grid.hpp"
+#include "nlocsm/rosbag/bag_messages.hpp"
 #include "nlocsm/slam/slam.hpp"
 #include "nlocsm_node/geometry.hpp"
 #include "nlocsm_node/occupancy_grid.hpp"
@@ -24,9 +25,13 @@ inline Covariance to_covariance(const Eigen::Matrix3d& m) {
   return c;
 }
 
+/// The scan as the bag reader's message (its stamp's seconds not carried: the rules and the
+/// points do not use it), for the rules and points nlocsm slam BAG applies.
+nlocsm::bag::LaserScanMessage to_laser_scan_message(const RangeScan& scan);
+
 /// The readings as points in the laser frame: finite and within [max(range_min, range.min),
-/// min(range_max, range.max)], as nlocsm slam reads a bag (laser_scan_rules.hpp), so that the
-/// node and the CLI give the SLAM the same points.
+/// min(range_max, range.max)], by nlocsm slam BAG's own function (bag::laser_scan_points), so that
+/// the node and the CLI give the SLAM the same points.
 nlocsm::slam::SlamScan to_slam_scan(const RangeScan& scan, const nlocsm::slam::RangeConfig& range,
                                     const std::optional<Pose>& odometry);
 

@@ -4,6 +4,9 @@
 #include <cstdio>
 #include <string>
 
+#include "conversions.hpp"
+#include "nlocsm/rosbag/laser_scan_rules.hpp"
+
 namespace nlocsm_node {
 
 std::optional<std::string> scan_problem(const RangeScan& s) {
@@ -13,25 +16,23 @@ std::optional<std::string> scan_problem(const RangeScan& s) {
     return std::to_string(s.ranges.size()) + " readings (at most " + std::to_string(kMaxReadings) +
            ")";
   }
-  if (!std::isfinite(s.angle_min) || !std::isfinite(s.angle_max) ||
-      !std::isfinite(s.angle_increment)) {
-    return "an angle field is not finite";
-  }
-  if (s.angle_increment == 0.0f) return "angle_increment is 0";
-  if (!std::isfinite(s.range_min) || !std::isfinite(s.range_max) || s.range_min > s.range_max) {
-    return "range_min is above range_max or a range field is not finite";
-  }
-  // In double: the float fields' own rounding leaves the quotient a hair off an integer.
-  const double expected =
-      (static_cast<double>(s.angle_max) - static_cast<double>(s.angle_min)) /
-          static_cast<double>(s.angle_increment) +
-      1.0;
-  const double given = static_cast<double>(s.ranges.size());
-  if (!(std::abs(given - expected) <= kReadingsTolerance)) {
-    char text[96];
-    std::snprintf(text, sizeof text, "%zu readings where the angles give %.1f", s.ranges.size(),
-                  expected);
-    return std::string(text);
+  // The bag's rules decide, so that the node and nlocsm slam BAG refuse the same scans.
+  switch (nlocsm::bag::check_laser_scan(to_laser_scan_message(s))) {
+    case nlocsm::bag::ScanFault::kNone:
+      break;
+    case nlocsm::bag::ScanFault::kBadGeometry:  // which field, for the log
+      for (const float v : {s.angle_min, s.angle_max, s.angle_increment, s.range_min, s.range_max}) {
+        if (!std::isfinite(v)) return "an angle or range field is not finite";
+      }
+      if (s.angle_increment == 0.0f) return "angle_increment is 0";
+      return "range_min is above range_max";
+    case nlocsm::bag::ScanFault::kWrongLength: {
+      char text[96];
+      std::snprintf(text, sizeof text, "%zu readings where the angles give %.1f",
+                    s.ranges.size(),
+                    nlocsm::bag::expected_readings(to_laser_scan_message(s)));
+      return std::string(text);
+    }
   }
   return std::nullopt;
 }

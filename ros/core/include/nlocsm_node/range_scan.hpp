@@ -22,15 +22,12 @@ struct RangeScan {
 
 /// At most this many readings (a guard against a corrupt length, not a sensor's limit).
 constexpr std::size_t kMaxReadings = 100000;
-/// Readings off the count the angles give that are accepted: drivers round the count either way
-/// and the fields are float32 (nlocsm slam's rule for bags, laser_scan_rules.hpp).
-constexpr double kReadingsTolerance = 1.01;
-
 /// Why the scan cannot be used, or nothing when it can: no stamp (0: tf would read it as "the
 /// latest"), no frame, more than kMaxReadings readings, an angle or range field not finite,
 /// angle_increment 0, range_min above range_max, or a reading count off (angle_max - angle_min)
 /// / angle_increment + 1 by more than kReadingsTolerance (a negative increment is good when
-/// angle_max < angle_min). The same rules as nlocsm slam BAG's.
+/// angle_max < angle_min). The geometry and count rules are nlocsm slam BAG's own
+/// (nlocsm::bag::check_laser_scan, laser_scan_rules.hpp), not a copy of them.
 std::optional<std::string> scan_problem(const RangeScan& scan);
 
 }  // namespace nlocsm_node
