@@ -277,7 +277,8 @@ std::string bag_file_problem(const std::string& path) {
   }
   if (index_pos == 0) return {};  // unindexed: rosbag says so
   if (index_pos > f.size())
-    return "index " + at_byte(index_pos) + " past the end of the file (cut short?)";
+    return "index " + at_byte(index_pos) +
+           " past the end of the file (cut short? `rosbag reindex` makes what is left readable)";
 
   std::uint64_t pos = index_pos;
   std::map<std::uint32_t, std::string> md5_of;  // by connection id
