@@ -524,10 +524,14 @@ TEST_F(BagReader, BadTransformsAreCountedNotPrinted) {
   unnormalised.qw = 2.0;
   const bag::TransformMessage self = planar_transform(stamp_of(2.0), "odom", "odom", 0, 0, 0);
   const bag::TransformMessage orphan = planar_transform(stamp_of(2.0), "odom", "", 0, 0, 0);
+  // A corrupt stamp at the end of time: ros::Time would throw normalising it, and its span
+  // would overflow the buffer's cache length.
+  bag::TransformMessage garbled = planar_transform(stamp_of(2.0), "odom", "base_link", 0, 0, 0);
+  garbled.stamp = {4294967295u, 1999999999u};
   const std::vector<BagRecord> records = {
       static_mount("laser", 0, 0, 0),
       odom_tf(1.0, 1.0, 0, 0),
-      {"/tf", stamp_of(2.0), TfRecord{{nan, self, orphan, unnormalised}}},
+      {"/tf", stamp_of(2.0), TfRecord{{nan, self, orphan, unnormalised, garbled}}},
       odom_tf(3.0, 3.0, 0, 0),
       odom_tf(3.0, 30.0, 0, 0),  // the same stamp again: tf2 keeps the first
       scan_record(small_scan(2.0))};
@@ -540,6 +544,7 @@ TEST_F(BagReader, BadTransformsAreCountedNotPrinted) {
   EXPECT_EQ(r.counts.bad.at("transform_to_itself"), 1u);
   EXPECT_EQ(r.counts.bad.at("transform_without_frame"), 1u);
   EXPECT_EQ(r.counts.bad.at("transform_repeated_stamp"), 1u);
+  EXPECT_EQ(r.counts.bad.at("transform_bad_stamp"), 1u);
   EXPECT_EQ(r.rules.transforms, 2u);
   ASSERT_EQ(r.scans.size(), 1u);
   ASSERT_TRUE(r.scans[0].odometry);

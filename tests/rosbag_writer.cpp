@@ -15,7 +15,11 @@ namespace nlocsm::testing {
 namespace {
 
 ros::Time time_of(const bag::Stamp& s) {
-  return ros::Time(s.sec, s.nsec);
+  // The fields as given, not normalised: the tests write corrupt stamps too.
+  ros::Time t;
+  t.sec = s.sec;
+  t.nsec = s.nsec;
+  return t;
 }
 
 geometry_msgs::TransformStamped transform_of(const bag::TransformMessage& t) {

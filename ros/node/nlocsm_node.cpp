@@ -215,6 +215,7 @@ void NlocsmNode::drain() {
       wall_seconds(SteadyClock::now()), [this](const PendingScan& p) { return readiness(p); },
       [this](PendingScan p) { process(std::move(p)); },
       [this](PendingScan p, nlocsm_node::DropReason r) { expire(std::move(p), r); });
+  waiting_count_ = waiting_.size();
 }
 
 std::optional<Pose> NlocsmNode::mount_of(const std::string& frame) const {
@@ -235,9 +236,9 @@ Readiness NlocsmNode::readiness(const PendingScan& p) const {
   if (tf_buffer_.canTransform(params_.odom_frame, params_.base_frame, p.stamp, &error)) {
     return Readiness::kReady;
   }
-  // tf2's words for a stamp older than its buffer: waiting cannot help.
-  return error.find("extrapolation into the past") != std::string::npos ? Readiness::kNever
-                                                                         : Readiness::kWait;
+  // tf2's words for a stamp older than its buffer ("Lookup would require extrapolation
+  // 0.5s into the past"): waiting cannot help.
+  return error.find("into the past") != std::string::npos ? Readiness::kNever : Readiness::kWait;
 }
 
 bool NlocsmNode::start_session(const nlocsm_node::RangeScan& scan) {
@@ -337,7 +338,8 @@ void NlocsmNode::process(PendingScan p, bool with_odometry) {
     } else {
       const nlocsm_node::LocalizerResult r = localizer_->add_scan(scan, odometry);
       has_pose = r.has_pose;
-      if (r.has_pose) {
+      // A scan without odometry has a pose but no map_to_odom: the last one stays.
+      if (r.has_pose && (r.map_to_odom || !params_.use_odometry)) {
         last_map_to_odom_ = params_.use_odometry ? r.map_to_odom : std::optional<Pose>(r.pose);
       }
       // The last held pose's transform again: tf users keep a map frame while it is lost.
@@ -499,7 +501,7 @@ void NlocsmNode::on_diagnostics_timer(const ros::WallTimerEvent&) {
               key_value("state", state),
               key_value("scans_received", std::to_string(counts_.received.load())),
               key_value("scans_processed", std::to_string(counts_.processed.load())),
-              key_value("scans_waiting_for_transforms", std::to_string(waiting_.size())),
+              key_value("scans_waiting_for_transforms", std::to_string(waiting_count_.load())),
               key_value("scans_dropped", std::to_string(dropped)),
               key_value("dropped_queue_full", std::to_string(counts_.dropped_full.load())),
               key_value("dropped_transform_timeout", std::to_string(counts_.dropped_timeout.load())),

@@ -99,7 +99,8 @@ class NlocsmNode {
 
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  nlocsm_node::TransformWaitQueue<PendingScan> waiting_;
+  nlocsm_node::TransformWaitQueue<PendingScan> waiting_;  ///< the scan path's only
+  std::atomic<std::size_t> waiting_count_{0};  ///< its size, for /diagnostics' thread
   std::optional<std::string> laser_frame_;  ///< the first processed scan's; the mount is its
   std::optional<nlocsm_node::Pose> last_map_to_odom_;  ///< localization: of the last held pose
   double last_now_ = 0.0;

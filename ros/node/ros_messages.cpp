@@ -8,7 +8,10 @@ namespace nlocsm_ros1 {
 nlocsm_node::RangeScan to_range_scan(const sensor_msgs::LaserScan& msg) {
   nlocsm_node::RangeScan s;
   s.stamp = msg.header.stamp.toSec();
-  s.frame_id = msg.header.frame_id;
+  // tf2 refuses frame names with a leading '/' (old bags write "/base_laser"); it drops it.
+  s.frame_id = !msg.header.frame_id.empty() && msg.header.frame_id[0] == '/'
+                   ? msg.header.frame_id.substr(1)
+                   : msg.header.frame_id;
   s.angle_min = msg.angle_min;
   s.angle_max = msg.angle_max;
   s.angle_increment = msg.angle_increment;

@@ -20,7 +20,8 @@ constexpr double kSameMount = 1e-6;  // m and rad
 
 constexpr TransformRefusal kRefusals[] = {
     TransformRefusal::kNoFrame, TransformRefusal::kSelf, TransformRefusal::kNotFinite,
-    TransformRefusal::kBadQuaternion, TransformRefusal::kRepeatedStamp};
+    TransformRefusal::kBadQuaternion, TransformRefusal::kRepeatedStamp,
+    TransformRefusal::kBadStamp};
 
 std::string stamp_text(const Stamp& s) {
   char buf[40];
@@ -177,13 +178,14 @@ void BagScanReader::load_transforms(const std::vector<PendingTransform>& pending
   double lo = 0.0, hi = 0.0;
   bool any = false;
   for (const PendingTransform& p : pending) {
-    if (p.is_static) continue;
+    if (p.is_static || p.transform.stamp.nsec >= 1000000000u) continue;  // refused below
     const double s = p.transform.stamp.seconds();
     lo = any ? std::min(lo, s) : s;
     hi = any ? std::max(hi, s) : s;
     any = true;
   }
-  const double cache_s = std::max(10.0, hi - lo + 10.0);
+  // ros::Duration holds at most 2^31 s: a stray stamp decades away must not throw.
+  const double cache_s = std::min(std::max(10.0, hi - lo + 10.0), 2147483647.0);
   tf_ = std::make_unique<TransformBuffer>(cache_s);
   odometry_ = std::make_unique<TransformBuffer>(cache_s);
   // Static transforms first: a dynamic one of the same frames then takes over, as on a robot.

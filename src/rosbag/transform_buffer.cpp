@@ -45,6 +45,8 @@ const char* to_string(TransformRefusal r) {
       return "bad_quaternion";
     case TransformRefusal::kRepeatedStamp:
       return "repeated_stamp";
+    case TransformRefusal::kBadStamp:
+      return "bad_stamp";
   }
   return "unknown";
 }
@@ -69,6 +71,7 @@ TransformRefusal TransformBuffer::add(const TransformMessage& t, bool is_static)
   const std::string parent = tf2_frame_name(t.parent), child = tf2_frame_name(t.child);
   if (parent.empty() || child.empty()) return TransformRefusal::kNoFrame;
   if (parent == child) return TransformRefusal::kSelf;
+  if (t.stamp.nsec >= 1000000000u) return TransformRefusal::kBadStamp;
   if (!finite(t)) return TransformRefusal::kNotFinite;
   const double norm2 = t.qx * t.qx + t.qy * t.qy + t.qz * t.qz + t.qw * t.qw;
   if (!(std::abs(norm2 - 1.0) < 0.01)) return TransformRefusal::kBadQuaternion;

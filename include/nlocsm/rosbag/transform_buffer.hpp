@@ -20,8 +20,10 @@ enum class TransformRefusal {
   kNotFinite,      ///< a NaN or infinite translation or rotation
   kBadQuaternion,  ///< squared norm off 1 by 0.01 or more (tf2's test)
   kRepeatedStamp,  ///< the child frame already has a transform at this stamp
+  kBadStamp,       ///< nanoseconds of 1e9 or more (ros::Time would overflow normalising them)
 };
-/// "without_frame", "to_itself", "not_finite", "bad_quaternion", "repeated_stamp" ("none").
+/// "without_frame", "to_itself", "not_finite", "bad_quaternion", "repeated_stamp", "bad_stamp"
+/// ("none").
 const char* to_string(TransformRefusal r);
 
 /// Why a lookup failed (tf2's exceptions).
