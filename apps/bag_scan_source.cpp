@@ -10,13 +10,12 @@
 namespace nlocsm::app {
 namespace {
 
+// The kept problems are all the ones shown.
+static_assert(bag::kProblemsKept >= kProblemsShown);
+
 bag::BagInputOptions bag_options(const InputOptions& o) {
-  bag::BagInputOptions b;
-  b.scan_topic = o.scan_topic;
+  bag::BagInputOptions b = o.bag;
   b.use_odometry = !o.no_odometry;
-  b.odometry_topic = o.odom_topic;
-  b.odom_frame = o.odom_frame;
-  b.base_frame = o.base_frame;
   if (!o.laser_pose.empty()) {
     b.laser_pose = parse_pose_argument("--laser-pose", o.laser_pose,
                                        "metres, metres, radians in the base frame");
@@ -38,7 +37,7 @@ std::string nonzero(const std::map<std::string, std::size_t>& counts) {
 class BagScanSource : public ScanSource {
  public:
   BagScanSource(const std::string& path, const InputOptions& options)
-      : path_(path), options_(bag_options(options)), reader_(path, options_) {}
+      : reader_(path, bag_options(options)) {}
 
   std::size_t scans() const override { return reader_.rules().scans; }
   Pose2D laser_mount() const override { return reader_.rules().laser_mount; }
@@ -49,23 +48,20 @@ class BagScanSource : public ScanSource {
   bool next(slam::SlamScan& scan, const slam::RangeConfig& range) override {
     return reader_.next(scan, range);
   }
+  bool skip() override { return reader_.skip(); }
 
   void after(const Pose2D&) override {}  // odometry poses, nothing to bridge
 
   void report_problems(const std::string& command, bool quiet) const override {
-    for (const std::string& p : reader_.problems()) std::cerr << command << ": " << p << "\n";
-    const std::size_t n = reader_.problem_count();
-    if (n > reader_.problems().size()) {
-      std::cerr << command << ": ... and " << n - reader_.problems().size()
-                << " more bad messages\n";
-    }
+    report_first_problems(command, reader_.problems(), reader_.problem_count(), "bad messages");
     const bag::BagRules& r = reader_.rules();
     const bag::BagCounts& c = reader_.counts();
+    const std::string& path = reader_.path();
     if (!r.odometry_note.empty()) {
-      std::cerr << command << ": " << path_ << ": " << r.odometry_note << "\n";
+      std::cerr << command << ": " << path << ": " << r.odometry_note << "\n";
     } else if (c.without_odometry_total() > 0 && !quiet) {
       const std::size_t scans = c.without_odometry_total();
-      std::cerr << command << ": " << path_ << ": " << scans << (scans == 1 ? " scan" : " scans")
+      std::cerr << command << ": " << path << ": " << scans << (scans == 1 ? " scan" : " scans")
                 << " without odometry (" << nonzero(c.without_odometry)
                 << "), predicted from the previous motion\n";
     }
@@ -81,14 +77,13 @@ class BagScanSource : public ScanSource {
     for (const bag::TopicInfo& t : r.topics) {
       topics.push_back({{"topic", t.name}, {"type", t.type}, {"messages", t.messages}});
     }
-    const bool odometry_topic = options_.use_odometry && !options_.odometry_topic.empty();
+    const bag::BagInputOptions& o = reader_.options();
     summary["bag"] = {
         {"scan_topic", r.scan_topic},
         {"scan_messages", r.scan_messages},
         {"good_scans", r.scans},
-        {"odometry_topic", odometry_topic ? nlohmann::json(options_.odometry_topic) : nullptr},
-        {"frames",
-         {{"odom", options_.odom_frame}, {"base", options_.base_frame}, {"laser", r.laser_frame}}},
+        {"odometry_topic", o.uses_odometry_topic() ? nlohmann::json(o.odometry_topic) : nullptr},
+        {"frames", {{"odom", o.odom_frame}, {"base", o.base_frame}, {"laser", r.laser_frame}}},
         {"laser_mount", {r.laser_mount.x, r.laser_mount.y, r.laser_mount.theta}},
         {"mount_source", r.mount_source},
         {"bad_messages", c.bad},
@@ -101,8 +96,6 @@ class BagScanSource : public ScanSource {
   }
 
  private:
-  std::string path_;
-  bag::BagInputOptions options_;
   bag::BagScanReader reader_;
 };
 

@@ -2,8 +2,6 @@
 // and io::CarmenOdometryPoses for the second, exactly as nlocsm slam and localize read logs
 // before bags were added (the same scans, points and odometry).
 
-#include <algorithm>
-#include <iostream>
 #include <stdexcept>
 
 #include "nlocsm/io/carmen_log.hpp"
@@ -37,15 +35,16 @@ class CarmenScanSource : public ScanSource {
     return true;
   }
 
+  bool skip() override {
+    if (!reader_->next(scan_, odom_before_)) return false;
+    odometry_->pose(scan_, odom_before_);  // an ODOM chain runs on from the log's start
+    return true;
+  }
+
   void after(const Pose2D& pose) override { odometry_->after(pose); }
 
   void report_problems(const std::string& command, bool) const override {
-    const std::vector<std::string>& problems = reader_->problems();
-    const std::size_t shown = std::min<std::size_t>(problems.size(), 20);
-    for (std::size_t k = 0; k < shown; ++k) std::cerr << command << ": " << problems[k] << "\n";
-    if (problems.size() > shown) {
-      std::cerr << command << ": ... and " << problems.size() - shown << " more bad lines\n";
-    }
+    report_first_problems(command, reader_->problems(), reader_->problems().size(), "bad lines");
   }
 
   void describe(nlohmann::json& summary) const override {

@@ -212,9 +212,9 @@ int run_localize(const LocalizeOptions& o) {
   const double map_s = seconds_since(t_map);
   fs::create_directories(o.out);  // now, so that an unwritable DIR fails before the run
 
-  // The second pass: scan by scan. The skipped scans' odometry is read too (an ODOM chain is
-  // chained from the log's start), though the localizer's first increment is the one after its
-  // first scan.
+  // The second pass: scan by scan. The skipped scans are passed by without their points, their
+  // odometry read too (an ODOM chain is chained from the log's start), though the localizer's
+  // first increment is the one after its first scan.
   const bool bar = !o.quiet && isatty(STDERR_FILENO);
   std::vector<ScanRecord> scans;
   scans.reserve(log_scans - o.start);
@@ -227,10 +227,14 @@ int run_localize(const LocalizeOptions& o) {
   const auto t_stream = Clock::now();
   for (std::size_t index = 0;; ++index) {
     const auto t_read = Clock::now();
+    if (index < o.start) {
+      if (!source->skip()) break;
+      read_s += seconds_since(t_read);
+      continue;
+    }
     localization::LocalizerScan in;
     if (!source->next(in, config.range)) break;
     read_s += seconds_since(t_read);
-    if (index < o.start) continue;
     const localization::LocalizerStats before = localizer->stats();
     const localization::LocalizerUpdate u = localizer->add_scan(in);
     source->after(u.pose);

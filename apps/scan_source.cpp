@@ -1,7 +1,9 @@
 #include "scan_source.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <stdexcept>
 
 namespace nlocsm::app {
@@ -17,15 +19,15 @@ std::vector<std::string> InputOptions::bag_options_given() const {
 void add_bag_options(CLI::App& cmd, InputOptions& o) {
   const std::string group = "ROS bag input";
   o.bag_options = {
-      cmd.add_option("--scan-topic", o.scan_topic,
+      cmd.add_option("--scan-topic", o.bag.scan_topic,
                      "The sensor_msgs/LaserScan topic (default: the bag's only one, or /scan)")
           ->group(group),
-      cmd.add_option("--odom-topic", o.odom_topic,
+      cmd.add_option("--odom-topic", o.bag.odometry_topic,
                      "Odometry from this nav_msgs/Odometry topic instead of /tf")
           ->group(group),
-      cmd.add_option("--odom-frame", o.odom_frame, "The odometry frame in /tf (default odom)")
+      cmd.add_option("--odom-frame", o.bag.odom_frame, "The odometry frame in /tf (default odom)")
           ->group(group),
-      cmd.add_option("--base-frame", o.base_frame,
+      cmd.add_option("--base-frame", o.bag.base_frame,
                      "The robot's frame: odometry odom -> it, the mount it -> the scan's frame "
                      "(default base_link)")
           ->group(group),
@@ -33,6 +35,15 @@ void add_bag_options(CLI::App& cmd, InputOptions& o) {
                      "The laser's pose in the base frame, x,y,theta (m, m, rad), instead of "
                      "/tf_static or /tf")
           ->group(group)};
+}
+
+void report_first_problems(const std::string& command, const std::vector<std::string>& problems,
+                           std::size_t count, const std::string& what) {
+  const std::size_t shown = std::min(problems.size(), kProblemsShown);
+  for (std::size_t k = 0; k < shown; ++k) std::cerr << command << ": " << problems[k] << "\n";
+  if (count > shown) {
+    std::cerr << command << ": ... and " << count - shown << " more " << what << "\n";
+  }
 }
 
 bool is_ros1_bag(const std::string& path) {

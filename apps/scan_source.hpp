@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "nlocsm/pose2d.hpp"
+#include "nlocsm/rosbag/bag_input_options.hpp"
 #include "nlocsm/slam/slam.hpp"
 #include "nlocsm/slam/slam_config.hpp"
 
@@ -22,11 +23,10 @@ namespace nlocsm::app {
 /// How to read the input: --no-odometry and the ROS bag options.
 struct InputOptions {
   bool no_odometry = false;
-  std::string scan_topic;
-  std::string odom_topic;
-  std::string odom_frame = "odom";
-  std::string base_frame = "base_link";
-  std::string laser_pose;  ///< "x,y,theta", or empty
+  /// --scan-topic, --odom-topic, --odom-frame and --base-frame; a bag is opened with them,
+  /// use_odometry from no_odometry and laser_pose from the one below.
+  bag::BagInputOptions bag;
+  std::string laser_pose;  ///< --laser-pose as given: "x,y,theta", or empty
   /// The bag options the user gave (a Carmen log refuses them).
   std::vector<const CLI::Option*> bag_options;
   std::vector<std::string> bag_options_given() const;
@@ -49,6 +49,9 @@ class ScanSource {
   virtual std::string odometry_source() const = 0;
   /// The next scan: stamp, points within `range`, odometry; false at the end.
   virtual bool next(slam::SlamScan& scan, const slam::RangeConfig& range) = 0;
+  /// Passes the next scan by without building its points (a Carmen ODOM chain still chains
+  /// its odometry, as next() would); false at the end.
+  virtual bool skip() = 0;
   /// The pose the SLAM or the localizer gave the scan next() gave last (a Carmen ODOM chain
   /// bridges a bad line with it).
   virtual void after(const Pose2D& pose) = 0;
@@ -58,6 +61,14 @@ class ScanSource {
   /// The input's fields of summary.json.
   virtual void describe(nlohmann::json& summary) const = 0;
 };
+
+/// How many problems report_problems shows before "... and N more".
+inline constexpr std::size_t kProblemsShown = 20;
+
+/// The first kProblemsShown of `problems` on standard error, "COMMAND: problem", then
+/// "COMMAND: ... and N more WHAT" when there were `count` in all and N were not shown.
+void report_first_problems(const std::string& command, const std::vector<std::string>& problems,
+                           std::size_t count, const std::string& what);
 
 /// Whether the file starts as a ROS bag does ("#ROSBAG V").
 bool is_ros1_bag(const std::string& path);

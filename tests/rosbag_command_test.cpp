@@ -26,7 +26,6 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "nlocsm/io/map_io.hpp"
@@ -39,7 +38,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::aligned_errors;
 using testing::BagRecord;
+using testing::read_table;
 
 constexpr double kCell = 0.05;                                  // m
 constexpr double kRunsAgree = kCell / 2;                        // m
@@ -60,48 +61,8 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-// `stamp x y theta` (or `index x y theta`) rows.
-std::vector<std::vector<double>> read_table(const fs::path& p) {
-  std::vector<std::vector<double>> rows;
-  std::ifstream in(p);
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind('#', 0) == 0) continue;
-    std::istringstream f(line);
-    std::vector<double> row;
-    for (double v; f >> v;) row.push_back(v);
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 Pose2D pose_of(const std::vector<double>& row) {
   return {row.at(1), row.at(2), row.at(3)};
-}
-
-// Position errors after the rotation and translation that best align `est` with `truth`.
-std::vector<double> aligned_errors(const std::vector<Pose2D>& est,
-                                   const std::vector<Pose2D>& truth) {
-  Eigen::Vector2d est_mean = Eigen::Vector2d::Zero(), truth_mean = Eigen::Vector2d::Zero();
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    est_mean += Eigen::Vector2d(est[k].x, est[k].y);
-    truth_mean += Eigen::Vector2d(truth[k].x, truth[k].y);
-  }
-  est_mean /= static_cast<double>(est.size());
-  truth_mean /= static_cast<double>(est.size());
-  double dot = 0.0, cross = 0.0;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const Eigen::Vector2d a = Eigen::Vector2d(est[k].x, est[k].y) - est_mean;
-    const Eigen::Vector2d b = Eigen::Vector2d(truth[k].x, truth[k].y) - truth_mean;
-    dot += a.dot(b);
-    cross += a.x() * b.y() - a.y() * b.x();
-  }
-  const Eigen::Rotation2Dd turn(std::atan2(cross, dot));
-  std::vector<double> e;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const Eigen::Vector2d a = turn * (Eigen::Vector2d(est[k].x, est[k].y) - est_mean) + truth_mean;
-    e.push_back((a - Eigen::Vector2d(truth[k].x, truth[k].y)).norm());
-  }
-  return e;
 }
 
 class BagCommand : public ::testing::Test {
@@ -179,8 +140,8 @@ TEST_F(BagCommand, SlamOnABagFollowsTheTruthAndTheCarmenLog) {
   EXPECT_EQ(summary("log")["input"], "carmen_log");
 
   // Keyed by the header stamps, the same as the log's.
-  const auto from_bag = read_table(dir / "bag" / "trajectory-stamp.txt");
-  const auto from_log = read_table(dir / "log" / "trajectory-stamp.txt");
+  const auto from_bag = read_table(dir / "bag" / "trajectory-stamp.txt", true);
+  const auto from_log = read_table(dir / "log" / "trajectory-stamp.txt", true);
   ASSERT_EQ(from_bag.size(), run.truth.size());
   ASSERT_EQ(from_log.size(), run.truth.size());
   double worst_apart = 0.0, worst_apart_rad = 0.0;
@@ -265,7 +226,7 @@ TEST_F(BagCommand, LocalizeOnABagAndOnASavedState) {
   EXPECT_EQ(s["input"], "ros1_bag");
   EXPECT_EQ(s["log_scans"], run.truth.size());
   EXPECT_EQ(s["bag"]["mount_source"], "/tf_static");
-  const auto traj = read_table(dir / "loc" / "trajectory-stamp.txt");
+  const auto traj = read_table(dir / "loc" / "trajectory-stamp.txt", true);
   ASSERT_EQ(traj.size(), run.truth.size());
   double worst = 0.0, worst_rad = 0.0;
   for (std::size_t k = 0; k < traj.size(); ++k) {
@@ -286,7 +247,7 @@ TEST_F(BagCommand, LocalizeOnABagAndOnASavedState) {
   o = run_cli("localize --state " + state.string() + " " + bag.string() +
               " --initial=0,0,0 -q --out " + (dir / "state").string());
   ASSERT_EQ(o.code, 0) << o.err;
-  EXPECT_EQ(read_table(dir / "state" / "trajectory.txt").size(), run.truth.size());
+  EXPECT_EQ(read_table(dir / "state" / "trajectory.txt", true).size(), run.truth.size());
   EXPECT_EQ(summary("state")["state"], state.string());
 }
 

@@ -6,11 +6,14 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <initializer_list>
 #include <limits>
+#include <map>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -47,6 +50,12 @@ struct Read {
   std::vector<slam::SlamScan> scans;
   std::vector<std::string> problems;
 };
+
+// Each reason's count in `counts` is the one expected (the reason must be listed).
+void expect_counts(const std::map<std::string, std::size_t>& counts,
+                   std::initializer_list<std::pair<const char*, std::size_t>> expected) {
+  for (const auto& [reason, n] : expected) EXPECT_EQ(counts.at(reason), n) << reason;
+}
 
 bool same(const Pose2D& a, const Pose2D& b) {
   return a.x == b.x && a.y == b.y && a.theta == b.theta;
@@ -261,13 +270,11 @@ TEST_F(BagReader, MissingTransformsAreCountedByReason) {
   ASSERT_TRUE(r.scans[2].odometry);
   EXPECT_FALSE(r.scans[3].odometry);  // 9 s: after the last
   EXPECT_FALSE(r.scans[4].odometry);  // 0 s: not the latest odometry
-  EXPECT_EQ(r.counts.without_odometry.at("zero_stamp"), 1u);
-  EXPECT_EQ(r.counts.without_odometry.at("before_odometry"), 1u);
-  EXPECT_EQ(r.counts.without_odometry.at("after_odometry"), 1u);
-  EXPECT_EQ(r.counts.without_odometry.at("no_odometry_transform"), 0u);
-  EXPECT_EQ(r.counts.bad.at("no_mount"), 1u);
-  EXPECT_EQ(r.counts.bad.at("other_mount"), 1u);
-  EXPECT_EQ(r.counts.bad.at("tilted_mount"), 1u);
+  expect_counts(r.counts.without_odometry, {{"zero_stamp", 1},
+                                            {"before_odometry", 1},
+                                            {"after_odometry", 1},
+                                            {"no_odometry_transform", 0}});
+  expect_counts(r.counts.bad, {{"no_mount", 1}, {"other_mount", 1}, {"tilted_mount", 1}});
   EXPECT_EQ(r.counts.bad_total(), 3u);
   ASSERT_EQ(r.problems.size(), 3u);
   EXPECT_NE(r.problems[0].find("ghost"), std::string::npos) << r.problems[0];
@@ -281,6 +288,24 @@ TEST_F(BagReader, MissingTransformsAreCountedByReason) {
   EXPECT_EQ(e.counts.without_odometry.at("no_odometry_transform"), 4u);
   EXPECT_NE(e.rules.odometry_note.find("map -> base_link"), std::string::npos)
       << e.rules.odometry_note;
+
+  // skip() passes scans by as next() reads them: the same scans after them, counts and problems.
+  for (std::size_t skipped = 0; skipped <= r.scans.size(); ++skipped) {
+    BagScanReader reader(dir / "missing.bag", {});
+    for (std::size_t k = 0; k < skipped; ++k) ASSERT_TRUE(reader.skip());
+    slam::SlamScan scan;
+    for (std::size_t k = skipped; k < r.scans.size(); ++k) {
+      ASSERT_TRUE(reader.next(scan, {}));
+      EXPECT_EQ(scan.stamp, r.scans[k].stamp);
+      EXPECT_EQ(scan.points, r.scans[k].points);
+      EXPECT_TRUE(same(scan.odometry, r.scans[k].odometry));
+    }
+    EXPECT_FALSE(reader.skip());
+    EXPECT_EQ(reader.counts().bad, r.counts.bad);
+    EXPECT_EQ(reader.counts().without_odometry, r.counts.without_odometry);
+    EXPECT_EQ(reader.counts().stamps_backwards, r.counts.stamps_backwards);
+    EXPECT_EQ(reader.problems(), r.problems);
+  }
 }
 
 // Wrong lengths and unusable geometry are skipped; one reading off is a driver's rounding; a
@@ -539,12 +564,12 @@ TEST_F(BagReader, BadTransformsAreCountedNotPrinted) {
   const Read r = read_all(write("bad-tf.bag", records));
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_TRUE(err.empty()) << err;
-  EXPECT_EQ(r.counts.bad.at("transform_not_finite"), 1u);
-  EXPECT_EQ(r.counts.bad.at("transform_bad_quaternion"), 1u);
-  EXPECT_EQ(r.counts.bad.at("transform_to_itself"), 1u);
-  EXPECT_EQ(r.counts.bad.at("transform_without_frame"), 1u);
-  EXPECT_EQ(r.counts.bad.at("transform_repeated_stamp"), 1u);
-  EXPECT_EQ(r.counts.bad.at("transform_bad_stamp"), 1u);
+  expect_counts(r.counts.bad, {{"transform_not_finite", 1},
+                               {"transform_bad_quaternion", 1},
+                               {"transform_to_itself", 1},
+                               {"transform_without_frame", 1},
+                               {"transform_repeated_stamp", 1},
+                               {"transform_bad_stamp", 1}});
   EXPECT_EQ(r.rules.transforms, 2u);
   ASSERT_EQ(r.scans.size(), 1u);
   ASSERT_TRUE(r.scans[0].odometry);

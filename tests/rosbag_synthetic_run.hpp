@@ -32,21 +32,10 @@ struct SyntheticRun {
   std::vector<std::vector<float>> ranges;  ///< +inf: no return
 };
 
-inline sim::LaserModel run_laser() {
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -kPi / 2;
-  laser.angle_increment = kPi / 180;
-  laser.range_max = 30.0;
-  laser.noise_sigma = kRangeSigma;
-  return laser;
-}
-
-/// Odometry noise per step as make_log's: 1 cm + 5 % of the distance, 0.5 degree + 5 % of the
-/// turn (sigma).
+/// Laser and odometry noise per step as make_log's (synthetic_laser, noisy_step).
 inline SyntheticRun make_run(std::uint64_t seed, const Pose2D& mount) {
   const sim::PolygonWorld world = building();
-  const sim::LaserModel laser = run_laser();
+  const sim::LaserModel laser = synthetic_laser();
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   SyntheticRun run;
@@ -54,14 +43,7 @@ inline SyntheticRun make_run(std::uint64_t seed, const Pose2D& mount) {
   run.truth = drive();
   Pose2D odom;
   for (std::size_t k = 0; k < run.truth.size(); ++k) {
-    if (k > 0) {
-      const Pose2D inc = run.truth[k - 1].inverse() * run.truth[k];
-      const double d = std::hypot(inc.x, inc.y), r = std::abs(inc.theta);
-      const double st = 0.01 + 0.05 * d, sr = 0.5 * kPi / 180 + 0.05 * r;
-      odom = (odom *
-              Pose2D{inc.x + st * gauss(rng), inc.y + st * gauss(rng), inc.theta + sr * gauss(rng)})
-                 .normalized();
-    }
+    if (k > 0) odom = (odom * noisy_step(run.truth[k - 1], run.truth[k], gauss, rng)).normalized();
     run.odometry.push_back(odom);
     run.stamps.push_back(kFirstStamp + kScanPeriod * static_cast<double>(k));
     std::vector<float> ranges;
@@ -80,7 +62,7 @@ inline SyntheticRun make_run(std::uint64_t seed, const Pose2D& mount) {
 /// the same beam angles), the laser's pose (odometry times mount) and the odometry, the no-return
 /// code of the intel log for +inf.
 inline std::string carmen_log_text(const SyntheticRun& run) {
-  const sim::LaserModel laser = run_laser();
+  const sim::LaserModel laser = synthetic_laser();
   const auto start = static_cast<double>(static_cast<float>(laser.angle_min));
   const auto step = static_cast<double>(static_cast<float>(laser.angle_increment));
   std::string out = "# synthetic run\n";
@@ -107,7 +89,7 @@ inline std::string carmen_log_text(const SyntheticRun& run) {
 /// Scan k as a LaserScan in `frame`.
 inline bag::LaserScanMessage laser_scan_of(const SyntheticRun& run, std::size_t k,
                                            const std::string& frame) {
-  const sim::LaserModel laser = run_laser();
+  const sim::LaserModel laser = synthetic_laser();
   bag::LaserScanMessage s;
   s.stamp = stamp_of(run.stamps[k]);
   s.frame_id = frame;

@@ -10,6 +10,8 @@
 #include <std_msgs/String.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include "nlocsm/rosbag/ros_conversions.hpp"
+
 namespace nlocsm::testing {
 
 namespace {
@@ -20,21 +22,6 @@ ros::Time time_of(const bag::Stamp& s) {
   t.sec = s.sec;
   t.nsec = s.nsec;
   return t;
-}
-
-geometry_msgs::TransformStamped transform_of(const bag::TransformMessage& t) {
-  geometry_msgs::TransformStamped m;
-  m.header.stamp = time_of(t.stamp);
-  m.header.frame_id = t.parent;
-  m.child_frame_id = t.child;
-  m.transform.translation.x = t.x;
-  m.transform.translation.y = t.y;
-  m.transform.translation.z = t.z;
-  m.transform.rotation.x = t.qx;
-  m.transform.rotation.y = t.qy;
-  m.transform.rotation.z = t.qz;
-  m.transform.rotation.w = t.qw;
-  return m;
 }
 
 struct Writer {
@@ -54,7 +41,7 @@ struct Writer {
   }
   void operator()(const TfRecord& r) const {
     tf2_msgs::TFMessage m;
-    for (const bag::TransformMessage& t : r.transforms) m.transforms.push_back(transform_of(t));
+    for (const bag::TransformMessage& t : r.transforms) m.transforms.push_back(bag::to_ros(t));
     bag.write(record.topic, time_of(record.time), m);
   }
   void operator()(const OdometryRecord& r) const {

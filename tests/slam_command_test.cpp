@@ -20,12 +20,14 @@
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/io/slam_config_io.hpp"
 #include "synthetic_carmen_log.hpp"
+#include "test_support.hpp"
 
 namespace nlocsm {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::read_table;
 
 struct Output {
   int code = -1;
@@ -76,18 +78,6 @@ class SlamCommand : public ::testing::Test {
     return p;
   }
 };
-
-std::vector<std::vector<double>> read_table(const fs::path& p) {
-  std::vector<std::vector<double>> rows;
-  std::ifstream in(p);
-  for (std::string line; std::getline(in, line);) {
-    std::istringstream f(line);
-    std::vector<double> row;
-    for (double v; f >> v;) row.push_back(v);
-    rows.push_back(row);
-  }
-  return rows;
-}
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

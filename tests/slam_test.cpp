@@ -23,6 +23,7 @@
 namespace nlocsm::slam {
 namespace {
 
+using testing::aligned_errors;
 using testing::office_stream;
 using testing::Stream;
 using testing::stream_scan;
@@ -78,33 +79,6 @@ std::vector<double> errors(const std::vector<TrajectoryPose>& est, const std::ve
   for (std::size_t k = 0; k < est.size(); ++k) {
     const Pose2D p = truth.front() * est[k].pose;
     e.push_back(std::hypot(p.x - truth[k].x, p.y - truth[k].y));
-  }
-  return e;
-}
-
-// Position errors after the rigid motion that best aligns the estimate with the truth (a small
-// heading error at the first scan otherwise shifts everything far from it).
-std::vector<double> aligned_errors(const std::vector<Pose2D>& est, const std::vector<Pose2D>& truth) {
-  Eigen::Vector2d me = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    me += Eigen::Vector2d(est[k].x, est[k].y);
-    mt += Eigen::Vector2d(truth[k].x, truth[k].y);
-  }
-  me /= static_cast<double>(est.size());
-  mt /= static_cast<double>(est.size());
-  double sc = 0.0, ss = 0.0;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const Eigen::Vector2d a = Eigen::Vector2d(est[k].x, est[k].y) - me;
-    const Eigen::Vector2d b = Eigen::Vector2d(truth[k].x, truth[k].y) - mt;
-    sc += a.dot(b);
-    ss += a.x() * b.y() - a.y() * b.x();
-  }
-  const double th = std::atan2(ss, sc), c = std::cos(th), sn = std::sin(th);
-  std::vector<double> e;
-  for (std::size_t k = 0; k < est.size(); ++k) {
-    const Eigen::Vector2d a = Eigen::Vector2d(est[k].x, est[k].y) - me;
-    const Eigen::Vector2d r(c * a.x() - sn * a.y() + mt.x(), sn * a.x() + c * a.y() + mt.y());
-    e.push_back((r - Eigen::Vector2d(truth[k].x, truth[k].y)).norm());
   }
   return e;
 }

@@ -34,6 +34,27 @@ inline std::vector<Pose2D> drive() {
   return sim::drive(waypoints, kPi, 0.3, 12.0 * kPi / 180);
 }
 
+// The laser of the synthetic logs and runs: 180 readings over half a turn, 30 m, kRangeSigma.
+inline sim::LaserModel synthetic_laser() {
+  sim::LaserModel laser;
+  laser.beams = 180;
+  laser.angle_min = -kPi / 2;
+  laser.angle_increment = kPi / 180;
+  laser.range_max = 30.0;
+  laser.noise_sigma = kRangeSigma;
+  return laser;
+}
+
+// The odometry's increment from `from` to `to`, with noise (sigma): 1 cm + 5 % of the distance,
+// 0.5 degree + 5 % of the turn; three draws of `gauss`, for x, y and theta in that order.
+inline Pose2D noisy_step(const Pose2D& from, const Pose2D& to,
+                         std::normal_distribution<double>& gauss, std::mt19937_64& rng) {
+  const Pose2D inc = from.inverse() * to;
+  const double d = std::hypot(inc.x, inc.y), r = std::abs(inc.theta);
+  const double st = 0.01 + 0.05 * d, sr = 0.5 * kPi / 180 + 0.05 * r;
+  return {inc.x + st * gauss(rng), inc.y + st * gauss(rng), inc.theta + sr * gauss(rng)};
+}
+
 enum class OdometryStyle {
   kScanFields,  // odometry in the FLASER odom fields
   kOdomChain,   // as the shared corrected logs: odom fields copy the pose, ODOM restarts there
@@ -46,15 +67,10 @@ struct SyntheticLog {
   std::vector<Pose2D> odometry;  // the odometry's own trajectory (noisy increments chained)
 };
 
-// Odometry noise per step: 1 cm + 5 % of the distance, 0.5 degree + 5 % of the turn (sigma).
+// Odometry noise per step: noisy_step's.
 inline SyntheticLog make_log(OdometryStyle style, std::uint64_t seed) {
   const sim::PolygonWorld world = building();
-  sim::LaserModel laser;
-  laser.beams = 180;
-  laser.angle_min = -kPi / 2;
-  laser.angle_increment = kPi / 180;
-  laser.range_max = 30.0;
-  laser.noise_sigma = kRangeSigma;
+  const sim::LaserModel laser = synthetic_laser();
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> gauss(0.0, 1.0);
   SyntheticLog log;
@@ -65,11 +81,7 @@ inline SyntheticLog make_log(OdometryStyle style, std::uint64_t seed) {
   Pose2D odom;
   for (std::size_t k = 0; k < log.truth.size(); ++k) {
     if (k > 0) {
-      const Pose2D inc = log.truth[k - 1].inverse() * log.truth[k];
-      const double d = std::hypot(inc.x, inc.y), r = std::abs(inc.theta);
-      const double st = 0.01 + 0.05 * d, sr = 0.5 * kPi / 180 + 0.05 * r;
-      const Pose2D noisy{inc.x + st * gauss(rng), inc.y + st * gauss(rng),
-                         inc.theta + sr * gauss(rng)};
+      const Pose2D noisy = noisy_step(log.truth[k - 1], log.truth[k], gauss, rng);
       const Pose2D next = (odom * noisy).normalized();
       if (style == OdometryStyle::kOdomChain) {
         // Restart at the previous scan's corrected pose, then integrate in two messages.

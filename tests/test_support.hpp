@@ -1,13 +1,18 @@
 #pragma once
 // Helpers shared by the tests: seeds, random maps, random free-space poses in the synthetic
-// scenes and pose errors.
+// scenes, pose errors and the commands' tables.
 
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
+#include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "nlocsm/pose2d.hpp"
 #include "nlocsm/sim/scenes.hpp"
@@ -51,6 +56,50 @@ inline double translation_error(const Pose2D& a, const Pose2D& b) {
 }
 inline double rotation_error(const Pose2D& a, const Pose2D& b) {
   return std::abs(normalize_angle(a.theta - b.theta));
+}
+
+// Position errors after the rigid motion that best aligns the estimate with the truth (a small
+// heading error at the first scan otherwise shifts everything far from it).
+inline std::vector<double> aligned_errors(const std::vector<Pose2D>& est,
+                                          const std::vector<Pose2D>& truth) {
+  Eigen::Vector2d me = Eigen::Vector2d::Zero(), mt = Eigen::Vector2d::Zero();
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    me += Eigen::Vector2d(est[k].x, est[k].y);
+    mt += Eigen::Vector2d(truth[k].x, truth[k].y);
+  }
+  me /= static_cast<double>(est.size());
+  mt /= static_cast<double>(est.size());
+  double sc = 0.0, ss = 0.0;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const Eigen::Vector2d a = Eigen::Vector2d(est[k].x, est[k].y) - me;
+    const Eigen::Vector2d b = Eigen::Vector2d(truth[k].x, truth[k].y) - mt;
+    sc += a.dot(b);
+    ss += a.x() * b.y() - a.y() * b.x();
+  }
+  const double th = std::atan2(ss, sc), c = std::cos(th), sn = std::sin(th);
+  std::vector<double> e;
+  for (std::size_t k = 0; k < est.size(); ++k) {
+    const Eigen::Vector2d a = Eigen::Vector2d(est[k].x, est[k].y) - me;
+    const Eigen::Vector2d r(c * a.x() - sn * a.y() + mt.x(), sn * a.x() + c * a.y() + mt.y());
+    e.push_back((r - Eigen::Vector2d(truth[k].x, truth[k].y)).norm());
+  }
+  return e;
+}
+
+// The numbers of each line of a table the commands write (`stamp x y theta`, `index x y
+// theta`), a row a line; `skip_comments` leaves out the lines that start with '#'.
+inline std::vector<std::vector<double>> read_table(const std::filesystem::path& p,
+                                                   bool skip_comments = false) {
+  std::vector<std::vector<double>> rows;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    if (skip_comments && line.rfind('#', 0) == 0) continue;
+    std::istringstream f(line);
+    std::vector<double> row;
+    for (double v; f >> v;) row.push_back(v);
+    rows.push_back(row);
+  }
+  return rows;
 }
 
 inline std::filesystem::path shared_cases_dir() {

@@ -27,6 +27,8 @@ PointScan points_from_ranges(const LaserScanGeometry& geometry,
                              std::span<const std::optional<double>> ranges);
 /// The same with NaN (or inf) as the missing reading, as sensor_msgs/LaserScan has it.
 PointScan points_from_ranges(const LaserScanGeometry& geometry, std::span<const double> ranges);
+/// The same on float32 readings (sensor_msgs/LaserScan's), each widened to double exactly.
+PointScan points_from_ranges(const LaserScanGeometry& geometry, std::span<const float> ranges);
 
 /// What `prepare_scan` kept and dropped.
 struct ScanPreparation {

@@ -22,4 +22,8 @@ struct Pose2D {
   bool is_finite() const;
 };
 
+/// Whether x, y and the heading (the difference wrapped to (-pi, pi]) each differ by at most
+/// `tolerance` (metres and radians); false when a difference is NaN.
+bool near(const Pose2D& a, const Pose2D& b, double tolerance);
+
 }  // namespace nlocsm

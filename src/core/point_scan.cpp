@@ -8,6 +8,7 @@ namespace {
 
 double reading(const std::optional<double>& r) { return r ? *r : NAN; }
 double reading(double r) { return r; }
+double reading(float r) { return static_cast<double>(r); }
 
 template <typename Range>
 PointScan points_of(const LaserScanGeometry& g, std::span<const Range> ranges) {
@@ -35,6 +36,10 @@ PointScan points_from_ranges(const LaserScanGeometry& g,
 }
 
 PointScan points_from_ranges(const LaserScanGeometry& g, std::span<const double> ranges) {
+  return points_of(g, ranges);
+}
+
+PointScan points_from_ranges(const LaserScanGeometry& g, std::span<const float> ranges) {
   return points_of(g, ranges);
 }
 

@@ -32,4 +32,9 @@ bool Pose2D::is_finite() const {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(theta);
 }
 
+bool near(const Pose2D& a, const Pose2D& b, double tolerance) {
+  return std::abs(a.x - b.x) <= tolerance && std::abs(a.y - b.y) <= tolerance &&
+         std::abs(normalize_angle(a.theta - b.theta)) <= tolerance;
+}
+
 }  // namespace nlocsm

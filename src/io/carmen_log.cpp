@@ -301,9 +301,11 @@ double NoReturnDetector::threshold() const {
 
 namespace {
 
+// Closer than 1e-6 (m and rad): near() takes the tolerance itself, so the largest double below.
+const double kSamePose = std::nextafter(1e-6, 0.0);
+
 bool same_pose(const Pose2D& a, const Pose2D& b) {
-  return std::abs(a.x - b.x) < 1e-6 && std::abs(a.y - b.y) < 1e-6 &&
-         std::abs(normalize_angle(a.theta - b.theta)) < 1e-6;
+  return near(a, b, kSamePose);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // Compiled as C++17: ROS 1's headers do not compile as C++20.
 #include "nlocsm/rosbag/bag_file.hpp"
 #include "nlocsm/rosbag/bag_file_check.hpp"
+#include "nlocsm/rosbag/ros_conversions.hpp"
 
 #include <algorithm>
 #include <exception>
 #include <map>
 #include <stdexcept>
+#include <vector>
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -22,15 +24,12 @@ Stamp stamp_of(const ros::Time& t) {
   return {t.sec, t.nsec};
 }
 
-void fill(const sensor_msgs::LaserScan& m, LaserScanMessage& out) {
-  out.stamp = stamp_of(m.header.stamp);
-  out.frame_id = m.header.frame_id;
-  out.angle_min = m.angle_min;
-  out.angle_max = m.angle_max;
-  out.angle_increment = m.angle_increment;
-  out.range_min = m.range_min;
-  out.range_max = m.range_max;
-  out.ranges.assign(m.ranges.begin(), m.ranges.end());
+// The ranges are moved out of the message, which is read once.
+void fill(sensor_msgs::LaserScan& m, LaserScanMessage& out) {
+  std::vector<float> ranges;
+  ranges.swap(m.ranges);
+  from_ros(m, out);
+  out.ranges.swap(ranges);
 }
 
 void fill(const geometry_msgs::TransformStamped& m, TransformMessage& out) {

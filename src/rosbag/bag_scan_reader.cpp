@@ -1,7 +1,6 @@
 #include "nlocsm/rosbag/bag_scan_reader.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -41,17 +40,7 @@ std::string pose_text(const Pose2D& p) {
   return buf;
 }
 
-bool same_mount(const Pose2D& a, const Pose2D& b) {
-  return std::abs(a.x - b.x) <= kSameMount && std::abs(a.y - b.y) <= kSameMount &&
-         std::abs(normalize_angle(a.theta - b.theta)) <= kSameMount;
-}
-
 }  // namespace
-
-struct BagScanReader::FrameMount {
-  std::string reason;  // empty: usable with the run's mount
-  std::string what;    // the problem's text
-};
 
 struct BagScanReader::FrameTally {
   std::string frame;
@@ -94,7 +83,7 @@ BagScanReader::BagScanReader(const std::filesystem::path& path, const BagInputOp
       counts_.without_odometry[r] = 0;
     }
   }
-  if (options_.use_odometry && !options_.odometry_topic.empty()) {
+  if (options_.uses_odometry_topic()) {
     counts_.bad["unreadable_odometry"] = counts_.bad["odometry_other_frames"] = 0;
     for (const TransformRefusal r : kRefusals)
       counts_.bad[std::string("odometry_") + to_string(r)] = 0;
@@ -118,7 +107,7 @@ void BagScanReader::first_pass() {
   rules_.topics = file_.topics();
   rules_.scan_topic = choose_scan_topic(rules_.topics, options_.scan_topic, name_);
   rules_.scan_messages = file_.topic(rules_.scan_topic)->messages;
-  const bool odometry_topic = options_.use_odometry && !options_.odometry_topic.empty();
+  const bool odometry_topic = options_.uses_odometry_topic();
   if (odometry_topic) check_odometry_topic(rules_.topics, options_.odometry_topic, name_);
 
   std::vector<std::pair<std::string, MessageKind>> topics = {
@@ -233,7 +222,7 @@ void BagScanReader::find_mounts(const std::vector<FrameTally>& frames) {
   std::size_t first_at = 0, last_at = 0;
   for (const FrameTally& tally : frames) {
     const std::string& frame = tally.frame;
-    auto mount = std::make_shared<FrameMount>();
+    FrameMount mount;
     Pose2D pose;
     std::string source;
     if (options_.laser_pose) {
@@ -244,33 +233,33 @@ void BagScanReader::find_mounts(const std::vector<FrameTally>& frames) {
     } else {
       const Lookup l = tf_->latest(base, frame);
       if (!l.ok) {
-        mount->reason = "no_mount";
-        mount->what = "no transform " + base + " -> " + frame + " in /tf_static or /tf (" +
-                      l.error + "); --laser-pose gives the mount";
+        mount.reason = "no_mount";
+        mount.what = "no transform " + base + " -> " + frame + " in /tf_static or /tf (" + l.error +
+                     "); --laser-pose gives the mount";
       } else if (l.tilt > kMaxMountTilt) {
-        mount->reason = "tilted_mount";
-        mount->what = "laser frame " + frame + " tilted " + number(l.tilt) + " rad from " + base +
-                      "'s z axis (upside down or pitched): a 2D mount cannot hold it; " +
-                      "--laser-pose gives one";
+        mount.reason = "tilted_mount";
+        mount.what = "laser frame " + frame + " tilted " + number(l.tilt) + " rad from " + base +
+                     "'s z axis (upside down or pitched): a 2D mount cannot hold it; " +
+                     "--laser-pose gives one";
       } else {
         pose = {l.pose.x, l.pose.y, l.pose.yaw};
         source = l.stamp == Stamp{} ? kTfStatic : kTf;
       }
     }
-    if (mount->reason.empty()) {
+    if (mount.reason.empty()) {
       if (!have_mount) {
         have_mount = true;
         rules_.laser_frame = frame;
         rules_.laser_mount = pose;
         rules_.mount_source = source;
-      } else if (!same_mount(pose, rules_.laser_mount)) {
-        mount->reason = "other_mount";
-        mount->what = "laser frame " + frame + " mounted at " + pose_text(pose) + ", not at " +
-                      pose_text(rules_.laser_mount) + " as " + rules_.laser_frame +
-                      " (one laser a run)";
+      } else if (!near(pose, rules_.laser_mount, kSameMount)) {
+        mount.reason = "other_mount";
+        mount.what = "laser frame " + frame + " mounted at " + pose_text(pose) + ", not at " +
+                     pose_text(rules_.laser_mount) + " as " + rules_.laser_frame +
+                     " (one laser a run)";
       }
     }
-    if (mount->reason.empty()) {
+    if (mount.reason.empty()) {
       if (rules_.scans == 0 || tally.first_at < first_at) {
         first_at = tally.first_at;
         rules_.first_stamp = tally.first_stamp;
@@ -281,9 +270,9 @@ void BagScanReader::find_mounts(const std::vector<FrameTally>& frames) {
       }
       rules_.scans += tally.good;
     } else {
-      refusals += "; " + mount->what;
+      refusals += "; " + mount.what;
     }
-    frames_[frame] = mount;
+    frames_[frame] = std::move(mount);
   }
   if (rules_.scans == 0) {
     const std::string what = rules_.scan_messages == 0 ? "the topic has no message"
@@ -302,7 +291,7 @@ void BagScanReader::find_odometry() {
   }
   const Lookup* chain = nullptr;
   Lookup l;
-  if (options_.odometry_topic.empty()) {
+  if (!options_.uses_odometry_topic()) {
     odometry_parent_ = tf2_frame_name(options_.odom_frame);
     odometry_child_ = tf2_frame_name(options_.base_frame);
     rules_.odometry_source = std::string(kTf) + " " + odometry_parent_ + " -> " + odometry_child_;
@@ -335,7 +324,7 @@ std::optional<Pose2D> BagScanReader::odometry_at(const Stamp& stamp) {
     ++counts_.without_odometry["zero_stamp"];
     return std::nullopt;
   }
-  const TransformBuffer& buffer = options_.odometry_topic.empty() ? *tf_ : *odometry_;
+  const TransformBuffer& buffer = options_.uses_odometry_topic() ? *odometry_ : *tf_;
   const Lookup l = buffer.lookup(odometry_parent_, odometry_child_, stamp);
   if (l.ok) return Pose2D{l.pose.x, l.pose.y, l.pose.yaw};
   switch (l.failure) {
@@ -354,7 +343,7 @@ std::optional<Pose2D> BagScanReader::odometry_at(const Stamp& stamp) {
   return std::nullopt;
 }
 
-bool BagScanReader::next(slam::SlamScan& scan, const slam::RangeConfig& range) {
+const LaserScanMessage* BagScanReader::next_good() {
   while (scans_->next(message_)) {
     const std::size_t at = scan_index_++;
     const LaserScanMessage& s = message_.scan;
@@ -382,19 +371,37 @@ bool BagScanReader::next(slam::SlamScan& scan, const slam::RangeConfig& range) {
       bad("no_mount", message_.topic, at, &s.stamp, "frame " + s.frame_id + " unseen before");
       continue;
     }
-    if (!frame->second->reason.empty()) {
-      bad(frame->second->reason, message_.topic, at, &s.stamp, frame->second->what);
+    if (!frame->second.reason.empty()) {
+      bad(frame->second.reason, message_.topic, at, &s.stamp, frame->second.what);
       continue;
     }
-    scan.stamp = s.stamp.seconds();
-    scan.points = laser_scan_points(s, range, scratch_);
-    scan.odometry = odometry_at(s.stamp);
-    if (have_stamp_ && scan.stamp < last_stamp_) ++counts_.stamps_backwards;
-    have_stamp_ = true;
-    last_stamp_ = scan.stamp;
-    return true;
+    return &s;
   }
-  return false;
+  return nullptr;
+}
+
+void BagScanReader::passed(double stamp) {
+  if (have_stamp_ && stamp < last_stamp_) ++counts_.stamps_backwards;
+  have_stamp_ = true;
+  last_stamp_ = stamp;
+}
+
+bool BagScanReader::next(slam::SlamScan& scan, const slam::RangeConfig& range) {
+  const LaserScanMessage* s = next_good();
+  if (!s) return false;
+  scan.stamp = s->stamp.seconds();
+  scan.points = laser_scan_points(*s, range);
+  scan.odometry = odometry_at(s->stamp);
+  passed(scan.stamp);
+  return true;
+}
+
+bool BagScanReader::skip() {
+  const LaserScanMessage* s = next_good();
+  if (!s) return false;
+  odometry_at(s->stamp);  // counted as next() counts it
+  passed(s->stamp.seconds());
+  return true;
 }
 
 }  // namespace nlocsm::bag

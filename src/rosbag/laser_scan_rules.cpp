@@ -36,15 +36,13 @@ ScanFault check_laser_scan(const LaserScanMessage& s) {
   return ScanFault::kNone;
 }
 
-PointScan laser_scan_points(const LaserScanMessage& s, const slam::RangeConfig& range,
-                            std::vector<double>& scratch) {
+PointScan laser_scan_points(const LaserScanMessage& s, const slam::RangeConfig& range) {
   LaserScanGeometry g;
   g.angle_min = s.angle_min;
   g.angle_increment = s.angle_increment;
   g.range_min = std::max(static_cast<double>(s.range_min), range.min_range_m);
   g.range_max = std::min(static_cast<double>(s.range_max), range.max_range_m);
-  scratch.assign(s.ranges.begin(), s.ranges.end());
-  return points_from_ranges(g, std::span<const double>(scratch));
+  return points_from_ranges(g, std::span<const float>(s.ranges));
 }
 
 }  // namespace nlocsm::bag

@@ -1,5 +1,6 @@
 // Compiled as C++17: ROS 1's headers do not compile as C++20.
 #include "nlocsm/rosbag/transform_buffer.hpp"
+#include "nlocsm/rosbag/ros_conversions.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -78,17 +79,9 @@ TransformRefusal TransformBuffer::add(const TransformMessage& t, bool is_static)
   if (!is_static && !impl_->stamps[child].insert(nanoseconds(t.stamp)).second) {
     return TransformRefusal::kRepeatedStamp;
   }
-  geometry_msgs::TransformStamped m;
-  m.header.stamp = ros::Time(t.stamp.sec, t.stamp.nsec);
+  geometry_msgs::TransformStamped m = to_ros(t);
   m.header.frame_id = parent;
   m.child_frame_id = child;
-  m.transform.translation.x = t.x;
-  m.transform.translation.y = t.y;
-  m.transform.translation.z = t.z;
-  m.transform.rotation.x = t.qx;
-  m.transform.rotation.y = t.qy;
-  m.transform.rotation.z = t.qz;
-  m.transform.rotation.w = t.qw;
   impl_->core.setTransform(m, "bag", is_static);
   return TransformRefusal::kNone;
 }

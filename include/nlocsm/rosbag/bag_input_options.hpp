@@ -20,6 +20,9 @@ struct BagInputOptions {
   /// The laser's pose in the base frame; without it, from /tf_static or /tf (base frame to the
   /// scan's frame_id).
   std::optional<Pose2D> laser_pose;
+
+  /// Whether the odometry comes from odometry_topic (not /tf).
+  bool uses_odometry_topic() const { return use_odometry && !odometry_topic.empty(); }
 };
 
 }  // namespace nlocsm::bag

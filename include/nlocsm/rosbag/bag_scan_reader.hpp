@@ -78,10 +78,16 @@ class BagScanReader {
   BagScanReader(const BagScanReader&) = delete;
   BagScanReader& operator=(const BagScanReader&) = delete;
 
+  /// The bag's path and the options it is read with.
+  const std::string& path() const { return name_; }
+  const BagInputOptions& options() const { return options_; }
   const BagRules& rules() const { return rules_; }
   /// The next good scan: points within `range` (laser_scan_rules.hpp) and the odometry when
   /// asked for; false at the end. Throws std::runtime_error when the bag cannot be read further.
   bool next(slam::SlamScan& scan, const slam::RangeConfig& range);
+  /// Passes the next good scan by as next() would, without its points: the counts are the same
+  /// (bad messages, scans without odometry, stamps backwards); false at the end.
+  bool skip();
   const BagCounts& counts() const { return counts_; }
   /// The first kProblemsKept problems, "BAG: /scan message 12 at 976052857.337530: what", of
   /// both passes; problem_count() says how many there were.
@@ -89,14 +95,19 @@ class BagScanReader {
   std::size_t problem_count() const { return problem_count_; }
 
  private:
-  struct FrameMount;        // what a scan frame's mount is
+  struct FrameMount {    // what a scan frame's mount is
+    std::string reason;  // empty: usable with the run's mount
+    std::string what;    // the problem's text
+  };
   struct FrameTally;        // a scan frame's good scans in the first pass
   struct PendingTransform;  // read in the first pass, loaded at its end
   void first_pass();
   void load_transforms(const std::vector<PendingTransform>& pending);
   void find_mounts(const std::vector<FrameTally>& frames);
   void find_odometry();
+  const LaserScanMessage* next_good();  // the next good scan's message, counted; null at the end
   std::optional<Pose2D> odometry_at(const Stamp& stamp);
+  void passed(double stamp);  // a scan given or skipped at `stamp`
   void bad(const std::string& reason, const std::string& topic, std::size_t index,
            const Stamp* stamp, const std::string& what);
 
@@ -111,10 +122,9 @@ class BagScanReader {
   std::unique_ptr<TransformBuffer> odometry_;     // the Odometry topic's poses
   std::string odometry_parent_, odometry_child_;  // frames looked up for the odometry
   std::optional<Stamp> odometry_latest_;          // the odometry's latest time
-  std::map<std::string, std::shared_ptr<FrameMount>> frames_;
+  std::map<std::string, FrameMount> frames_;
   std::unique_ptr<MessageReader> scans_;  // the second pass
   BagMessage message_;
-  std::vector<double> scratch_;
   std::size_t scan_index_ = 0;
   bool have_stamp_ = false;
   double last_stamp_ = 0.0;

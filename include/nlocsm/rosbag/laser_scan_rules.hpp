@@ -32,8 +32,7 @@ const char* to_string(ScanFault f);
 double expected_readings(const LaserScanMessage& scan);
 ScanFault check_laser_scan(const LaserScanMessage& scan);
 
-/// The readings of a good scan as sensor-frame points (the rules above); `scratch` is reused.
-PointScan laser_scan_points(const LaserScanMessage& scan, const slam::RangeConfig& range,
-                            std::vector<double>& scratch);
+/// The readings of a good scan as sensor-frame points (the rules above).
+PointScan laser_scan_points(const LaserScanMessage& scan, const slam::RangeConfig& range);
 
 }  // namespace nlocsm::bag
