@@ -5,26 +5,27 @@
 #   nlocsm_ros1_node  roscpp + tf2_ros + the message and service headers: the node
 # NLOCSM_ROS1_BAG_MISSING / NLOCSM_ROS1_NODE_MISSING say what was not found.
 #
-# Two quirks of the Debian packages:
+# What the Debian packages need:
 # - ROS 1's generated message headers do not compile as C++20 (they use
 #   std::allocator<void>::rebind, removed in C++20): every file that includes a ROS header is
 #   compiled as C++17, in a target that does not link the C++20 nlocsm libraries.
 # - rosbag/bag.h includes pluginlib, which Debian ships in ROS 2's layout
 #   (include/<package>/<package>/) with its ROS 2 dependencies (class_loader, rcpputils,
 #   rcutils, ament_index_cpp); rosbag_storage.pc names none of them.
+# - The reader checks bz2 chunks itself (libbz2, which rosbag_storage decompresses them with).
 
 set(_nlocsm_ros1_bag_headers
   rosbag/bag.h tf2/buffer_core.h sensor_msgs/LaserScan.h nav_msgs/Odometry.h
-  tf2_msgs/TFMessage.h geometry_msgs/TransformStamped.h)
-set(_nlocsm_ros1_bag_libs rosbag_storage roslz4 tf2 roscpp_serialization rostime cpp_common
+  tf2_msgs/TFMessage.h geometry_msgs/TransformStamped.h bzlib.h)
+set(_nlocsm_ros1_bag_libs rosbag_storage roslz4 bz2 tf2 roscpp_serialization rostime cpp_common
                           console_bridge boost_filesystem boost_system)
 set(_nlocsm_ros1_node_headers
   ros/ros.h tf2_ros/transform_listener.h tf2_ros/transform_broadcaster.h
   tf2_ros/message_filter.h message_filters/subscriber.h nav_msgs/OccupancyGrid.h
   nav_msgs/MapMetaData.h nav_msgs/Path.h geometry_msgs/PoseWithCovarianceStamped.h
   std_srvs/Empty.h std_srvs/Trigger.h diagnostic_msgs/DiagnosticArray.h)
-set(_nlocsm_ros1_node_libs roscpp tf2_ros message_filters rosconsole xmlrpcpp roscpp_serialization
-                           rostime cpp_common boost_system boost_thread)
+set(_nlocsm_ros1_node_libs roscpp tf2_ros tf2 message_filters rosconsole xmlrpcpp
+                           roscpp_serialization rostime cpp_common boost_system boost_thread)
 # Where Debian puts the ROS 2-layout headers that rosbag/bag.h pulls in.
 set(_nlocsm_ros1_layout_dirs pluginlib class_loader rcpputils rcutils ament_index_cpp)
 

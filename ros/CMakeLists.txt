@@ -21,19 +21,18 @@ add_library(nlocsm_ros_core STATIC
   core/src/slam_session.cpp
   core/src/localizer_session.cpp)
 target_include_directories(nlocsm_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
-target_link_libraries(nlocsm_ros_core PRIVATE nlocsm_core nlocsm_slam nlocsm_localization
-                      nlocsm_io nlocsm_rosbag nlocsm_warnings)
+# Its scan type is the bag reader's plain struct: nlocsm_rosbag_messages (C++17) comes with it.
+target_link_libraries(nlocsm_ros_core PUBLIC nlocsm_rosbag_messages
+                      PRIVATE nlocsm_core nlocsm_slam nlocsm_localization nlocsm_io nlocsm_rosbag
+                              nlocsm_warnings)
 set_target_properties(nlocsm_ros_core PROPERTIES CXX_STANDARD 20)
-
-find_library(NLOCSM_ROS1_NODE_TF2 tf2 REQUIRED)  # tf2_ros's buffer is a tf2::BufferCore
 
 add_executable(nlocsm_node
   node/main.cpp
   node/node_parameters.cpp
   node/ros_messages.cpp
   node/nlocsm_node.cpp)
-target_link_libraries(nlocsm_node PRIVATE nlocsm_ros_core nlocsm_ros1_node ${NLOCSM_ROS1_NODE_TF2}
-                      nlocsm_warnings)
+target_link_libraries(nlocsm_node PRIVATE nlocsm_ros_core nlocsm_ros1_node nlocsm_warnings)
 set_target_properties(nlocsm_node PROPERTIES CXX_STANDARD 17
                       RUNTIME_OUTPUT_DIRECTORY ${NLOCSM_ROS_PACKAGE_DIR})
 
@@ -45,12 +44,11 @@ endforeach()
 add_executable(nlocsm_map_png tools/map_png.cpp)
 target_link_libraries(nlocsm_map_png PRIVATE nlocsm_io nlocsm_warnings)
 
-if(TARGET nlocsm_ros1_bag)
-  add_executable(nlocsm_bag_excerpt tools/bag_excerpt.cpp)
-  target_link_libraries(nlocsm_bag_excerpt PRIVATE nlocsm_ros1_bag nlocsm_warnings)
-  set_target_properties(nlocsm_bag_excerpt PROPERTIES CXX_STANDARD 17)
-endif()
+# (The node is built only with the bag reader: nlocsm_ros1_bag is there.)
+add_executable(nlocsm_bag_excerpt tools/bag_excerpt.cpp)
+target_link_libraries(nlocsm_bag_excerpt PRIVATE nlocsm_ros1_bag nlocsm_warnings)
+set_target_properties(nlocsm_bag_excerpt PROPERTIES CXX_STANDARD 17)
 
-if(NLOCSM_BUILD_TESTS AND TARGET nlocsm_bag_excerpt)
+if(NLOCSM_BUILD_TESTS)
   add_subdirectory(test)
 endif()

@@ -31,8 +31,8 @@ cli="$build/nlocsm"
 for f in "$node" "$excerpt_tool" "$cli"; do
   [ -x "$f" ] || { echo "eval-node: $f not built (cmake --build $build)" >&2; exit 1; }
 done
-xz_bag="$root/../shared/datasets/intel-ros1.bag.xz"
-[ -f "$xz_bag" ] || { echo "eval-node: $xz_bag absent" >&2; exit 1; }
+shared="$root/../shared"
+[ -f "$shared/datasets/intel-ros1.bag.xz" ] || { echo "eval-node: no intel-ros1.bag.xz" >&2; exit 1; }
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 
@@ -49,12 +49,17 @@ free_port() {
   python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'
 }
 
-bag="$out/intel-ros1.bag"
-[ -f "$bag" ] || { xz -dkc "$xz_bag" > "$bag.part"; mv "$bag.part" "$bag"; }
+# The tests' own preparation: the bag decompressed, its first 5 minutes as a bag of their own (and
+# 1 s more of /tf: the last scans' odometry), and nlocsm slam on that excerpt.
+data="$out/data"
+if [ "$only" != summary ]; then
+  "$root/ros/test/prepare_node_data.sh" "$shared" "$data" 300 "$cli" "$excerpt_tool" >&2
+fi
 
-# run NAME BAG RATE: the node on BAG played at RATE; results in $out/NAME.
+# run NAME BAG RATE [REFERENCE]: the node on BAG played at RATE, results in $out/NAME; REFERENCE
+# is nlocsm slam's output on BAG (run here when not given).
 run() {
-  local name=$1 input=$2 rate=$3 dir="$out/$1"
+  local name=$1 input=$2 rate=$3 reference=${4:-} dir="$out/$1"
   rm -rf "$dir"
   mkdir -p "$dir/ros"
   local port
@@ -97,17 +102,18 @@ run() {
   wait "$master" 2>/dev/null || true
   pids=()  # both reaped: their ids are no longer ours to signal
   # nlocsm slam on the same bag: the trajectory the node's should equal.
-  "$cli" slam "$input" --out "$dir/cli" -q
+  if [ -n "$reference" ]; then
+    cp -r "$reference" "$dir/cli"
+  else
+    "$cli" slam "$input" --out "$dir/cli" -q
+  fi
 }
 
-# The first 5 minutes as a bag of their own (and 1 s more of /tf: the last scans' odometry), so
-# that nlocsm slam reads the same scans.
 if [ "$only" = "" ] || [ "$only" = realtime ]; then
-  "$excerpt_tool" "$bag" "$out/first-5-min.bag" 300
-  run realtime "$out/first-5-min.bag" 1
+  run realtime "$data/excerpt.bag" 1 "$data/reference"
 fi
 if [ "$only" = "" ] || [ "$only" = fast ]; then
-  run fast "$bag" 10
+  run fast "$data/intel-ros1.bag" 10
 fi
 
 # The numbers, into summary.md.

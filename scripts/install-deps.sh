@@ -2,6 +2,8 @@
 # Installs the Debian packages nlocsm needs, only those that are missing.
 #   scripts/install-deps.sh          everything: the build, the tests, RTL, Python, ROS 1
 #   scripts/install-deps.sh --demo   only what the nlocsm executable needs (scripts/demo.sh)
+# NLOCSM_WITHOUT_ROS=1 leaves the ROS 1 packages out (a machine that cannot or should not have
+# them): the build then leaves the bag input and the node out and says so.
 set -euo pipefail
 
 # The nlocsm executable and its libraries.
@@ -26,12 +28,14 @@ packages=(
   verilator            # RTL simulation of rtl/ (its FST waveforms need zlib)
   yosys                # RTL synthesis (scripts/synth.sh) and the second RTL parser in CI
   nextpnr-ice40 fpga-icestorm  # iCE40 place and route, timing (scripts/synth-ice40.sh)
+)
+ros_packages=(
   # ROS 1 bags (nlocsm slam / localize BAG.bag): rosbag_storage and its lz4 / bz2 chunks,
   # tf2 for the odometry and laser mount, the message headers. rosbag/bag.h includes
   # pluginlib, which Debian packages in ROS 2's layout with dependencies its package omits.
   librosbag-storage-dev libtf2-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev
   libtf2-msgs-dev pluginlib-dev libclass-loader-dev librcpputils-dev librcutils-dev
-  libament-index-cpp-dev
+  libament-index-cpp-dev libbz2-dev  # bz2: the reader's chunk check decompresses bz2 chunks
   # The node (ros/) and its tests on the real middleware: roscpp, tf2_ros, the services, the
   # master, roslaunch, rosrun (rosbash), the rostopic / rosservice / rosparam / rosbag tools and
   # the Python messages they print the node's topics and call its services with.
@@ -40,6 +44,9 @@ packages=(
   python3-nav-msgs python3-geometry-msgs
   python3-roslaunch python3-rostopic python3-rosbag rosbash
 )
+if [ "${NLOCSM_WITHOUT_ROS:-0}" != 1 ]; then
+  packages+=("${ros_packages[@]}")
+fi
 if [ "${1:-}" = "--demo" ]; then
   packages=("${demo_packages[@]}")
 fi

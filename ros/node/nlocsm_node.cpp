@@ -47,6 +47,21 @@ diagnostic_msgs::KeyValue key_value(const std::string& key, const std::string& v
   return kv;
 }
 
+// A Trigger's answer: `save` returns what it wrote, or throws why it could not.
+bool answer(const char* service, std_srvs::Trigger::Response& res,
+            const std::function<std::string()>& save) {
+  try {
+    res.message = "wrote " + save();
+    res.success = true;
+    ROS_INFO("nlocsm_node: %s", res.message.c_str());
+  } catch (const std::exception& e) {
+    res.success = false;
+    res.message = e.what();
+    ROS_ERROR("nlocsm_node: ~%s: %s", service, e.what());
+  }
+  return true;
+}
+
 }  // namespace
 
 NlocsmNode::NlocsmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private_nh,
@@ -66,13 +81,15 @@ NlocsmNode::NlocsmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private
     slam_ = std::make_unique<nlocsm_node::SlamSession>(
         nlocsm_node::SlamSessionOptions{params_.config_file, params_.resume_state});
   } else {
-    localizer_ = std::make_unique<nlocsm_node::LocalizerSession>(nlocsm_node::LocalizerSessionOptions{
-        params_.config_file, params_.map_yaml, params_.map_state});
+    localizer_ =
+        std::make_unique<nlocsm_node::LocalizerSession>(nlocsm_node::LocalizerSessionOptions{
+            params_.config_file, params_.map_yaml, params_.map_state});
     if (params_.initial_pose) localizer_->set_pose(*params_.initial_pose);
   }
 
   map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>(params_.map_topic, 1, true);
-  map_metadata_pub_ = nh_.advertise<nav_msgs::MapMetaData>(params_.map_topic + "_metadata", 1, true);
+  map_metadata_pub_ =
+      nh_.advertise<nav_msgs::MapMetaData>(params_.map_topic + "_metadata", 1, true);
   pose_pub_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
   diagnostics_pub_ = nh_.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
   if (slam) {
@@ -84,8 +101,8 @@ NlocsmNode::NlocsmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private
     publish_map(localizer_->map());  // fixed: once, latched
     global_localization_srv_ = side_pnh_.advertiseService(
         "global_localization", &NlocsmNode::on_global_localization, this);
-    initial_pose_sub_ = nh_.subscribe(params_.initial_pose_topic, 10,
-                                      &NlocsmNode::on_initial_pose, this);
+    initial_pose_sub_ =
+        nh_.subscribe(params_.initial_pose_topic, 10, &NlocsmNode::on_initial_pose, this);
   }
   save_map_srv_ = side_pnh_.advertiseService("save_map", &NlocsmNode::on_save_map, this);
   diagnostics_timer_ = side_nh_.createWallTimer(ros::WallDuration(params_.diagnostics_period),
@@ -95,20 +112,22 @@ NlocsmNode::NlocsmNode(const ros::NodeHandle& nh, const ros::NodeHandle& private
   // behind the scan path's back; here each tf message is in before the next callback, and the
   // scans it makes ready are processed at once.
   tf_sub_ = nh_.subscribe<tf2_msgs::TFMessage>(
-      "/tf", 1000, [this](const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { on_tf(e, false); });
+      "/tf", 1000,
+      [this](const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { on_tf(e, false); });
   tf_static_sub_ = nh_.subscribe<tf2_msgs::TFMessage>(
       "/tf_static", 100,
       [this](const ros::MessageEvent<tf2_msgs::TFMessage const>& e) { on_tf(e, true); });
-  scan_sub_ = nh_.subscribe(params_.scan_topic, static_cast<std::uint32_t>(params_.scan_subscriber_queue),
-                            &NlocsmNode::on_scan, this, ros::TransportHints().tcpNoDelay());
+  scan_sub_ =
+      nh_.subscribe(params_.scan_topic, static_cast<std::uint32_t>(params_.scan_subscriber_queue),
+                    &NlocsmNode::on_scan, this, ros::TransportHints().tcpNoDelay());
   // Scans whose transforms never come leave the queue on time even when nothing arrives.
   expiry_timer_ = nh_.createWallTimer(ros::WallDuration(params_.transform_timeout / 2.0),
                                       [this](const ros::WallTimerEvent&) { drain(); });
 
   ROS_INFO("nlocsm_node: %s, scans on %s, odometry %s -> %s%s; map frame %s",
-           slam ? "SLAM" : "localization", scan_sub_.getTopic().c_str(),
-           params_.odom_frame.c_str(), params_.base_frame.c_str(),
-           params_.use_odometry ? "" : " (not used)", params_.map_frame.c_str());
+           slam ? "SLAM" : "localization", scan_sub_.getTopic().c_str(), params_.odom_frame.c_str(),
+           params_.base_frame.c_str(), params_.use_odometry ? "" : " (not used)",
+           params_.map_frame.c_str());
 }
 
 NlocsmNode::~NlocsmNode() = default;
@@ -125,19 +144,21 @@ void NlocsmNode::spin(const std::function<bool()>& stop) {
 
 void NlocsmNode::finish() {
   const std::size_t dropped = counts_.dropped();
-  ROS_INFO("nlocsm_node: %zu scans received, %zu processed (%zu without odometry), %zu "
-           "skipped, %zu dropped (queue full %zu, timeout %zu, transform gone %zu), %zu still "
-           "waiting",
-           counts_.received.load(), counts_.processed.load(), counts_.without_odometry.load(),
-           counts_.rejected.load(), dropped, counts_.dropped_full.load(),
-           counts_.dropped_timeout.load(), counts_.dropped_never.load(), waiting_.size());
+  ROS_INFO(
+      "nlocsm_node: %zu scans received, %zu processed (%zu without odometry), %zu "
+      "skipped, %zu dropped (queue full %zu, timeout %zu, transform gone %zu), %zu still "
+      "waiting",
+      counts_.received.load(), counts_.processed.load(), counts_.without_odometry.load(),
+      counts_.rejected.load(), dropped, counts_.dropped_full.load(), counts_.dropped_timeout.load(),
+      counts_.dropped_never.load(), waiting_.size());
   if (slam_) {
     slam_->finish();
     const nlocsm_node::SlamCounts c = slam_->counts();
-    ROS_INFO("nlocsm_node: SLAM %zu scans, %zu nodes, %zu stamps backwards; back end at most "
-             "%zu nodes / %.2f s behind, %zu nodes refused",
-             c.scans, c.nodes, c.stamps_backwards, c.max_nodes_waiting, c.max_seconds_behind,
-             c.nodes_refused);
+    ROS_INFO(
+        "nlocsm_node: SLAM %zu scans, %zu nodes, %zu stamps backwards; back end at most "
+        "%zu nodes / %.2f s behind, %zu nodes refused",
+        c.scans, c.nodes, c.stamps_backwards, c.max_nodes_waiting, c.max_seconds_behind,
+        c.nodes_refused);
     if (!params_.trajectory_file.empty()) {
       slam_->write_trajectory(params_.trajectory_file);
       ROS_INFO("nlocsm_node: wrote %s", params_.trajectory_file.c_str());
@@ -154,27 +175,25 @@ void NlocsmNode::finish() {
 void NlocsmNode::on_scan(const sensor_msgs::LaserScan::ConstPtr& msg) {
   const auto entered = SteadyClock::now();
   ++counts_.received;
-  nlocsm_node::RangeScan scan = to_range_scan(*msg);
+  nlocsm_node::RangeScan scan;
+  to_range_scan(*msg, scan);
   if (const auto problem = nlocsm_node::scan_problem(scan)) {
     reject(scan, *problem);
     return;
   }
-  if (auto full =
-          waiting_.push({std::move(scan), msg->header.stamp, entered}, wall_seconds(entered))) {
+  if (auto full = waiting_.push({std::move(scan), entered}, wall_seconds(entered))) {
     drop(*full, nlocsm_node::DropReason::kQueueFull);
   }
   drain();
 }
 
-void NlocsmNode::on_tf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event,
-                       bool is_static) {
+void NlocsmNode::on_tf(const ros::MessageEvent<tf2_msgs::TFMessage const>& event, bool is_static) {
   const std::string& authority = event.getPublisherName();
   if (authority == ros::this_node::getName()) return;  // our own map -> odom
   // A clock that went back (a bag played again) leaves the buffer's data in the future.
   const double now = ros::Time::now().toSec();
   if (now + 1.0 < last_now_) {
-    ROS_WARN("nlocsm_node: the clock went back %.1f s: the tf buffer is cleared",
-             last_now_ - now);
+    ROS_WARN("nlocsm_node: the clock went back %.1f s: the tf buffer is cleared", last_now_ - now);
     tf_buffer_.clear();
   }
   last_now_ = now;
@@ -203,6 +222,7 @@ void NlocsmNode::on_initial_pose(const geometry_msgs::PoseWithCovarianceStamped:
   {
     std::lock_guard lock(status_mutex_);
     state_ = "pose set";
+    has_pose_ = false;
   }
   // Shown at once, as AMCL does; the next scan's match follows.
   geometry_msgs::PoseWithCovarianceStamped out = *msg;
@@ -221,8 +241,11 @@ void NlocsmNode::drain() {
 std::optional<Pose> NlocsmNode::mount_of(const std::string& frame) const {
   if (frame == params_.base_frame) return Pose{};
   // A mount is static: the latest transform.
-  if (!tf_buffer_.canTransform(params_.base_frame, frame, ros::Time(0))) return std::nullopt;
-  return to_pose(tf_buffer_.lookupTransform(params_.base_frame, frame, ros::Time(0)).transform);
+  try {
+    return to_pose(tf_buffer_.lookupTransform(params_.base_frame, frame, ros::Time(0)).transform);
+  } catch (const tf2::TransformException&) {
+    return std::nullopt;
+  }
 }
 
 Readiness NlocsmNode::readiness(const PendingScan& p) const {
@@ -233,7 +256,7 @@ Readiness NlocsmNode::readiness(const PendingScan& p) const {
   }
   if (!params_.use_odometry) return Readiness::kReady;
   std::string error;
-  if (tf_buffer_.canTransform(params_.odom_frame, params_.base_frame, p.stamp, &error)) {
+  if (tf_buffer_.canTransform(params_.odom_frame, params_.base_frame, p.stamp(), &error)) {
     return Readiness::kReady;
   }
   // tf2's words for a stamp older than its buffer ("Lookup would require extrapolation
@@ -249,9 +272,10 @@ bool NlocsmNode::start_session(const nlocsm_node::RangeScan& scan) {
       if (const auto saved = slam_->resumed_laser_mount()) {
         if (std::hypot(saved->x - mount->x, saved->y - mount->y) > 1e-3 ||
             std::abs(std::remainder(saved->yaw - mount->yaw, 2.0 * M_PI)) > 1e-3) {
-          ROS_WARN("nlocsm_node: the resumed session's laser mount (%.3f, %.3f, %.3f) differs "
-                   "from tf's (%.3f, %.3f, %.3f): the session keeps its own",
-                   saved->x, saved->y, saved->yaw, mount->x, mount->y, mount->yaw);
+          ROS_WARN(
+              "nlocsm_node: the resumed session's laser mount (%.3f, %.3f, %.3f) differs "
+              "from tf's (%.3f, %.3f, %.3f): the session keeps its own",
+              saved->x, saved->y, saved->yaw, mount->x, mount->y, mount->yaw);
         }
       }
       slam_->start(*mount);
@@ -281,7 +305,7 @@ void NlocsmNode::expire(PendingScan p, nlocsm_node::DropReason reason) {
   const std::size_t n = ++counts_.without_odometry;
   if (n <= kLoggedOneByOne) {
     ROS_WARN("nlocsm_node: scan at %.6f processed without odometry: %s (%s -> %s); %zu so far",
-             p.scan.stamp, nlocsm_node::to_string(reason), params_.odom_frame.c_str(),
+             p.scan.stamp.seconds(), nlocsm_node::to_string(reason), params_.odom_frame.c_str(),
              params_.base_frame.c_str(), n);
   } else {
     ROS_WARN_THROTTLE(5.0, "nlocsm_node: %zu scans processed without odometry so far", n);
@@ -301,7 +325,7 @@ void NlocsmNode::process(PendingScan p, bool with_odometry) {
   if (params_.use_odometry && with_odometry) {
     try {
       odometry = to_pose(
-          tf_buffer_.lookupTransform(params_.odom_frame, params_.base_frame, p.stamp).transform);
+          tf_buffer_.lookupTransform(params_.odom_frame, params_.base_frame, p.stamp()).transform);
     } catch (const tf2::TransformException& e) {
       expire(std::move(p), nlocsm_node::DropReason::kNever);  // the buffer was cleared since
       return;
@@ -313,21 +337,17 @@ void NlocsmNode::process(PendingScan p, bool with_odometry) {
   }
 
   nlocsm_node::ScanTiming timing;
-  timing.stamp = scan.stamp;
+  timing.stamp = scan.stamp.seconds();
   nlocsm_node::Pose pose;
   nlocsm_node::Covariance covariance{};
   bool has_pose = true;
   std::string state;
+  // map -> odom, or map -> base without odometry: what this scan gives of it.
+  std::optional<Pose> transform;
   try {
     if (slam_) {
       const nlocsm_node::SlamResult r = slam_->add_scan(scan, odometry);
-      if (params_.publish_tf) {
-        if (params_.use_odometry && r.map_to_odom) {
-          publish_transform(*r.map_to_odom, params_.odom_frame, p.stamp);
-        } else if (!params_.use_odometry) {
-          publish_transform(r.pose, params_.base_frame, p.stamp);
-        }
-      }
+      transform = params_.use_odometry ? r.map_to_odom : std::optional<Pose>(r.pose);
       timing.index = r.index;
       timing.lag = r.lag;
       timing.node = r.node;
@@ -343,11 +363,7 @@ void NlocsmNode::process(PendingScan p, bool with_odometry) {
         last_map_to_odom_ = params_.use_odometry ? r.map_to_odom : std::optional<Pose>(r.pose);
       }
       // The last held pose's transform again: tf users keep a map frame while it is lost.
-      if (params_.publish_tf && last_map_to_odom_) {
-        publish_transform(*last_map_to_odom_,
-                          params_.use_odometry ? params_.odom_frame : params_.base_frame,
-                          p.stamp);
-      }
+      transform = last_map_to_odom_;
       timing.index = r.index;
       timing.match_us = static_cast<float>(r.time_us);
       pose = r.pose;
@@ -358,23 +374,29 @@ void NlocsmNode::process(PendingScan p, bool with_odometry) {
     reject(scan, e.what());
     return;
   }
+  if (params_.publish_tf && transform) {
+    publish_transform(*transform, params_.use_odometry ? params_.odom_frame : params_.base_frame,
+                      p.stamp());
+  }
   const auto published = SteadyClock::now();
-  if (has_pose) publish_pose(pose, covariance, p.stamp);
+  if (has_pose) publish_pose(pose, covariance, p.stamp());
   ++counts_.processed;
   timing.wait_us = static_cast<float>(microseconds(ready - p.entered));
   timing.process_us = static_cast<float>(microseconds(published - ready));
   timing_.add(timing);
   std::string previous;
+  bool had_pose = false;
   {
     std::lock_guard lock(status_mutex_);
     previous = state_;
+    had_pose = has_pose_;
     state_ = state;
+    has_pose_ = has_pose;
     lag_ = timing.lag;
     recent_latency_us_.push_back(timing.wait_us + timing.process_us);
   }
   // Between tracking and uncertain a corridor flips often: only a pose gained or lost is news.
-  const auto holds = [](const std::string& s) { return s == "tracking" || s == "uncertain"; };
-  if (localizer_ && previous != state && !(holds(previous) && holds(state))) {
+  if (localizer_ && previous != state && !(had_pose && has_pose)) {
     ROS_INFO("nlocsm_node: %s at scan %zu (%.3f, %.3f, %.3f)", state.c_str(), timing.index, pose.x,
              pose.y, pose.yaw);
   }
@@ -414,13 +436,13 @@ void NlocsmNode::drop(const PendingScan& p, nlocsm_node::DropReason reason) {
       break;
   }
   n = counts_.dropped();
-  const std::string needs = params_.use_odometry
-                                ? params_.odom_frame + " -> " + params_.base_frame + " -> " +
-                                      p.scan.frame_id
-                                : params_.base_frame + " -> " + p.scan.frame_id;
+  const std::string needs = params_.use_odometry ? params_.odom_frame + " -> " +
+                                                       params_.base_frame + " -> " + p.scan.frame_id
+                                                 : params_.base_frame + " -> " + p.scan.frame_id;
   if (n <= kLoggedOneByOne) {
     ROS_WARN("nlocsm_node: scan at %.6f dropped: %s (%s, waited up to %.2f s); %zu dropped so far",
-             p.scan.stamp, nlocsm_node::to_string(reason), needs.c_str(), waiting_.timeout_s(), n);
+             p.scan.stamp.seconds(), nlocsm_node::to_string(reason), needs.c_str(),
+             waiting_.timeout_s(), n);
   } else {
     ROS_WARN_THROTTLE(5.0, "nlocsm_node: %zu scans dropped so far (the last: %s)", n,
                       nlocsm_node::to_string(reason));
@@ -431,7 +453,7 @@ void NlocsmNode::reject(const nlocsm_node::RangeScan& scan, const std::string& w
   const std::size_t n = ++counts_.rejected;
   if (n <= kLoggedOneByOne) {
     ROS_WARN("nlocsm_node: scan at %.6f (frame '%s', %zu readings) skipped: %s; %zu skipped so far",
-             scan.stamp, scan.frame_id.c_str(), scan.ranges.size(), why.c_str(), n);
+             scan.stamp.seconds(), scan.frame_id.c_str(), scan.ranges.size(), why.c_str(), n);
   } else {
     ROS_WARN_THROTTLE(5.0, "nlocsm_node: %zu bad scans skipped so far (the last: %s)", n,
                       why.c_str());
@@ -444,8 +466,8 @@ void NlocsmNode::on_map_timer(const ros::WallTimerEvent&) {
   const std::size_t processed = counts_.processed;
   if (processed == published_map_at_ || !slam_->started()) return;
   published_map_at_ = processed;
-  const nlocsm_node::OccupancyGrid grid = slam_->map();
-  if (!grid.empty()) publish_map(grid);
+  nlocsm_node::OccupancyGrid grid = slam_->map();
+  if (!grid.empty()) publish_map(std::move(grid));
   const std::vector<nlocsm_node::StampedPose> poses = slam_->trajectory();
   nav_msgs::Path path;
   path.header.stamp = poses.empty() ? ros::Time::now() : ros::Time(poses.back().stamp);
@@ -459,9 +481,9 @@ void NlocsmNode::on_map_timer(const ros::WallTimerEvent&) {
   trajectory_pub_.publish(path);
 }
 
-void NlocsmNode::publish_map(const nlocsm_node::OccupancyGrid& grid) {
+void NlocsmNode::publish_map(nlocsm_node::OccupancyGrid grid) {
   nav_msgs::OccupancyGrid msg;
-  to_occupancy_msg(grid, ros::Time::now(), params_.map_frame, msg);
+  to_occupancy_msg(std::move(grid), ros::Time::now(), params_.map_frame, msg);
   map_metadata_pub_.publish(msg.info);
   map_pub_.publish(msg);
 }
@@ -497,21 +519,22 @@ void NlocsmNode::on_diagnostics_timer(const ros::WallTimerEvent&) {
     std::snprintf(b, sizeof b, "%.6g", v);
     return std::string(b);
   };
-  s.values = {key_value("mode", slam_ ? "slam" : "localization"),
-              key_value("state", state),
-              key_value("scans_received", std::to_string(counts_.received.load())),
-              key_value("scans_processed", std::to_string(counts_.processed.load())),
-              key_value("scans_waiting_for_transforms", std::to_string(waiting_count_.load())),
-              key_value("scans_dropped", std::to_string(dropped)),
-              key_value("dropped_queue_full", std::to_string(counts_.dropped_full.load())),
-              key_value("dropped_transform_timeout", std::to_string(counts_.dropped_timeout.load())),
-              key_value("dropped_transform_gone", std::to_string(counts_.dropped_never.load())),
-              key_value("scans_skipped_bad", std::to_string(rejected)),
-              key_value("scans_without_odometry", std::to_string(without_odometry)),
-              key_value("back_end_nodes_waiting", std::to_string(lag.nodes_waiting)),
-              key_value("back_end_seconds_behind", num(lag.seconds_behind)),
-              key_value("latency_p50_ms", num(percentile(latency, 0.5) / 1000.0)),
-              key_value("latency_p99_ms", num(percentile(latency, 0.99) / 1000.0))};
+  s.values = {
+      key_value("mode", slam_ ? "slam" : "localization"),
+      key_value("state", state),
+      key_value("scans_received", std::to_string(counts_.received.load())),
+      key_value("scans_processed", std::to_string(counts_.processed.load())),
+      key_value("scans_waiting_for_transforms", std::to_string(waiting_count_.load())),
+      key_value("scans_dropped", std::to_string(dropped)),
+      key_value("dropped_queue_full", std::to_string(counts_.dropped_full.load())),
+      key_value("dropped_transform_timeout", std::to_string(counts_.dropped_timeout.load())),
+      key_value("dropped_transform_gone", std::to_string(counts_.dropped_never.load())),
+      key_value("scans_skipped_bad", std::to_string(rejected)),
+      key_value("scans_without_odometry", std::to_string(without_odometry)),
+      key_value("back_end_nodes_waiting", std::to_string(lag.nodes_waiting)),
+      key_value("back_end_seconds_behind", num(lag.seconds_behind)),
+      key_value("latency_p50_ms", num(percentile(latency, 0.5) / 1000.0)),
+      key_value("latency_p99_ms", num(percentile(latency, 0.99) / 1000.0))};
   diagnostic_msgs::DiagnosticArray msg;
   msg.header.stamp = ros::Time::now();
   msg.status.push_back(s);
@@ -519,40 +542,26 @@ void NlocsmNode::on_diagnostics_timer(const ros::WallTimerEvent&) {
 }
 
 bool NlocsmNode::on_save_map(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-  std::string prefix = params_.map_file_prefix;
-  pnh_.getParam("map_file_prefix", prefix);  // at call time: set it before calling
-  const std::string yaml = prefix + ".yaml";
-  try {
+  return answer("save_map", res, [this] {
+    std::string prefix = params_.map_file_prefix;
+    pnh_.getParam("map_file_prefix", prefix);  // at call time: set it before calling
+    const std::string yaml = prefix + ".yaml";
     if (slam_) {
       slam_->save_map(yaml);
     } else {
       localizer_->save_map(yaml);
     }
-    res.success = true;
-    res.message = "wrote " + yaml + " and " + prefix + ".pgm";
-    ROS_INFO("nlocsm_node: %s", res.message.c_str());
-  } catch (const std::exception& e) {
-    res.success = false;
-    res.message = e.what();
-    ROS_ERROR("nlocsm_node: ~save_map: %s", e.what());
-  }
-  return true;
+    return yaml + " and " + prefix + ".pgm";
+  });
 }
 
 bool NlocsmNode::on_save_state(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
-  std::string path = params_.state_file;
-  pnh_.getParam("state_file", path);
-  try {
+  return answer("save_state", res, [this] {
+    std::string path = params_.state_file;
+    pnh_.getParam("state_file", path);
     slam_->save_state(path);
-    res.success = true;
-    res.message = "wrote " + path;
-    ROS_INFO("nlocsm_node: %s", res.message.c_str());
-  } catch (const std::exception& e) {
-    res.success = false;
-    res.message = e.what();
-    ROS_ERROR("nlocsm_node: ~save_state: %s", e.what());
-  }
-  return true;
+    return path;
+  });
 }
 
 bool NlocsmNode::on_global_localization(std_srvs::Empty::Request&, std_srvs::Empty::Response&) {

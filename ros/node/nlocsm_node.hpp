@@ -26,11 +26,12 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 
-#include "node_parameters.hpp"
 #include "nlocsm_node/localizer_session.hpp"
 #include "nlocsm_node/scan_timing_log.hpp"
 #include "nlocsm_node/slam_session.hpp"
 #include "nlocsm_node/transform_wait_queue.hpp"
+#include "node_parameters.hpp"
+#include "ros_messages.hpp"
 
 namespace nlocsm_ros1 {
 
@@ -50,10 +51,8 @@ class NlocsmNode {
   using SteadyClock = std::chrono::steady_clock;
   struct PendingScan {
     nlocsm_node::RangeScan scan;
-    /// The header's stamp as it came: tf is looked up at it (scan.stamp in seconds is a double,
-    /// some 100 ns off at today's epoch, which moves tf's interpolation).
-    ros::Time stamp;
     SteadyClock::time_point entered;  ///< the callback's entry
+    ros::Time stamp() const { return to_ros_time(scan.stamp); }
   };
   /// The counters /diagnostics and the shutdown summary report.
   struct Counters {
@@ -84,7 +83,7 @@ class NlocsmNode {
 
   // The map, diagnostics and services (their own queue).
   void on_map_timer(const ros::WallTimerEvent&);
-  void publish_map(const nlocsm_node::OccupancyGrid& grid);
+  void publish_map(nlocsm_node::OccupancyGrid grid);
   void on_diagnostics_timer(const ros::WallTimerEvent&);
   bool on_save_map(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool on_save_state(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
@@ -100,7 +99,7 @@ class NlocsmNode {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   nlocsm_node::TransformWaitQueue<PendingScan> waiting_;  ///< the scan path's only
-  std::atomic<std::size_t> waiting_count_{0};  ///< its size, for /diagnostics' thread
+  std::atomic<std::size_t> waiting_count_{0};             ///< its size, for /diagnostics' thread
   std::optional<std::string> laser_frame_;  ///< the first processed scan's; the mount is its
   std::optional<nlocsm_node::Pose> last_map_to_odom_;  ///< localization: of the last held pose
   double last_now_ = 0.0;
@@ -109,8 +108,9 @@ class NlocsmNode {
   Counters counts_;
   mutable std::mutex status_mutex_;  // what the side queue reads of the scan path
   std::string state_ = "waiting for the first scan";
+  bool has_pose_ = false;  ///< localization: state_ holds a pose (tracking or uncertain)
   nlocsm_node::BackEndLag lag_;
-  std::vector<float> recent_latency_us_;  ///< since the last diagnostics
+  std::vector<float> recent_latency_us_;                         ///< since the last diagnostics
   std::size_t published_map_at_ = static_cast<std::size_t>(-1);  ///< processed count then
 
   ros::Subscriber scan_sub_, tf_sub_, tf_static_sub_, initial_pose_sub_;

@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "nlocsm/rosbag/transform_buffer.hpp"
+
 namespace nlocsm_ros1 {
 namespace {
 
@@ -55,7 +57,7 @@ NodeParameters read_parameters(const ros::NodeHandle& nh) {
   nh.param<std::string>("odom_frame", p.odom_frame, p.odom_frame);
   nh.param<std::string>("base_frame", p.base_frame, p.base_frame);
   for (auto* f : {&p.map_frame, &p.odom_frame, &p.base_frame}) {
-    if (!f->empty() && (*f)[0] == '/') f->erase(0, 1);  // tf2's names have no leading '/'
+    *f = nlocsm::bag::tf2_frame_name(*f);  // tf2 refuses a leading '/'
     if (f->empty()) fail("map_frame", "the frames may not be empty");
   }
   nh.param("use_odometry", p.use_odometry, p.use_odometry);

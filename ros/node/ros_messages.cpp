@@ -1,24 +1,26 @@
 #include "ros_messages.hpp"
 
+#include <utility>
+
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2/utils.h>
 
+#include "nlocsm/rosbag/ros_conversions.hpp"
+#include "nlocsm/rosbag/transform_buffer.hpp"
+
 namespace nlocsm_ros1 {
 
-nlocsm_node::RangeScan to_range_scan(const sensor_msgs::LaserScan& msg) {
-  nlocsm_node::RangeScan s;
-  s.stamp = msg.header.stamp.toSec();
-  // tf2 refuses frame names with a leading '/' (old bags write "/base_laser"); it drops it.
-  s.frame_id = !msg.header.frame_id.empty() && msg.header.frame_id[0] == '/'
-                   ? msg.header.frame_id.substr(1)
-                   : msg.header.frame_id;
-  s.angle_min = msg.angle_min;
-  s.angle_max = msg.angle_max;
-  s.angle_increment = msg.angle_increment;
-  s.range_min = msg.range_min;
-  s.range_max = msg.range_max;
-  s.ranges = msg.ranges;
-  return s;
+void to_range_scan(const sensor_msgs::LaserScan& msg, nlocsm_node::RangeScan& out) {
+  nlocsm::bag::from_ros(msg, out);
+  // tf2 refuses frame names with a leading '/' (old bags write "/base_laser"), as the reader does.
+  out.frame_id = nlocsm::bag::tf2_frame_name(out.frame_id);
+}
+
+ros::Time to_ros_time(const nlocsm::bag::Stamp& s) {
+  ros::Time t;  // the fields as they came: not normalised, not through a double
+  t.sec = s.sec;
+  t.nsec = s.nsec;
+  return t;
 }
 
 nlocsm_node::Pose to_pose(const geometry_msgs::Transform& t) {
@@ -64,7 +66,7 @@ boost::array<double, 36> to_covariance6(const nlocsm_node::Covariance& c) {
   return out;
 }
 
-void to_occupancy_msg(const nlocsm_node::OccupancyGrid& grid, const ros::Time& stamp,
+void to_occupancy_msg(nlocsm_node::OccupancyGrid grid, const ros::Time& stamp,
                       const std::string& frame, nav_msgs::OccupancyGrid& out) {
   out.header.stamp = stamp;
   out.header.frame_id = frame;
@@ -73,7 +75,7 @@ void to_occupancy_msg(const nlocsm_node::OccupancyGrid& grid, const ros::Time& s
   out.info.width = static_cast<std::uint32_t>(grid.width);
   out.info.height = static_cast<std::uint32_t>(grid.height);
   out.info.origin = to_pose_msg({grid.origin_x, grid.origin_y, 0.0});
-  out.data = grid.cells;
+  out.data = std::move(grid.cells);
 }
 
 }  // namespace nlocsm_ros1

@@ -14,7 +14,11 @@
 
 namespace nlocsm_ros1 {
 
-nlocsm_node::RangeScan to_range_scan(const sensor_msgs::LaserScan& msg);
+/// The scan as the bag reader reads one (nlocsm::bag::from_ros), its frame as tf2 names it.
+void to_range_scan(const sensor_msgs::LaserScan& msg, nlocsm_node::RangeScan& out);
+/// The header stamp a RangeScan kept, as the ros::Time it came as: tf is looked up at it (in
+/// double seconds it is some 100 ns off at today's epoch, which moves tf's interpolation).
+ros::Time to_ros_time(const nlocsm::bag::Stamp& stamp);
 
 /// x, y and the yaw of a transform (tf2::getYaw: the part of the rotation about z).
 nlocsm_node::Pose to_pose(const geometry_msgs::Transform& t);
@@ -26,8 +30,8 @@ geometry_msgs::Pose to_pose_msg(const nlocsm_node::Pose& p);
 /// pitch 0, as AMCL leaves them.
 boost::array<double, 36> to_covariance6(const nlocsm_node::Covariance& c);
 
-/// The grid and its metadata; `stamp` and `frame` into both.
-void to_occupancy_msg(const nlocsm_node::OccupancyGrid& grid, const ros::Time& stamp,
+/// The grid (its cells moved) and its metadata; `stamp` and `frame` into both.
+void to_occupancy_msg(nlocsm_node::OccupancyGrid grid, const ros::Time& stamp,
                       const std::string& frame, nav_msgs::OccupancyGrid& out);
 
 }  // namespace nlocsm_ros1

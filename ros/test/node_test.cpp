@@ -256,9 +256,12 @@ TEST_F(NodeSlam, LatchedMapArrives) {
   ASSERT_EQ(map->data.size(), static_cast<std::size_t>(map->info.width) * map->info.height);
   std::size_t unknown = 0, free = 0, occupied = 0;
   for (const std::int8_t c : map->data) {
-    if (c < 0) ++unknown;
-    else if (c < 20) ++free;
-    else if (c > 65) ++occupied;
+    if (c < 0)
+      ++unknown;
+    else if (c < 20)
+      ++free;
+    else if (c > 65)
+      ++occupied;
   }
   // Three minutes of a building: rooms and corridors (tens of m^2 free), walls around them.
   EXPECT_GT(free, 20000u);
@@ -316,7 +319,9 @@ TEST_F(NodeSlam, BadMessagesAreSkipped) {
   EXPECT_EQ(observer_->value("scans_processed"), static_cast<double>(scans_));
   EXPECT_EQ(observer_->value("scans_dropped"), 0.0);
   const std::string log = read_text(node_->log());
-  EXPECT_TRUE(contains(log, "90 readings where the angles give 180.0")) << log;
+  // The count, and the count its angles give (179.999998: float32 fields).
+  EXPECT_TRUE(contains(log, "skipped: 90 readings where angle_min -1.57079637")) << log;
+  EXPECT_TRUE(contains(log, "and angle_increment 0.0174532924 give 179.999998;")) << log;
   EXPECT_TRUE(contains(log, "skipped: angle_increment is 0")) << log;
   EXPECT_TRUE(contains(log, "frame 'nowhere' is not the laser's")) << log;
   std::string message;
@@ -401,10 +406,10 @@ class NodeLocalization : public testing::Test {
   }
   // Plays the excerpt from `from` seconds for `seconds` at 4x; once the node has every scan.
   static void play(double from, double seconds) {
-    ChildProcess player({"rosbag", "play", "-q", "--clock", "--wait-for-subscribers", "-r", "4",
-                         "-s", std::to_string(from), "-u", std::to_string(seconds), kExcerpt,
-                         "--topics", "/scan", "/tf"},
-                        g_out + "/player.log");
+    ChildProcess player(
+        {"rosbag", "play", "-q", "--clock", "--wait-for-subscribers", "-r", "4", "-s",
+         std::to_string(from), "-u", std::to_string(seconds), kExcerpt, "--topics", "/scan", "/tf"},
+        g_out + "/player.log");
     ASSERT_EQ(player.wait(kGuard), 0) << read_text(player.log());
     ASSERT_TRUE(settle(*observer_)) << read_text(launch_->log());
   }
@@ -441,7 +446,9 @@ TEST_F(NodeLocalization, BadMessagesAreSkipped) {
   EXPECT_EQ(observer_->value("scans_skipped_bad"), 2.0);
   EXPECT_EQ(observer_->value("dropped_transform_timeout"), 1.0);
   const std::string log = read_text(launch_->log());
-  EXPECT_TRUE(contains(log, "90 readings where the angles give 180.0")) << log;
+  // The count, and the count its angles give (179.999998: float32 fields).
+  EXPECT_TRUE(contains(log, "skipped: 90 readings where angle_min -1.57079637")) << log;
+  EXPECT_TRUE(contains(log, "and angle_increment 0.0174532924 give 179.999998;")) << log;
   EXPECT_TRUE(contains(log, "skipped: angle_increment is 0")) << log;
   EXPECT_TRUE(contains(log, "dropped: no transform within the timeout")) << log;
 }

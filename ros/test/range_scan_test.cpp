@@ -13,7 +13,7 @@ namespace {
 // The intel bag's geometry: 180 readings, -90 to +89 degrees.
 RangeScan intel_scan() {
   RangeScan s;
-  s.stamp = 976052857.33753;
+  s.stamp = {976052857u, 337530000u};
   s.frame_id = "base_link";
   s.angle_min = -1.5707963705062866f;
   s.angle_max = 1.5533430576324463f;
@@ -24,7 +24,9 @@ RangeScan intel_scan() {
   return s;
 }
 
-TEST(ScanProblem, AGoodScanHasNone) { EXPECT_FALSE(scan_problem(intel_scan())); }
+TEST(ScanProblem, AGoodScanHasNone) {
+  EXPECT_FALSE(scan_problem(intel_scan()));
+}
 
 TEST(ScanProblem, OneReadingEitherWayIsAccepted) {
   RangeScan s = intel_scan();
@@ -51,7 +53,7 @@ TEST(ScanProblem, AClockwiseScanIsGood) {
 TEST(ScanProblem, BadFieldsAreNamed) {
   RangeScan s = intel_scan();
   s.angle_increment = 0.0f;
-  EXPECT_EQ(*scan_problem(s), "angle_increment is 0");
+  EXPECT_EQ(scan_problem(s)->rfind("angle_increment is 0: ", 0), 0u) << *scan_problem(s);
   s = intel_scan();
   s.angle_max = std::numeric_limits<float>::quiet_NaN();
   EXPECT_TRUE(scan_problem(s));
@@ -62,7 +64,7 @@ TEST(ScanProblem, BadFieldsAreNamed) {
   s.frame_id.clear();
   EXPECT_TRUE(scan_problem(s));
   s = intel_scan();
-  s.stamp = 0.0;  // tf would read it as "the latest"
+  s.stamp = {};  // tf would read it as "the latest"
   EXPECT_TRUE(scan_problem(s));
   s = intel_scan();
   s.ranges.assign(kMaxReadings + 1, 1.0f);

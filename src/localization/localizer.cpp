@@ -132,8 +132,7 @@ Localizer::Localizer(ProbabilityGrid map, const LocalizerConfig& config, const P
 }
 
 void Localizer::set_pose(const Pose2D& pose) {
-  // (Poses near the largest double overflow the first motion composed from them.)
-  if (!pose.is_finite() || std::abs(pose.x) > 1e6 || std::abs(pose.y) > 1e6) {
+  if (!usable_pose(pose)) {
     throw std::invalid_argument("localizer: set_pose needs a finite pose within 1e6 m");
   }
   confirmed_ = true;
@@ -249,6 +248,10 @@ std::vector<Localizer::Hypothesis> Localizer::global_candidates() {
   return out;
 }
 
+bool usable_pose(const Pose2D& p) {
+  return p.is_finite() && std::abs(p.x) <= 1e6 && std::abs(p.y) <= 1e6;
+}
+
 bool is_loose_fit(const Eigen::Matrix3d& cov, const TrackingConfig& t) {
   const double half_trace = 0.5 * (cov(0, 0) + cov(1, 1));
   const double half_gap = 0.5 * (cov(0, 0) - cov(1, 1));
@@ -283,11 +286,8 @@ LocalizerUpdate Localizer::add_scan(const LocalizerScan& scan) {
   }
   // The odometry's increment since the last scan that had it.
   std::optional<Pose2D> increment;
-  // (An odometry pose beyond 1e6 m would overflow the map-to-odom correction: refused too.)
-  const bool odometry_finite = scan.odometry && scan.odometry->is_finite() &&
-                               std::abs(scan.odometry->x) <= 1e6 &&
-                               std::abs(scan.odometry->y) <= 1e6;
-  if (odometry_finite) {
+  const bool odometry_usable = scan.odometry && usable_pose(*scan.odometry);
+  if (odometry_usable) {
     if (last_odometry_) increment = (last_odometry_->inverse() * *scan.odometry).normalized();
     last_odometry_ = *scan.odometry;
   } else if (scan.odometry) {
@@ -329,7 +329,7 @@ LocalizerUpdate Localizer::add_scan(const LocalizerScan& scan) {
   // hypotheses or to a fix.
   last_motion_ =
       was_confirmed && confirmed_ ? (before.inverse() * pose_).normalized() : pred.increment;
-  if (odometry_finite) u.map_to_odom = (pose_ * scan.odometry->inverse()).normalized();
+  if (odometry_usable) u.map_to_odom = (pose_ * scan.odometry->inverse()).normalized();
   u.pose = pose_;
   ++stats_.states[static_cast<int>(u.state)];
   u.time_us = elapsed_us(t0);

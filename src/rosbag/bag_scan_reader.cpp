@@ -18,9 +18,9 @@ constexpr const char* kTfStatic = "/tf_static";
 constexpr double kSameMount = 1e-6;  // m and rad
 
 constexpr TransformRefusal kRefusals[] = {
-    TransformRefusal::kNoFrame, TransformRefusal::kSelf, TransformRefusal::kNotFinite,
-    TransformRefusal::kBadQuaternion, TransformRefusal::kRepeatedStamp,
-    TransformRefusal::kBadStamp};
+    TransformRefusal::kNoFrame,       TransformRefusal::kSelf,
+    TransformRefusal::kNotFinite,     TransformRefusal::kBadQuaternion,
+    TransformRefusal::kRepeatedStamp, TransformRefusal::kBadStamp};
 
 std::string stamp_text(const Stamp& s) {
   char buf[40];
@@ -351,19 +351,8 @@ const LaserScanMessage* BagScanReader::next_good() {
       bad("unreadable_scan", message_.topic, at, nullptr, message_.error);
       continue;
     }
-    const ScanFault fault = check_laser_scan(s);
-    if (fault == ScanFault::kWrongLength) {
-      bad(to_string(fault), message_.topic, at, &s.stamp,
-          std::to_string(s.ranges.size()) + " readings where angle_min " + number(s.angle_min) +
-              ", angle_max " + number(s.angle_max) + " and angle_increment " +
-              number(s.angle_increment) + " give " + number(expected_readings(s)));
-      continue;
-    }
-    if (fault != ScanFault::kNone) {
-      bad(to_string(fault), message_.topic, at, &s.stamp,
-          "geometry not usable: angle_min " + number(s.angle_min) + ", angle_max " +
-              number(s.angle_max) + ", angle_increment " + number(s.angle_increment) +
-              ", range_min " + number(s.range_min) + ", range_max " + number(s.range_max));
+    if (const ScanFault fault = check_laser_scan(s); fault != ScanFault::kNone) {
+      bad(to_string(fault), message_.topic, at, &s.stamp, describe_fault(s));
       continue;
     }
     const auto frame = frames_.find(s.frame_id);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <span>
 
 namespace nlocsm::bag {
@@ -34,6 +35,34 @@ ScanFault check_laser_scan(const LaserScanMessage& s) {
     return ScanFault::kWrongLength;
   }
   return ScanFault::kNone;
+}
+
+std::string describe_fault(const LaserScanMessage& s) {
+  const auto number = [](double v) {
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.9g", v);
+    return std::string(buf);
+  };
+  switch (check_laser_scan(s)) {
+    case ScanFault::kNone:
+      return {};
+    case ScanFault::kWrongLength:
+      return std::to_string(s.ranges.size()) + " readings where angle_min " + number(s.angle_min) +
+             ", angle_max " + number(s.angle_max) + " and angle_increment " +
+             number(s.angle_increment) + " give " + number(expected_readings(s));
+    case ScanFault::kBadGeometry:
+      break;
+  }
+  bool finite = true;
+  for (const float v : {s.angle_min, s.angle_max, s.angle_increment, s.range_min, s.range_max}) {
+    finite = finite && std::isfinite(v);
+  }
+  const char* which = !finite                     ? "an angle or range field is not finite"
+                      : s.angle_increment == 0.0f ? "angle_increment is 0"
+                                                  : "range_min is above range_max";
+  return std::string(which) + ": angle_min " + number(s.angle_min) + ", angle_max " +
+         number(s.angle_max) + ", angle_increment " + number(s.angle_increment) + ", range_min " +
+         number(s.range_min) + ", range_max " + number(s.range_max);
 }
 
 PointScan laser_scan_points(const LaserScanMessage& s, const slam::RangeConfig& range) {

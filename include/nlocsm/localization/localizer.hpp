@@ -99,6 +99,10 @@ struct LocalizerStats {
 /// max_rotation_sigma_rad. A covariance with a NaN is loose.
 bool is_loose_fit(const Eigen::Matrix3d& covariance, const TrackingConfig& tracking);
 
+/// A pose the localizer takes (set_pose, and odometry): finite and |x|, |y| at most 1e6 m (poses
+/// beyond overflow the motions and the map-to-odom correction composed from them).
+bool usable_pose(const Pose2D& pose);
+
 class Localizer {
  public:
   /// `laser_mount`: the sensor's pose in the robot frame. Throws std::invalid_argument on a
@@ -189,7 +193,7 @@ class Localizer {
   /// The pose tracking lost, carried on by the odometry while relocalising (none after a global
   /// start or relocalise()).
   std::optional<Pose2D> lost_pose_;
-  bool fresh_pose_ = false;      ///< set_pose() since the last scan
+  bool fresh_pose_ = false;  ///< set_pose() since the last scan
   Pose2D pose_;
   int rejections_ = 0;
   double recent_score_ = 0.0;  ///< running mean of the accepted scores

@@ -9,24 +9,11 @@
 
 namespace nlocsm_node {
 
-nlocsm::bag::LaserScanMessage to_laser_scan_message(const RangeScan& scan) {
-  nlocsm::bag::LaserScanMessage m;
-  m.frame_id = scan.frame_id;
-  m.angle_min = scan.angle_min;
-  m.angle_max = scan.angle_max;
-  m.angle_increment = scan.angle_increment;
-  m.range_min = scan.range_min;
-  m.range_max = scan.range_max;
-  m.ranges = scan.ranges;
-  return m;
-}
-
 nlocsm::slam::SlamScan to_slam_scan(const RangeScan& scan, const nlocsm::slam::RangeConfig& range,
                                     const std::optional<Pose>& odometry) {
-  std::vector<double> scratch;
   nlocsm::slam::SlamScan out;
-  out.stamp = scan.stamp;
-  out.points = nlocsm::bag::laser_scan_points(to_laser_scan_message(scan), range, scratch);
+  out.stamp = scan.stamp.seconds();
+  out.points = nlocsm::bag::laser_scan_points(scan, range);
   if (odometry) out.odometry = to_pose2d(*odometry);
   return out;
 }

@@ -7,7 +7,6 @@
 
 #include "nlocsm/pose2d.hpp"
 #include "nlocsm/probability_grid.hpp"
-#include "nlocsm/rosbag/bag_messages.hpp"
 #include "nlocsm/slam/slam.hpp"
 #include "nlocsm_node/geometry.hpp"
 #include "nlocsm_node/occupancy_grid.hpp"
@@ -15,8 +14,12 @@
 
 namespace nlocsm_node {
 
-inline nlocsm::Pose2D to_pose2d(const Pose& p) { return {p.x, p.y, p.yaw}; }
-inline Pose to_pose(const nlocsm::Pose2D& p) { return {p.x, p.y, p.theta}; }
+inline nlocsm::Pose2D to_pose2d(const Pose& p) {
+  return {p.x, p.y, p.yaw};
+}
+inline Pose to_pose(const nlocsm::Pose2D& p) {
+  return {p.x, p.y, p.theta};
+}
 
 inline Covariance to_covariance(const Eigen::Matrix3d& m) {
   Covariance c{};
@@ -24,10 +27,6 @@ inline Covariance to_covariance(const Eigen::Matrix3d& m) {
     for (int k = 0; k < 3; ++k) c[static_cast<std::size_t>(3 * r + k)] = m(r, k);
   return c;
 }
-
-/// The scan as the bag reader's message (its stamp's seconds not carried: the rules and the
-/// points do not use it), for the rules and points nlocsm slam BAG applies.
-nlocsm::bag::LaserScanMessage to_laser_scan_message(const RangeScan& scan);
 
 /// The readings as points in the laser frame: finite and within [max(range_min, range.min),
 /// min(range_max, range.max)], by nlocsm slam BAG's own function (bag::laser_scan_points), so that

@@ -1,6 +1,5 @@
 #include "nlocsm_node/localizer_session.hpp"
 
-#include <cmath>
 #include <mutex>
 #include <stdexcept>
 #include <utility>
@@ -65,9 +64,8 @@ void LocalizerSession::set_pose(const Pose& pose) {
   }
   // The Localizer's own check, before there is one.
   const nlocsm::Pose2D p = to_pose2d(pose);
-  if (!p.is_finite() || std::abs(p.x) > 1e6 || std::abs(p.y) > 1e6) {
+  if (!loc::usable_pose(p))
     throw std::invalid_argument("the pose is not finite or more than 1e6 m off");
-  }
   impl_->pose_before_start = p;
 }
 
@@ -95,16 +93,13 @@ LocalizerResult LocalizerSession::add_scan(const RangeScan& scan,
   r.pose = to_pose(u.pose);
   r.covariance = to_covariance(u.covariance);
   if (u.map_to_odom) r.map_to_odom = to_pose(*u.map_to_odom);
-  r.verdict = loc::to_string(u.verdict);
-  r.score = u.score;
-  r.hypotheses = u.hypotheses;
-  r.global_search = u.global_search;
-  r.global_search_ms = u.global_search_ms;
   r.time_us = u.time_us;
   return r;
 }
 
-const OccupancyGrid& LocalizerSession::map() const { return impl_->occupancy; }
+const OccupancyGrid& LocalizerSession::map() const {
+  return impl_->occupancy;
+}
 
 void LocalizerSession::save_map(const std::string& yaml_path) const {
   std::lock_guard lock(impl_->mutex);  // the grid moves into the Localizer at start()

@@ -54,23 +54,22 @@ void SlamSession::start(const Pose& laser_mount) {
   impl_->slam = std::move(slam);
 }
 
-bool SlamSession::started() const { return impl_->get() != nullptr; }
+bool SlamSession::started() const {
+  return impl_->get() != nullptr;
+}
 
 SlamResult SlamSession::add_scan(const RangeScan& scan, const std::optional<Pose>& odometry) {
   const auto slam = impl_->get();
   if (!slam) throw std::logic_error("slam session: add_scan before start");
-  const nlocsm::slam::SlamUpdate u = slam->add_scan(to_slam_scan(scan, slam->config().range, odometry));
+  const nlocsm::slam::SlamUpdate u =
+      slam->add_scan(to_slam_scan(scan, slam->config().range, odometry));
   SlamResult r;
   r.index = u.index;
   r.pose = to_pose(u.pose);
   r.covariance = to_covariance(u.covariance);
   if (u.map_to_odom) r.map_to_odom = to_pose(*u.map_to_odom);
   r.node = u.node;
-  r.outcome = nlocsm::slam::to_string(u.outcome);
-  r.score = u.score;
   r.match_us = u.match_us;
-  r.stamp_backwards = u.stamp_backwards;
-  r.odometry_rejected = u.odometry_rejected;
   r.lag = {u.lag.nodes_waiting, u.lag.seconds_behind};
   return r;
 }
@@ -106,7 +105,6 @@ SlamCounts SlamSession::counts() const {
   c.scans = s.scans;
   c.nodes = s.nodes;
   c.stamps_backwards = s.stamps_backwards;
-  c.odometry_rejected = s.odometry_rejected;
   c.nodes_refused = s.back_end.nodes_refused;
   c.max_nodes_waiting = s.back_end.max_nodes_waiting;
   c.max_seconds_behind = s.back_end.max_seconds_behind;

@@ -30,11 +30,6 @@ struct LocalizerResult {
   Pose pose;  ///< map frame (while relocalising: the leading hypothesis)
   Covariance covariance{};
   std::optional<Pose> map_to_odom;
-  std::string verdict;  ///< of the match (MatchVerdict)
-  double score = 0.0;
-  int hypotheses = 0;
-  bool global_search = false;
-  double global_search_ms = 0.0;
   double time_us = 0.0;
 };
 

@@ -1,25 +1,19 @@
 #pragma once
 // A laser scan as sensor_msgs/LaserScan carries it (both ROS 1's and ROS 2's), without the
-// middleware: the layer copies the message's fields in.
+// middleware: the bag reader's plain struct (nlocsm::bag::LaserScanMessage, plain C++17), so that
+// the node and nlocsm slam BAG read a scan with the same rules.
 
 #include <cstddef>
 #include <optional>
 #include <string>
-#include <vector>
+
+#include "nlocsm/rosbag/bag_messages.hpp"
 
 namespace nlocsm_node {
 
-struct RangeScan {
-  double stamp = 0.0;  ///< seconds
-  std::string frame_id;
-  float angle_min = 0.0f;
-  float angle_max = 0.0f;
-  float angle_increment = 0.0f;
-  float range_min = 0.0f;
-  float range_max = 0.0f;
-  std::vector<float> ranges;  ///< NaN, inf and readings outside [range_min, range_max]: no return
-};
-
+/// The header's stamp (sec, nsec as they came), frame, geometry and ranges; NaN, inf and readings
+/// outside [range_min, range_max] are no return.
+using RangeScan = nlocsm::bag::LaserScanMessage;
 /// At most this many readings (a guard against a corrupt length, not a sensor's limit).
 constexpr std::size_t kMaxReadings = 100000;
 /// Why the scan cannot be used, or nothing when it can: no stamp (0: tf would read it as "the

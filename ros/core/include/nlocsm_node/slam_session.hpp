@@ -30,11 +30,7 @@ struct SlamResult {
   Covariance covariance{};
   std::optional<Pose> map_to_odom;  ///< when the scan came with odometry
   bool node = false;                ///< inserted into the map (a graph node)
-  std::string outcome;              ///< "first", "matched", "degenerate", "no points", "failed"
-  double score = 0.0;
   double match_us = 0.0;
-  bool stamp_backwards = false;
-  bool odometry_rejected = false;
   BackEndLag lag;
 };
 
@@ -42,7 +38,6 @@ struct SlamCounts {
   std::size_t scans = 0;
   std::size_t nodes = 0;
   std::size_t stamps_backwards = 0;
-  std::size_t odometry_rejected = 0;
   std::size_t nodes_refused = 0;  ///< the back end's queue was full (the result then timing-bound)
   std::size_t max_nodes_waiting = 0;
   double max_seconds_behind = 0.0;
