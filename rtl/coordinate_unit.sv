@@ -33,7 +33,6 @@ module coordinate_unit #(
 );
   localparam int SF = SINCOS_BITS - 1;
   localparam bit REGISTERED = REGISTERED_PRODUCTS != 0;
-  localparam int PROD_W = SINCOS_BITS + COORD_W;
   // Register levels of the pipelined unit: products (raw and rounded, or rounded), the rotated
   // point, the outputs.
   localparam int LEVELS = (REGISTERED ? 2 : 1) + 2;
@@ -55,26 +54,12 @@ module coordinate_unit #(
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
       logic signed [COORD_W-1:0] m_spx, m_cpy, m_cpx, m_spy;
-      if (REGISTERED) begin : g_registered
-        logic signed [PROD_W-1:0] p_spx, p_cpy, p_cpx, p_spy;
-        always_ff @(posedge clk) begin
-          p_spx <= sin_theta * px;
-          p_cpy <= cos_theta * py;
-          p_cpx <= cos_theta * px;
-          p_spy <= sin_theta * py;
-        end
-        fx_rescale #(.IW(PROD_W), .IF(SF + COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
-            u_r0 (.in(p_spx), .out(m_spx)),
-            u_r1 (.in(p_cpy), .out(m_cpy)),
-            u_r2 (.in(p_cpx), .out(m_cpx)),
-            u_r3 (.in(p_spy), .out(m_spy));
-      end else begin : g_combinational
-        fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
-            u_m0 (.a(sin_theta), .b(px), .out(m_spx)),
-            u_m1 (.a(cos_theta), .b(py), .out(m_cpy)),
-            u_m2 (.a(cos_theta), .b(px), .out(m_cpx)),
-            u_m3 (.a(sin_theta), .b(py), .out(m_spy));
-      end
+      fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC),
+               .REGISTERED(REGISTERED))
+          u_m0 (.clk, .a(sin_theta), .b(px), .out(m_spx)),
+          u_m1 (.clk, .a(cos_theta), .b(py), .out(m_cpy)),
+          u_m2 (.clk, .a(cos_theta), .b(px), .out(m_cpx)),
+          u_m3 (.clk, .a(sin_theta), .b(py), .out(m_spy));
       always_ff @(posedge clk) begin
         s_px <= m_spx;
         c_py <= m_cpy;
@@ -97,23 +82,10 @@ module coordinate_unit #(
       logic first;
       logic signed [COORD_W-1:0] m_a, m_b;
       assign first = ph == PH_W'(0);
-      if (REGISTERED) begin : g_registered
-        logic signed [PROD_W-1:0] p_a, p_b;
-        logic signed [SINCOS_BITS-1:0] trig_a, trig_b;
-        assign trig_a = first ? sin_theta : cos_theta;
-        assign trig_b = first ? cos_theta : sin_theta;
-        always_ff @(posedge clk) begin
-          p_a <= trig_a * px;
-          p_b <= trig_b * py;
-        end
-        fx_rescale #(.IW(PROD_W), .IF(SF + COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
-            u_ra (.in(p_a), .out(m_a)),
-            u_rb (.in(p_b), .out(m_b));
-      end else begin : g_combinational
-        fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC))
-            u_ma (.a(first ? sin_theta : cos_theta), .b(px), .out(m_a)),
-            u_mb (.a(first ? cos_theta : sin_theta), .b(py), .out(m_b));
-      end
+      fx_mul #(.AW(SINCOS_BITS), .AF(SF), .BW(COORD_W), .BF(COORD_FRAC), .OW(COORD_W), .OF(COORD_FRAC),
+               .REGISTERED(REGISTERED))
+          u_ma (.clk, .a(first ? sin_theta : cos_theta), .b(px), .out(m_a)),
+          u_mb (.clk, .a(first ? cos_theta : sin_theta), .b(py), .out(m_b));
       always_ff @(posedge clk) begin
         if (ph == PH_W'(D)) begin
           s_px <= m_a;

@@ -100,50 +100,22 @@ module gradient_unit #(
       logic signed [WEIGHT_W-1:0] ay_l1, by_l1;
       logic signed [VALUE_W-1:0] top, bottom;
       logic signed [VALUE_W-1:0] p_y_top, p_y_bottom;
-      if (REGISTERED) begin : g_registered
-        logic signed [PROD_W-1:0] q_ax11, q_bx01, q_ax10, q_bx00, q_gx_top, q_gx_bottom,
-            q_gy_right, q_gy_left;
-        logic signed [WEIGHT_W+VALUE_W-1:0] q_y_top, q_y_bottom;
-        always_ff @(posedge clk) begin
-          q_ax11 <= ax * e11;
-          q_bx01 <= bx * e01;
-          q_ax10 <= ax * e10;
-          q_bx00 <= bx * e00;
-          q_gx_top <= ay * d_top_x;
-          q_gx_bottom <= by * d_bottom_x;
-          q_gy_right <= ax * d_right_y;
-          q_gy_left <= bx * d_left_y;
-          q_y_top <= ay_l1 * top;
-          q_y_bottom <= by_l1 * bottom;
-        end
-        fx_rescale #(.IW(PROD_W), .IF(PROD_F), .OW(VALUE_W), .OF(VALUE_FRAC))
-            u_v0 (.in(q_ax11), .out(p_ax11)),
-            u_v1 (.in(q_bx01), .out(p_bx01)),
-            u_v2 (.in(q_ax10), .out(p_ax10)),
-            u_v3 (.in(q_bx00), .out(p_bx00));
-        fx_rescale #(.IW(PROD_W), .IF(PROD_F), .OW(GRAD_W), .OF(GRADIENT_FRAC))
-            u_g0 (.in(q_gx_top), .out(p_gx_top)),
-            u_g1 (.in(q_gx_bottom), .out(p_gx_bottom)),
-            u_g2 (.in(q_gy_right), .out(p_gy_right)),
-            u_g3 (.in(q_gy_left), .out(p_gy_left));
-        fx_rescale #(.IW(WEIGHT_W + VALUE_W), .IF(PROD_F), .OW(VALUE_W), .OF(VALUE_FRAC))
-            u_y0 (.in(q_y_top), .out(p_y_top)),
-            u_y1 (.in(q_y_bottom), .out(p_y_bottom));
-      end else begin : g_combinational
-        fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(OPND_W), .BF(VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC))
-            u_v0 (.a(ax), .b(e11), .out(p_ax11)),
-            u_v1 (.a(bx), .b(e01), .out(p_bx01)),
-            u_v2 (.a(ax), .b(e10), .out(p_ax10)),
-            u_v3 (.a(bx), .b(e00), .out(p_bx00));
-        fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(OPND_W), .BF(VALUE_FRAC), .OW(GRAD_W), .OF(GRADIENT_FRAC))
-            u_g0 (.a(ay), .b(d_top_x), .out(p_gx_top)),
-            u_g1 (.a(by), .b(d_bottom_x), .out(p_gx_bottom)),
-            u_g2 (.a(ax), .b(d_right_y), .out(p_gy_right)),
-            u_g3 (.a(bx), .b(d_left_y), .out(p_gy_left));
-        fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(VALUE_W), .BF(VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC))
-            u_y0 (.a(ay_l1), .b(top), .out(p_y_top)),
-            u_y1 (.a(by_l1), .b(bottom), .out(p_y_bottom));
-      end
+      fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(OPND_W), .BF(VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC),
+               .REGISTERED(REGISTERED))
+          u_v0 (.clk, .a(ax), .b(e11), .out(p_ax11)),
+          u_v1 (.clk, .a(bx), .b(e01), .out(p_bx01)),
+          u_v2 (.clk, .a(ax), .b(e10), .out(p_ax10)),
+          u_v3 (.clk, .a(bx), .b(e00), .out(p_bx00));
+      fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(OPND_W), .BF(VALUE_FRAC), .OW(GRAD_W), .OF(GRADIENT_FRAC),
+               .REGISTERED(REGISTERED))
+          u_g0 (.clk, .a(ay), .b(d_top_x), .out(p_gx_top)),
+          u_g1 (.clk, .a(by), .b(d_bottom_x), .out(p_gx_bottom)),
+          u_g2 (.clk, .a(ax), .b(d_right_y), .out(p_gy_right)),
+          u_g3 (.clk, .a(bx), .b(d_left_y), .out(p_gy_left));
+      fx_mul #(.AW(WEIGHT_W), .AF(WEIGHT_FRAC), .BW(VALUE_W), .BF(VALUE_FRAC), .OW(VALUE_W), .OF(VALUE_FRAC),
+               .REGISTERED(REGISTERED))
+          u_y0 (.clk, .a(ay_l1), .b(top), .out(p_y_top)),
+          u_y1 (.clk, .a(by_l1), .b(bottom), .out(p_y_bottom));
       logic signed [VALUE_W-1:0] r_ax11, r_bx01, r_ax10, r_bx00, r_top, r_bottom;
       logic signed [GRAD_W-1:0] r_gx_top, r_gx_bottom, r_gy_right, r_gy_left;
       logic signed [VALUE_W-1:0] top_next, bottom_next, value_next;

@@ -54,7 +54,6 @@ module matrix_mac #(
     output logic signed [      QW-1:0] best_q,
     output logic signed [      QW-1:0] best_r
 );
-  localparam int JJ_W = 2 * JAC_W;
   localparam int JF_W = JAC_W + RES_W;
   // The results read 0 after reset and after every start.
   logic zero;
@@ -81,40 +80,28 @@ module matrix_mac #(
       delay_line #(.WIDTH(8), .DEPTH(STAGE_CLOCKS - 1)) u_cell (.clk, .in(score_cell), .out(cell_d));
       // Ten products (H diagonal, H off-diagonal, K, f^2), rounded a clock later, summed in
       // the clock after.
-      logic signed [JJ_W-1:0] p11, p22, p33, p12, p13, p23;
-      logic signed [JF_W-1:0] p1f, p2f, p3f;
-      logic signed [2*RES_W-1:0] pff;
       logic signed [10*ACC_W-1:0] rounded, rounded_q, sums, sums_next;
-      fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_r11 (.in(p11), .out(rounded[0*ACC_W+:ACC_W])),
-          u_r22 (.in(p22), .out(rounded[1*ACC_W+:ACC_W])),
-          u_r33 (.in(p33), .out(rounded[2*ACC_W+:ACC_W])),
-          u_r12 (.in(p12), .out(rounded[3*ACC_W+:ACC_W])),
-          u_r13 (.in(p13), .out(rounded[4*ACC_W+:ACC_W])),
-          u_r23 (.in(p23), .out(rounded[5*ACC_W+:ACC_W]));
-      fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_r1f (.in(p1f), .out(rounded[6*ACC_W+:ACC_W])),
-          u_r2f (.in(p2f), .out(rounded[7*ACC_W+:ACC_W])),
-          u_r3f (.in(p3f), .out(rounded[8*ACC_W+:ACC_W]));
-      fx_rescale #(.IW(2 * RES_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_rff (.in(pff), .out(rounded[9*ACC_W+:ACC_W]));
+      fx_mul #(.AW(JAC_W), .AF(JACOBIAN_FRAC), .BW(JAC_W), .BF(JACOBIAN_FRAC), .OW(ACC_W),
+               .OF(ACCUMULATOR_FRAC), .REGISTERED(1'b1))
+          u_p11 (.clk, .a(j1_d), .b(j1_d), .out(rounded[0*ACC_W+:ACC_W])),
+          u_p22 (.clk, .a(j2_d), .b(j2_d), .out(rounded[1*ACC_W+:ACC_W])),
+          u_p33 (.clk, .a(j3_d), .b(j3_d), .out(rounded[2*ACC_W+:ACC_W])),
+          u_p12 (.clk, .a(j1_d), .b(j2_d), .out(rounded[3*ACC_W+:ACC_W])),
+          u_p13 (.clk, .a(j1_d), .b(j3_d), .out(rounded[4*ACC_W+:ACC_W])),
+          u_p23 (.clk, .a(j2_d), .b(j3_d), .out(rounded[5*ACC_W+:ACC_W]));
+      fx_mul #(.AW(JAC_W), .AF(JACOBIAN_FRAC), .BW(RES_W), .BF(RESIDUAL_FRAC), .OW(ACC_W),
+               .OF(ACCUMULATOR_FRAC), .REGISTERED(1'b1))
+          u_p1f (.clk, .a(j1_d), .b(f_d), .out(rounded[6*ACC_W+:ACC_W])),
+          u_p2f (.clk, .a(j2_d), .b(f_d), .out(rounded[7*ACC_W+:ACC_W])),
+          u_p3f (.clk, .a(j3_d), .b(f_d), .out(rounded[8*ACC_W+:ACC_W]));
+      fx_mul #(.AW(RES_W), .AF(RESIDUAL_FRAC), .BW(RES_W), .BF(RESIDUAL_FRAC), .OW(ACC_W),
+               .OF(ACCUMULATOR_FRAC), .REGISTERED(1'b1))
+          u_pff (.clk, .a(f_d), .b(f_d), .out(rounded[9*ACC_W+:ACC_W]));
       for (genvar q = 0; q < 10; q++) begin : g_sum
         fx_add_sat #(.W(ACC_W)) u_add (
             .a(sums[q*ACC_W+:ACC_W]), .b(rounded_q[q*ACC_W+:ACC_W]), .out(sums_next[q*ACC_W+:ACC_W]));
       end
-      always_ff @(posedge clk) begin
-        p11 <= j1_d * j1_d;
-        p22 <= j2_d * j2_d;
-        p33 <= j3_d * j3_d;
-        p12 <= j1_d * j2_d;
-        p13 <= j1_d * j3_d;
-        p23 <= j2_d * j3_d;
-        p1f <= j1_d * f_d;
-        p2f <= j2_d * f_d;
-        p3f <= j3_d * f_d;
-        pff <= f_d * f_d;
-        rounded_q <= rounded;
-      end
+      always_ff @(posedge clk) rounded_q <= rounded;
       always_ff @(posedge clk) begin
         if (zero) sums <= '0;
         else if (mac_en) sums <= sums_next;
@@ -136,12 +123,14 @@ module matrix_mac #(
           default: {diag_a, off_a, off_b, kf_a} = {j3, j2, j3, {{(JAC_W - RES_W) {f[RES_W-1]}}, f}};
         endcase
       end
-      logic signed [JJ_W-1:0] p_diag, p_off;
+      // The K group's product is rounded two ways (j.f or f.f), so it is written out here.
       logic signed [JF_W-1:0] p_kf;
       logic f_squared;  // p_kf holds f.f, with the residual's fractional bits twice
       logic signed [ACC_W-1:0] r_diag, r_off, r_jf, r_ff, diag_next, off_next, kf_next;
-      fx_rescale #(.IW(JJ_W), .IF(2 * JACOBIAN_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
-          u_rd (.in(p_diag), .out(r_diag)), u_ro (.in(p_off), .out(r_off));
+      fx_mul #(.AW(JAC_W), .AF(JACOBIAN_FRAC), .BW(JAC_W), .BF(JACOBIAN_FRAC), .OW(ACC_W),
+               .OF(ACCUMULATOR_FRAC), .REGISTERED(1'b1))
+          u_pd (.clk, .a(diag_a), .b(diag_a), .out(r_diag)),
+          u_po (.clk, .a(off_a), .b(off_b), .out(r_off));
       fx_rescale #(.IW(JF_W), .IF(JACOBIAN_FRAC + RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
           u_rjf (.in(p_kf), .out(r_jf));
       fx_rescale #(.IW(JF_W), .IF(2 * RESIDUAL_FRAC), .OW(ACC_W), .OF(ACCUMULATOR_FRAC))
@@ -150,8 +139,6 @@ module matrix_mac #(
       fx_add_sat #(.W(ACC_W)) u_off (.a(h12), .b(r_off), .out(off_next));
       fx_add_sat #(.W(ACC_W)) u_kf (.a(k1), .b(f_squared ? r_ff : r_jf), .out(kf_next));
       always_ff @(posedge clk) begin
-        p_diag <= diag_a * diag_a;
-        p_off <= off_a * off_b;
         p_kf <= kf_a * f;
         f_squared <= ph == PH_W'(3);
       end
@@ -177,8 +164,8 @@ module matrix_mac #(
   // Coarse mode: the sum of the current candidate, its offset (q, r), and the best so far. The
   // best starts as (0, (0, 0)): equivalent to taking the first candidate, since a candidate only
   // wins with a higher score or, at equal score, a smaller q^2 + r^2.
-  // The magnitude first: Yosys 0.23 takes v == -QW'(k) as false for every negative v, so its
-  // netlist squared negative offsets to 0 (found by the gate-level test, tests/rtl).
+  // The magnitude first: Yosys 0.23 / ABC maps v == -QW'(k) as false for every negative v, which
+  // would square negative offsets to 0.
   function automatic logic [2*SEARCH_W:0] square(input logic signed [QW-1:0] v);
     logic [QW-1:0] magnitude;
     magnitude = v[QW-1] ? ~v + 1'b1 : v;

@@ -33,7 +33,6 @@ module matrix_multiplier #(
     output logic signed [  RES_W-1:0] f_out
 );
   localparam bit REGISTERED = REGISTERED_PRODUCTS != 0;
-  localparam int PROD_W = GRAD_W + COORD_W;
   // Pipelined: the rounded products (one level, or the product and its rounding), j3, then delay
   // to STAGE_CLOCKS.
   localparam int LEVELS = (REGISTERED ? 2 : 1) + 1;
@@ -52,20 +51,10 @@ module matrix_multiplier #(
   generate
     if (INITIATION_INTERVAL == 1) begin : g_parallel
       logic signed [JAC_W-1:0] m_x, m_y, j1_l1, j2_l1, j3_l2;
-      if (REGISTERED) begin : g_registered
-        logic signed [PROD_W-1:0] q_x, q_y;
-        always_ff @(posedge clk) begin
-          q_x <= gx * dsx;
-          q_y <= gy * dsy;
-        end
-        fx_rescale #(.IW(PROD_W), .IF(GRADIENT_FRAC + COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC))
-            u_rx (.in(q_x), .out(m_x)),
-            u_ry (.in(q_y), .out(m_y));
-      end else begin : g_combinational
-        fx_mul #(.AW(GRAD_W), .AF(GRADIENT_FRAC), .BW(COORD_W), .BF(COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC))
-            u_mx (.a(gx), .b(dsx), .out(m_x)),
-            u_my (.a(gy), .b(dsy), .out(m_y));
-      end
+      fx_mul #(.AW(GRAD_W), .AF(GRADIENT_FRAC), .BW(COORD_W), .BF(COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC),
+               .REGISTERED(REGISTERED))
+          u_mx (.clk, .a(gx), .b(dsx), .out(m_x)),
+          u_my (.clk, .a(gy), .b(dsy), .out(m_y));
       always_ff @(posedge clk) begin
         p_x <= m_x;
         p_y <= m_y;
@@ -73,11 +62,7 @@ module matrix_multiplier #(
         j2_l1 <= j2_next;
         j3_l2 <= j3_next;
       end
-      if (PAD == 0) begin : g_no_pad
-        assign j3 = j3_l2;
-      end else begin : g_pad
-        delay_line #(.WIDTH(JAC_W), .DEPTH(PAD)) u_j3 (.clk, .in(j3_l2), .out(j3));
-      end
+      delay_line #(.WIDTH(JAC_W), .DEPTH(PAD)) u_j3 (.clk, .in(j3_l2), .out(j3));
       delay_line #(.WIDTH(2 * JAC_W), .DEPTH(STAGE_CLOCKS - 1)) u_gradient (
           .clk, .in({j1_l1, j2_l1}), .out({j1, j2}));
       delay_line #(.WIDTH(RES_W), .DEPTH(STAGE_CLOCKS)) u_pass (.clk, .in(f), .out(f_out));
@@ -90,19 +75,9 @@ module matrix_multiplier #(
       logic signed [JAC_W-1:0] m;
       logic first;
       assign first = ph == PH_W'(0);
-      if (REGISTERED) begin : g_registered
-        logic signed [PROD_W-1:0] q;
-        logic signed [GRAD_W-1:0] g;
-        logic signed [COORD_W-1:0] ds;
-        assign g = first ? gx : gy;
-        assign ds = first ? dsx : dsy;
-        always_ff @(posedge clk) q <= g * ds;
-        fx_rescale #(.IW(PROD_W), .IF(GRADIENT_FRAC + COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC))
-            u_r (.in(q), .out(m));
-      end else begin : g_combinational
-        fx_mul #(.AW(GRAD_W), .AF(GRADIENT_FRAC), .BW(COORD_W), .BF(COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC))
-            u_m (.a(first ? gx : gy), .b(first ? dsx : dsy), .out(m));
-      end
+      fx_mul #(.AW(GRAD_W), .AF(GRADIENT_FRAC), .BW(COORD_W), .BF(COORD_FRAC), .OW(JAC_W), .OF(JACOBIAN_FRAC),
+               .REGISTERED(REGISTERED))
+          u_m (.clk, .a(first ? gx : gy), .b(first ? dsx : dsy), .out(m));
       always_ff @(posedge clk) begin
         if (ph == PH_W'(D)) p_x <= m;
         if (ph == PH_W'(1 + D)) p_y <= m;
