@@ -63,8 +63,11 @@ module axi_read_master #(
     if (!(MAX_BURST == 16 || MAX_BURST == 256)) begin : g_bad_burst
       ERROR_read_master_max_burst_must_be_16_or_256 u_error ();
     end
-    if (ADDR_W < 13 || ADDR_W > 64 || OUTSTANDING < 1) begin : g_bad_addr
+    if (ADDR_W < 13 || ADDR_W > 64) begin : g_bad_addr
       ERROR_read_master_address_width_must_be_13_to_64 u_error ();
+    end
+    if (OUTSTANDING < 1) begin : g_bad_outstanding
+      ERROR_read_master_outstanding_must_be_at_least_1 u_error ();
     end
   endgenerate
 

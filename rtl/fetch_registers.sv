@@ -16,10 +16,11 @@ module fetch_registers #(
     parameter int M_ADDR_W = 32,    // the master's address width
     parameter int MAP_BYTES = 262144,
     parameter int SCAN_POINTS = 512,
-    // the lengths' hardware widths: MAP_BYTES and 8 x SCAN_POINTS fit; LEN_W the wider
-    parameter int MAP_LEN_W = $clog2(MAP_BYTES + 1),
-    parameter int SCAN_LEN_W = $clog2(8 * SCAN_POINTS + 1),
-    parameter int LEN_W = MAP_LEN_W > SCAN_LEN_W ? MAP_LEN_W : SCAN_LEN_W
+    // the lengths' hardware widths, set by the top (nlocsm_accel): MAP_BYTES and
+    // 8 x SCAN_POINTS fit; LEN_W the wider, the master's
+    parameter int MAP_LEN_W,
+    parameter int SCAN_LEN_W,
+    parameter int LEN_W
 ) (
     input  wire logic                clk,
     input  wire logic                rst,
@@ -41,7 +42,6 @@ module fetch_registers #(
     output logic [M_ADDR_W-1:0]      go_addr,
     output logic [   LEN_W-1:0]      go_len,
     output logic                     go_dest,
-    input  wire logic                m_running,
     input  wire logic                m_finished,
     input  wire logic                m_error,
     // to the top
@@ -185,7 +185,9 @@ module fetch_registers #(
       end
     end
   end
-  assign go = go_q && !m_running;
+  // go_q is high only with the master idle: after an accept (no fetch active, so the master is
+  // not running), or at phase_end, a clock after finished ended its run.
+  assign go = go_q;
   assign go_dest = dest_q;
   assign go_addr = M_ADDR_W'(dest_q ? scan_addr_q : map_addr_q);
   assign go_len = dest_q ? LEN_W'(scan_len_q) : LEN_W'(map_len_q);

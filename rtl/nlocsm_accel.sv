@@ -9,7 +9,8 @@
 // one map read port and shared multipliers; INITIATION_INTERVAL = 1, one point per clock with
 // the map memory in two dual-port banks. REGISTERED_PRODUCTS = 1 registers every multiplier's
 // full product before its rounding (DSP48E1 MREG/PREG, SB_MAC16 output registers): the same
-// results, the same clocks with six or more per point, four more clocks a call when pipelined.
+// results, the same clocks with six or more per point; pipelined, a call's latency grows from 23
+// to 26 clocks in fine mode (+3) and from 15 to 16 in coarse mode (+1).
 //
 // READ_MASTER = 1 adds an AXI4 read master that fetches the map and the scan from system memory
 // (addresses and lengths in registers) into the same memories, through the stream sink; the ID,
@@ -133,7 +134,7 @@ module nlocsm_accel #(
     end
     // Operands within 31 bits (the model's limit), the angle and the accumulators readable in
     // 32 and 64 bits, search offsets of +-31 cells inside the coordinate format, the register
-    // map's 0x94 inside the address window.
+    // map (up to 0xD8) inside the address window.
     if (SCAN_POINTS < 2 || COORD_W > 31 || ANGLE_W > 32 || RES_W > JAC_W || ACC_W > 64 ||
         COORD_INT < SEARCH_W || AXIL_ADDR_W < 8) begin : g_bad_widths
       ERROR_unsupported_widths u_error ();
@@ -202,7 +203,7 @@ module nlocsm_accel #(
   logic sink_tvalid, sink_tready, sink_tlast, sink_tdest;
   logic [31:0] sink_tdata;
   logic [3:0] sink_tkeep;
-  logic sink_map_overflow, sink_scan_overflow, sink_overflow_event;
+  logic sink_map_overflow;
   logic map_open, scan_open, map_poison, scan_poison;
   stream_sink #(
       .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
@@ -214,7 +215,7 @@ module nlocsm_accel #(
       .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .map_bytes,
       .map_overflow(sink_map_overflow),
       .point_wr_en, .point_wr_addr, .point_wr_data, .scan_points,
-      .scan_overflow(sink_scan_overflow), .overflow_event(sink_overflow_event),
+      .scan_overflow, .overflow_event,
       .map_open, .scan_open, .map_poison, .scan_poison);
 
   // The fetch (READ_MASTER = 1): registers beside the register file (their reads ORed in), and
@@ -236,14 +237,13 @@ module nlocsm_accel #(
       .M_AXI_DATA_W(M_AXI_DATA_W), .M_AXI_ADDR_W(M_AXI_ADDR_W), .M_AXI_MAX_BURST(M_AXI_MAX_BURST)
   ) u_info (.rd_addr(reg_rd_addr), .rd_data(info_rd_data), .rd_ok(info_rd_ok));
   assign map_overflow = sink_map_overflow || fetching;
-  assign scan_overflow = sink_scan_overflow;
-  assign overflow_event = sink_overflow_event;
   assign irq = call_irq || fetch_irq;
   generate
     if (READ_MASTER != 0) begin : g_fetch
       logic fetch_wr_ok, fetch_rd_ok, go, go_dest, m_running, m_finished, m_error;
       logic [31:0] fetch_rd_data;
       logic [M_AXI_ADDR_W-1:0] go_addr;
+      // The lengths' hardware widths: MAP_BYTES and 8 x SCAN_POINTS fit; LEN_W the wider.
       localparam int MAP_LEN_W = $clog2(MAP_BYTES + 1);
       localparam int SCAN_LEN_W = $clog2(8 * SCAN_POINTS + 1);
       localparam int LEN_W = MAP_LEN_W > SCAN_LEN_W ? MAP_LEN_W : SCAN_LEN_W;
@@ -253,12 +253,12 @@ module nlocsm_accel #(
       logic [3:0] f_keep;
       fetch_registers #(
           .ADDR_W(AXIL_ADDR_W), .M_ADDR_W(M_AXI_ADDR_W), .MAP_BYTES(MAP_BYTES),
-          .SCAN_POINTS(SCAN_POINTS), .LEN_W(LEN_W)
+          .SCAN_POINTS(SCAN_POINTS), .MAP_LEN_W(MAP_LEN_W), .SCAN_LEN_W(SCAN_LEN_W), .LEN_W(LEN_W)
       ) u_fetch_registers (
           .clk, .rst, .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data),
           .wr_strb(reg_wr_strb), .wr_ok(fetch_wr_ok), .rd_addr(reg_rd_addr),
           .rd_data(fetch_rd_data), .rd_ok(fetch_rd_ok), .busy, .map_open, .scan_open,
-          .go, .go_addr, .go_len, .go_dest, .m_running, .m_finished, .m_error,
+          .go, .go_addr, .go_len, .go_dest, .m_finished, .m_error,
           .fetching, .map_poison, .scan_poison, .irq(fetch_irq));
       axi_read_master #(
           .DATA_W(M_AXI_DATA_W), .ADDR_W(M_AXI_ADDR_W), .MAX_BURST(M_AXI_MAX_BURST),
