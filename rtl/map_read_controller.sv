@@ -89,11 +89,18 @@ module map_read_controller #(
   logic unused_row_start;
   assign unused_row_start = ^row_start[XW+AW:AW];
   // A00 from the product of this clock, or from the product registered the clock before (with
-  // x0 of that clock: x0 and the masks wait with it when pipelined).
-  localparam int PRODUCT_DELAY = REGISTERED ? 1 : 0;
+  // x0 of that clock: x0 and the masks wait with it when pipelined). These registers are written
+  // here rather than as delay_lines: Yosys 0.23's synth_xilinx keeps the hierarchy, and a module
+  // boundary between the product, these registers and the add of x0 stops the DSP48E1 from
+  // absorbing them (into its registers and post-adder), which puts them in the fabric.
   logic [AW-1:0] product_q;
-  delay_line #(.WIDTH(AW), .DEPTH(PRODUCT_DELAY)) u_product (
-      .clk, .in(row_start[AW-1:0]), .out(product_q));
+  generate
+    if (REGISTERED) begin : g_registered
+      always_ff @(posedge clk) product_q <= row_start[AW-1:0];
+    end else begin : g_combinational
+      assign product_q = row_start[AW-1:0];
+    end
+  endgenerate
 
   logic [AW-1:0] base;
   logic v00, v10, v01, v11;
@@ -105,9 +112,15 @@ module map_read_controller #(
       // product (x0 and the masks beside it), levels 2-5 as levels 1-4 before, level 6 delay.
       logic [AW-1:0] row0, row1, x0_l0;
       logic [3:0] valid_l0;
-      delay_line #(.WIDTH(AW + 4), .DEPTH(PRODUCT_DELAY)) u_wait (
-          .clk, .in({x0_addr, in_x0 & in_y0, in_x1 & in_y0, in_x0 & in_y1, in_x1 & in_y1}),
-          .out({x0_l0, valid_l0}));
+      if (REGISTERED) begin : g_wait
+        always_ff @(posedge clk) begin
+          x0_l0 <= x0_addr;
+          valid_l0 <= {in_x0 & in_y0, in_x1 & in_y0, in_x0 & in_y1, in_x1 & in_y1};
+        end
+      end else begin : g_now
+        assign x0_l0 = x0_addr;
+        assign valid_l0 = {in_x0 & in_y0, in_x1 & in_y0, in_x0 & in_y1, in_x1 & in_y1};
+      end
       assign base_next = product_q + x0_l0;
       logic [3:0] valid_l2, valid_l3;
       logic [7:0] m00, m10, m01, m11;
