@@ -1,10 +1,11 @@
 #!/usr/bin/python3
-"""The run's figures in one JSON object, and the summary text (scripts/asic.sh step 5).
+"""The run's figures in one JSON object on stdout, and the summary text (scripts/asic.sh step 5).
 
-  asic_report.py OUTDIR --config C --lib L --clock-ns T --seconds S [--text]
+  asic_report.py OUTDIR --config C --lib L --clock-ns T --seconds S [--text FILE]
 
-Reads OUTDIR/area.json, sram.json, sta_timing.log, critical_path.txt and, when present,
-power.log and frame.json (the gate-level frame). 65 nm figures: asic/node_scaling.py; NAND2 at
+Reads OUTDIR/area.json, sram.json, sta_timing.log, critical_path.txt, netlist.v and, when
+present, power.json (asic/frame_power.sh) and frame.json (the gate-level frame). --text FILE
+also writes the summary to FILE, from the same figures (the JSON's are rounded). 65 nm figures: asic/node_scaling.py; NAND2 at
 65 nm = the paper's Table 4 area / gates (1.49 x 1.23 mm^2 / 1.37 M = 1.34 um^2).
 """
 import argparse
@@ -58,7 +59,7 @@ def main():
     ap.add_argument("--lib", required=True)
     ap.add_argument("--clock-ns", type=float, required=True)
     ap.add_argument("--seconds", type=float, required=True)
-    ap.add_argument("--text", action="store_true")
+    ap.add_argument("--text", metavar="FILE", help="also write the summary text to FILE")
     a = ap.parse_args()
     d = a.outdir
     area = json.load(open(os.path.join(d, "area.json")))
@@ -128,35 +129,38 @@ def main():
     r["table4"] = TABLE4
     r["tool_versions"] = tool_versions()
     r["seconds"] = round(a.seconds, 1)
+    print(json.dumps(r, indent=1))
     if not a.text:
-        print(json.dumps(r, indent=1))
         return
-    print(f"asic: {a.config} on {a.lib} ({node} nm, {vdd} V), clock {a.clock_ns} ns")
-    print(f"  area: logic {area['logic_um2']:.0f} um^2 = {area['logic_nand2_eq']} NAND2 eq "
-          f"({area['logic_cells']} cells); memory {area['memory_um2'] / 1e6:.2f} mm^2 = "
-          f"{area['memory_nand2_eq']} NAND2 eq ({len(sram['instances'])} macros)")
+    text = []
+    text.append(f"asic: {a.config} on {a.lib} ({node} nm, {vdd} V), clock {a.clock_ns} ns")
+    text.append(f"  area: logic {area['logic_um2']:.0f} um^2 = {area['logic_nand2_eq']} NAND2 eq "
+                 f"({area['logic_cells']} cells); memory {area['memory_um2'] / 1e6:.2f} mm^2 = "
+                 f"{area['memory_nand2_eq']} NAND2 eq ({len(sram['instances'])} macros)")
     for k, u in area["units"].items():
         mac = " + " + ", ".join(m["macro"] for m in u["macros"]) if u["macros"] else ""
-        print(f"    {k:14s} {u['cells']:6d} cells {u['area_um2']:10.0f} um^2 {u['nand2_eq']:7d} NAND2{mac}")
-    print(f"  timing: worst slack {slack:.3f} ns, logic fmax {logic_fmax:.1f} MHz, "
-          f"fmax {fmax:.1f} MHz ({r['fmax_limited_by']})")
+        text.append(f"    {k:14s} {u['cells']:6d} cells {u['area_um2']:10.0f} um^2 {u['nand2_eq']:7d} NAND2{mac}")
+    text.append(f"  timing: worst slack {slack:.3f} ns, logic fmax {logic_fmax:.1f} MHz, "
+                 f"fmax {fmax:.1f} MHz ({r['fmax_limited_by']})")
     cp = r["critical_path"]
-    print(f"  critical path ({len(cp['cells'])} pins): " +
-          " ".join(c["cell"].split("__")[-1] for c in cp["cells"][1::2]))
+    text.append(f"  critical path ({len(cp['cells'])} pins): " +
+                 " ".join(c["cell"].split("__")[-1] for c in cp["cells"][1::2]))
     if "energy" in r:
         e = r["energy"]
-        print(f"  frame: {e['frame_clocks_simulated']} clocks simulated (ledger {e['frame_clocks_ledger']}), "
-              f"{e['frame_j'] * 1e6:.3f} uJ, {e['power_at_clock_w'] * 1e3:.2f} mW at the clock; "
-              f"{e['fps_at_fmax']:.0f} fps at fmax")
-        print(f"         at the clock: internal {e['internal_w'] * 1e3:.3f} mW, switching "
-              f"{e['switching_w'] * 1e3:.3f} mW, logic leakage {e['logic_leakage_w'] * 1e3:.4f} mW, "
-              f"memory dynamic {e['memory_dynamic_w'] * 1e3:.3f} mW, memory leakage "
-              f"{e['memory_leakage_w'] * 1e3:.4f} mW")
-    print(f"  65 nm: {n65['fmax_mhz']} MHz, logic {n65['logic_nand2_eq']} + memory "
-          f"{n65['memory_nand2_eq']} = {n65['total_nand2_eq']} NAND2 eq; goals {n65['goals']}")
+        text.append(f"  frame: {e['frame_clocks_simulated']} clocks simulated (ledger {e['frame_clocks_ledger']}), "
+                     f"{e['frame_j'] * 1e6:.3f} uJ, {e['power_at_clock_w'] * 1e3:.2f} mW at the clock; "
+                     f"{e['fps_at_fmax']:.0f} fps at fmax")
+        text.append(f"         at the clock: internal {e['internal_w'] * 1e3:.3f} mW, switching "
+                     f"{e['switching_w'] * 1e3:.3f} mW, logic leakage {e['logic_leakage_w'] * 1e3:.4f} mW, "
+                     f"memory dynamic {e['memory_dynamic_w'] * 1e3:.3f} mW, memory leakage "
+                     f"{e['memory_leakage_w'] * 1e3:.4f} mW")
+    text.append(f"  65 nm: {n65['fmax_mhz']} MHz, logic {n65['logic_nand2_eq']} + memory "
+                 f"{n65['memory_nand2_eq']} = {n65['total_nand2_eq']} NAND2 eq; goals {n65['goals']}")
     if "power_at_paper_frame_rate_w" in n65:
-        print(f"         {n65['power_at_paper_frame_rate_w'] * 1e3:.2f} mW at the paper's frame rate, "
-              f"{n65['power_at_fmax_continuous_w'] * 1e3:.2f} mW at fmax continuously")
+        text.append(f"         {n65['power_at_paper_frame_rate_w'] * 1e3:.2f} mW at the paper's frame rate, "
+                     f"{n65['power_at_fmax_continuous_w'] * 1e3:.2f} mW at fmax continuously")
+    with open(a.text, "w") as f:
+        f.write("".join(line + "\n" for line in text))
 
 
 if __name__ == "__main__":

@@ -4,7 +4,6 @@
 # paper's Table 4 (65 nm) beside it. Run scripts/asic.sh --help for the method.
 set -euo pipefail
 
-CONFIGS=$(awk '!/^#/ && NF { $2 = ""; $3 = ""; print }' "$(dirname "$0")/../rtl/configurations.txt")
 TOP=nlocsm_accel
 PYTHON=/usr/bin/python3
 PDK=${NLOCSM_PDK_DIR:-$(dirname "$0")/../../shared/pdk}
@@ -15,7 +14,7 @@ usage() {
   cat <<EOF2
 usage: scripts/asic.sh [--config NAME] [--lib sky130|nangate45|osu018] [--clock-ns T]
                        [--param NAME=VALUE ...] [--case DIR] [--scan N] [--no-power]
-                       [--json] [--out DIR] [--reuse]
+                       [--json] [--out DIR]
 
 Synthesis   Yosys: the top's units kept as modules (u_axil ... u_mac; their submodules
             flattened into them), memories inferred (memory -nomap) and mapped by memory_libmap
@@ -49,12 +48,10 @@ Power       OpenSTA's power with every driver pin's activity and duty taken from
             and Baas (2017) (asic/node_scaling.py).
 
 Configurations (--config, default paper):
-$(echo "$CONFIGS" | sed '/^$/d; s/^/  /')
+$(rtl_configurations | sed '/^$/d; s/^/  /')
 --param NAME=VALUE overrides any parameter of $TOP (repeatable).
 --json     one JSON object on stdout instead of the summary.
 --out DIR  everything the run writes (default out/asic/CONFIG-LIB).
---reuse    keep the netlist, area and timing of an earlier run in the out directory (same
-           configuration, library and clock) and run only the gate-level frame and power.
 Needs: yosys, sta (opensta), verilator, cmake, g++, the project's build dependencies, and
 $PDK (sky130, nangate45). Exit status: 0 done, 1 a tool failed, 2 bad arguments, 3 a unit of the
 top synthesised away, 4 the gate-level frame differs from the model.
@@ -62,6 +59,8 @@ EOF2
 }
 
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/rtl_params.sh
+. scripts/rtl_params.sh
 ROOT=$PWD
 config=paper
 lib=sky130
@@ -69,7 +68,6 @@ clock_ns=10
 json=0
 out=""
 power=1
-reuse=0
 case_dir=$CASES/intel-odom
 scan=1
 extra=()
@@ -82,15 +80,12 @@ while [ $# -gt 0 ]; do
     --case) case_dir="${2:?--case needs a directory}"; shift 2 ;;
     --scan) scan="${2:?--scan needs a line number}"; shift 2 ;;
     --no-power) power=0; shift ;;
-    --reuse) reuse=1; shift ;;
     --json) json=1; shift ;;
     --out) out="${2:?--out needs a directory}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
     *) echo "asic.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
-# shellcheck source=scripts/rtl_params.sh
-. scripts/rtl_params.sh
 rtl_configuration asic.sh "$config"
 case "$lib" in
   # abc's view of a unit's ports (units are mapped one by one): inputs driven by a 2x buffer,
@@ -114,14 +109,16 @@ if [ "$power" = 1 ] && [ ! -f "$case_dir/scans.jsonl" ]; then
 fi
 params+=("${extra[@]+"${extra[@]}"}")
 rtl_params asic.sh "$TOP" "${params[@]+"${params[@]}"}"
-label=$config
-[ ${#extra[@]} -eq 0 ] || label="$config+$(IFS=+; echo "${extra[*]}")"
+label=$(rtl_label "$config" "${extra[@]+"${extra[@]}"}")
 out=${out:-out/asic/$(echo "$label" | tr '=+' '-_')-$lib}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 t_start=$(date +%s.%N)
 log() { [ "$json" = 1 ] || echo "asic.sh: $*"; }
 fail() { echo "asic.sh: $*" >&2; exit "${2:-1}"; }
+# The frame and its power are step 4's (asic_report.py reports them when present): none left
+# from an earlier run in this directory.
+rm -f "$out/frame.json" "$out/power.json"
 
 # --- the Liberty files, decompressed into the out directory (Yosys and sta read plain files)
 case "$lib" in
@@ -130,30 +127,20 @@ case "$lib" in
           "$PYTHON" asic/liberty_for_yosys.py "$out/cells.lib" "$out/cells_yosys.lib" \
             '__lpflow_' '__probe_' '__clkdlybuf' '__dlygate' '__dlymetal' 2>"$out/liberty.log" ;;
   nangate45) [ -f "$PDK/nangate45_typ.lib.gz" ] || fail "no $PDK/nangate45_typ.lib.gz (set NLOCSM_PDK_DIR)" 2
-          zcat "$PDK/nangate45_typ.lib.gz" >"$out/cells.lib"; cp "$out/cells.lib" "$out/cells_yosys.lib" ;;
+          zcat "$PDK/nangate45_typ.lib.gz" >"$out/cells.lib" ;;
   osu018) [ -f "$OSU018_LIB" ] || fail "no $OSU018_LIB (apt-get install qflow-tech-osu018)" 2
-          cp "$OSU018_LIB" "$out/cells.lib"; cp "$OSU018_LIB" "$out/cells_yosys.lib" ;;
+          cp "$OSU018_LIB" "$out/cells.lib" ;;
 esac
+# The Liberty file Yosys maps to: sky130's with its dont_use cells marked, else the same file.
+yosys_lib=$out/cells.lib
+[ "$lib" != sky130 ] || yosys_lib=$out/cells_yosys.lib
 
-chparam=""
-for name in "${order[@]+"${order[@]}"}"; do chparam+=" -set $name ${value[$name]}"; done
 yosys_run() {  # yosys_run NAME: runs $out/NAME.ys, log in $out/NAME.log
-  if ! nice yosys -q -l "$out/$1.log" -s "$out/$1.ys" >"$out/$1.stdout" 2>&1 || grep -q '^ERROR' "$out/$1.log"; then
-    echo "asic.sh: Yosys failed ($1); the end of $out/$1.log:" >&2
-    grep -E 'ERROR' "$out/$1.log" >&2 || tail -20 "$out/$1.log" >&2
-    rule=$(grep -o 'Module `\\ERROR_[A-Za-z0-9_]*' "$out/$1.log" | head -1 | sed 's/.*ERROR_//') || true
-    [ -z "$rule" ] || echo "asic.sh: $TOP rejects these parameters: ${rule//_/ }" >&2
-    exit 1
-  fi
+  local status=0
+  nice yosys -q -l "$out/$1.log" -s "$out/$1.ys" >"$out/$1.stdout" 2>&1 || status=$?
+  yosys_check asic.sh "$1" "$out/$1.log" "$status"
 }
 
-reused=0
-if [ "$reuse" = 1 ] && [ -f "$out/netlist.v" ] && [ -f "$out/area.json" ] && [ -f "$out/sta_timing.log" ] \
-   && grep -q "^create_clock -name clk -period $clock_ns " "$out/constraints.sdc" 2>/dev/null; then
-  reused=1
-  log "reusing the netlist, area and timing in $out (--reuse)"
-fi
-if [ "$reused" = 0 ]; then
 # --- 1. elaborate, infer memories, map them onto macros of their exact shape
 log "synthesis ($label, $lib, ${clock_ns} ns)"
 {
@@ -192,8 +179,8 @@ sed "s/@PS@/$ps/g; s|@CONSTR@|$out/abc.constr|g" asic/abc_map.script.in | grep -
   echo "setattr -mod -set keep_hierarchy 1 @units"
   echo "flatten"
   echo "synth -top $TOP -run fine: -noabc"
-  echo "dfflibmap -liberty $out/cells_yosys.lib"
-  echo "abc -liberty $out/cells_yosys.lib -script $out/abc.script"
+  echo "dfflibmap -liberty $yosys_lib"
+  echo "abc -liberty $yosys_lib -script $out/abc.script"
   echo "setundef -zero"
   [ -z "$tie" ] || echo "hilomap -singleton $tie"
   echo "opt_clean -purge"
@@ -210,8 +197,6 @@ log "  Yosys done ($(cat "$out/cells.time") s for the mapping)"
 "$PYTHON" asic/area_report.py "$out/netlist_units.json" --top "$TOP" --liberty "$out/cells.lib" \
   --nand2 "$nand2" --sram "$out/sram.json" >"$out/area.json" || fail "a unit of $TOP has no cells: miscompiled netlist ($out/area.json)" 3
 
-fi  # reused
-
 # --- 3. timing
 half=$(awk -v t="$clock_ns" 'BEGIN { printf "%.4f", 0.2 * t }')
 {
@@ -225,10 +210,8 @@ half=$(awk -v t="$clock_ns" 'BEGIN { printf "%.4f", 0.2 * t }')
 } >"$out/constraints.sdc"
 export ASIC_LIBS="$out/cells.lib $out/sram.lib" ASIC_NETLIST="$out/netlist.v" ASIC_TOP="$TOP"
 export ASIC_SDC="$out/constraints.sdc" ASIC_OUT="$out"
-if [ "$reused" = 0 ]; then
 log "timing (OpenSTA)"
 nice sta -no_splash -exit asic/sta_timing.tcl >"$out/sta_timing.log" 2>&1 || fail "sta failed: $out/sta_timing.log"
-fi
 grep -q '^worst_slack ' "$out/sta_timing.log" || fail "sta gave no slack: $out/sta_timing.log"
 
 # --- 4. power from a gate-level frame (scripts/asic.sh --no-power skips it)
@@ -239,11 +222,10 @@ fi
 # --- 5. the report
 seconds=$(awk -v a="$t_start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 (cd asic && "$PYTHON" asic_report.py "$out" --config "$label" --lib "$lib" --clock-ns "$clock_ns" \
-  --seconds "$seconds") >"$out/report.json"
+  --seconds "$seconds" --text "$out/report.txt") >"$out/report.json"
 if [ "$json" = 1 ]; then
   cat "$out/report.json"
 else
-  (cd asic && "$PYTHON" asic_report.py "$out" --config "$label" --lib "$lib" --clock-ns "$clock_ns" \
-    --seconds "$seconds" --text)
+  cat "$out/report.txt"
   echo "  (netlist, logs and report.json in $out)"
 fi

@@ -31,7 +31,7 @@ frame = sys.argv[3] == "1"
 need = ["worst_slack_ns", "fmax_mhz", "area.logic_um2", "area.logic_nand2_eq", "area.memory_um2",
         "at_65nm.fmax_mhz", "at_65nm.total_nand2_eq"]
 need_frame = ["power.internal_w", "power.switching_w", "power.leakage_w", "energy.frame_j",
-        "energy.frame_clocks_simulated", "frame.cycles_register", "at_65nm.fmax_mhz",
+        "energy.frame_clocks_simulated", "frame.cycles_register",
         "at_65nm.power_at_paper_frame_rate_w"]
 if frame:
     need += need_frame

@@ -6,7 +6,6 @@ set -euo pipefail
 
 # Configurations: rtl/configurations.txt (a name, two marks, then overrides of nlocsm_accel's
 # parameters; none: the defaults, which are the paper's); --param adds overrides on top.
-CONFIGS=$(awk '!/^#/ && NF { $2 = ""; $3 = ""; print }' "$(dirname "$0")/../rtl/configurations.txt")
 TOP=nlocsm_accel
 PYTHON=/usr/bin/python3
 
@@ -38,7 +37,7 @@ Zynq, its AXI ports go to the interconnect, not to pins) and reports:
            chain, and paths from/to the AXI ports.
 
 Configurations (--config, default paper):
-$(echo "$CONFIGS" | sed '/^$/d; s/^/  /')
+$(rtl_configurations | sed '/^$/d; s/^/  /')
 --param NAME=VALUE overrides any parameter of $TOP (repeatable, last one wins).
 --json     print one JSON object (keys lut, ff, dsp, bram_kb, logic_levels, config, ramb36,
            ramb18, carry4, units, yosys_version, seconds, ...) instead of the summary.
@@ -57,6 +56,8 @@ EOF
 }
 
 cd "$(dirname "$0")/.."
+# shellcheck source=scripts/rtl_params.sh
+. scripts/rtl_params.sh
 config=paper
 out=""
 json=0
@@ -75,24 +76,14 @@ while [ $# -gt 0 ]; do
   esac
 done
 
-# shellcheck source=scripts/rtl_params.sh
-. scripts/rtl_params.sh
 rtl_configuration synth.sh "$config"
 params+=("${extra[@]+"${extra[@]}"}")
 
 rtl_params synth.sh "$TOP" "${params[@]+"${params[@]}"}"
 
-label=$config
-[ ${#extra[@]} -eq 0 ] || label="$config+$(IFS=+; echo "${extra[*]}")"
+label=$(rtl_label "$config" "${extra[@]+"${extra[@]}"}")
 out=${out:-out/synth/$(echo "$label" | tr '=+' '-_')}
 mkdir -p "$out"
-
-chparam=""
-overrides=()
-for name in "${order[@]+"${order[@]}"}"; do
-  chparam+=" -set $name ${value[$name]}"
-  overrides+=(--override "$name=${value[$name]}")
-done
 
 sources=(rtl/*.sv)
 {
@@ -125,19 +116,9 @@ if rev=$(git rev-parse --short HEAD 2>/dev/null); then
 fi
 # Wall and CPU time: CI machines are shared, the CPU time is the steadier number.
 TIMEFORMAT='%R %U %S'
-if ! { time yosys -q -l "$out/yosys.log" -s "$out/synth.ys" >"$out/yosys.stdout" 2>&1; } 2>"$out/time.txt"; then
-  echo "synth.sh: Yosys failed ($label); the end of $out/yosys.log:" >&2
-  grep -E 'ERROR' "$out/yosys.log" >&2 || tail -20 "$out/yosys.log" >&2
-  # The RTL rejects an unsupported configuration by instantiating a missing module whose
-  # name states the rule.
-  rule=$(grep -o 'Module `\\ERROR_[A-Za-z0-9_]*' "$out/yosys.log" | head -1 | sed 's/.*ERROR_//') || true
-  [ -z "$rule" ] || echo "synth.sh: $TOP rejects these parameters: ${rule//_/ }" >&2
-  exit 1
-fi
-if grep -q '^ERROR' "$out/yosys.log"; then
-  echo "synth.sh: Yosys logged an error ($out/yosys.log)" >&2
-  exit 1
-fi
+status=0
+{ time yosys -q -l "$out/yosys.log" -s "$out/synth.ys" >"$out/yosys.stdout" 2>&1; } 2>"$out/time.txt" || status=$?
+yosys_check synth.sh "$label" "$out/yosys.log" "$status"
 read -r seconds user sys <"$out/time.txt"
 cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.1f", u + s }')
 

@@ -63,6 +63,15 @@ LUT, CARRY, MUXF, DSP, ALL = range(5)
 ZERO = (0, 0, 0, 0, 0)
 
 
+def dsp_registers_used(params):
+    """The register stages a DSP48E1 uses, of AREG, BREG, MREG, PREG (in that order): those whose
+    parameter is non-zero (AREG/BREG: at least one stage), MREG only with the multiplier in use
+    (USE_MULT not NONE)."""
+    mult = str(params.get("USE_MULT", "MULTIPLY")).strip('"') != "NONE"
+    return [a for a in ("AREG", "BREG", "MREG", "PREG")
+            if param_int(params, a, 1) and (a != "MREG" or mult)]
+
+
 def param_int(params, name, default):
     v = params.get(name)
     if v is None:
@@ -216,14 +225,14 @@ class Timing:
     # stage behind it (then P starts a path with one DSP stage of delay).
     @staticmethod
     def _dsp_info(params):
-        mult = str(params.get("USE_MULT", "MULTIPLY")).strip('"') != "NONE"
-        preg = param_int(params, "PREG", 1)
-        mreg = param_int(params, "MREG", 1) if mult else 0
+        used = dsp_registers_used(params)
+        preg = "PREG" in used
+        mreg = "MREG" in used
         comb = set()
         if not preg:
-            if not (param_int(params, "AREG", 1) or mreg):
+            if not ("AREG" in used or mreg):
                 comb |= {"A", "ACIN"}
-            if not (param_int(params, "BREG", 1) or mreg):
+            if not ("BREG" in used or mreg):
                 comb |= {"B", "BCIN"}
             if not (param_int(params, "DREG", 1) or param_int(params, "ADREG", 1) or mreg):
                 comb.add("D")
@@ -235,8 +244,8 @@ class Timing:
                               ("INMODE", "INMODEREG")):
                 if not param_int(params, reg, 1):
                     comb.add(port)
-        registered_stage = bool(preg) or bool(mreg) or not (comb >= {"A", "B"})
-        return comb, bool(preg), registered_stage
+        registered_stage = preg or mreg or not (comb >= {"A", "B"})
+        return comb, preg, registered_stage
 
     def _is_sink(self, ci, t, params, port):
         if t in LUT_TYPES or t in MUXF_TYPES or t in ("INV", "CARRY4", "BUFG"):
@@ -471,9 +480,7 @@ def timing(flat):
                 dsp_regs["internal register, combinational output"] += 1
             else:
                 dsp_regs["fully combinational"] += 1
-            mult = str(params.get("USE_MULT", "MULTIPLY")).strip('"') != "NONE"
-            used = [a for a in ("AREG", "BREG", "MREG", "PREG")
-                    if param_int(params, a, 1) and (a != "MREG" or mult)]
+            used = dsp_registers_used(params)
             for a in used:
                 dsp_attrs[a] += 1
             dsp_combos["+".join(used) or "none"] += 1
@@ -625,11 +632,10 @@ def text(r):
     o.append("  longest CARRY4 chain: %d cells; DSP48E1 registers: %s" % (
         r["longest_carry_chain_carry4"],
         ", ".join("%d %s" % (n, k) for k, n in sorted(r["dsp_register_use"].items())) or "none"))
-    dr = r.get("dsp_registers")
-    if dr:
-        o.append("  DSP48E1 by register attribute: %s; per cell: %s" % (
-            ", ".join("%s %d" % kv for kv in dr["cells_with"].items()),
-            ", ".join("%d %s" % (n, k) for k, n in dr["combinations"].items()) or "none"))
+    dr = r["dsp_registers"]
+    o.append("  DSP48E1 by register attribute: %s; per cell: %s" % (
+        ", ".join("%s %d" % kv for kv in dr["cells_with"].items()),
+        ", ".join("%d %s" % (n, k) for k, n in dr["combinations"].items()) or "none"))
     io = r["io_paths"]
     o.append("  AXI ports (registered outside): input->register %d LUT, register->output %d LUT" % (
         io["input_to_register_luts"], io["register_to_output_luts"]))

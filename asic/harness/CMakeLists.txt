@@ -1,6 +1,6 @@
 # The gate-level frame harness (scripts/asic.sh step 4), built outside the project's own build:
-# the project's accelerator libraries (nlocsm_core, nlocsm_accel) from its CMakeLists, RtlBus
-# from src/rtlsim, and the Verilated netlist (NETLIST, written by asic.sh) instead of the RTL.
+# the project's accelerator libraries (nlocsm_core, nlocsm_accel) and its readers of the case
+# (nlocsm_io) from its CMakeLists, RtlBus from src/rtlsim, and the Verilated netlist (NETLIST, written by asic.sh) instead of the RTL.
 #   cmake -S asic/harness -B OUT -DNETLIST=sim.v -DCONFIG_NAME=paper -DCONFIG_PARAMS="A=1,B=2"
 cmake_minimum_required(VERSION 3.25)
 project(nlocsm_asic_frame LANGUAGES CXX)
@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 get_filename_component(NLOCSM_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
-# Only the accelerator libraries: everything else of the project off.
+# Only the libraries: everything else of the project off.
 foreach(opt TESTS BENCHMARKS RTL PYTHON ROS ROS_NODE FUZZERS)
   set(NLOCSM_BUILD_${opt} OFF CACHE BOOL "" FORCE)
 endforeach()
@@ -35,7 +35,7 @@ set_source_files_properties(frame_harness.cpp toggle_counter.cpp PROPERTIES COMP
   "-Wall;-Wextra;-Wpedantic;-Wshadow;-Wconversion;-Wno-sign-conversion")
 # Verilator's headers as system headers, so that our warnings stay ours.
 target_include_directories(asic_frame SYSTEM PRIVATE ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
-target_link_libraries(asic_frame PRIVATE nlocsm_accel nlohmann_json::nlohmann_json)
+target_link_libraries(asic_frame PRIVATE nlocsm_accel nlocsm_io nlohmann_json::nlohmann_json)
 # --x-initial unique as the project's models. Compile time is what limits this (a 40,000-cell
 # netlist; at Release's -O3 with --public-flat-rw, 20 of 126 generated files compiled in 15
 # minutes): the generated C++ at -O1, its run-once code (the symbol table, initialisation) at

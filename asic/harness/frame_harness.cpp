@@ -5,13 +5,13 @@
 // file for OpenSTA.
 //   asic_frame CASE_DIR SCAN_LINE CONFIG_NAME TOGGLES_OUT   (prints one JSON object)
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <regex>
-#include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -20,6 +20,8 @@
 #include "counted_netlist.hpp"
 #include "nlocsm/accel/accelerator_model.hpp"
 #include "nlocsm/accel/fixed_point_engine.hpp"
+#include "nlocsm/io/map_io.hpp"
+#include "nlocsm/io/match_batch_io.hpp"
 #include "nlocsm/match_config.hpp"
 #include "nlocsm/probability_grid.hpp"
 #include "nlocsm/rtlsim/rtl_bus.hpp"
@@ -51,40 +53,6 @@ class RecordingBus final : public accel::AcceleratorBus {
  private:
   std::unique_ptr<accel::AcceleratorBus> inner_;
 };
-
-// The match-batch map (map.yaml + binary PGM), as nlocsm's io::load_map reads it.
-ProbabilityGrid load_map(const std::string& dir) {
-  std::ifstream yaml(dir + "/map.yaml");
-  if (!yaml) throw std::runtime_error(dir + "/map.yaml: cannot open");
-  std::string text((std::istreambuf_iterator<char>(yaml)), {});
-  std::smatch m;
-  const auto field = [&](const char* re) {
-    if (!std::regex_search(text, m, std::regex(re))) throw std::runtime_error(std::string("map.yaml: no ") + re);
-    return m;
-  };
-  const double resolution = std::stod(field(R"(resolution:\s*([-0-9.eE+]+))")[1]);
-  field(R"(origin:\s*\[\s*([-0-9.eE+]+)\s*,\s*([-0-9.eE+]+))");
-  const Eigen::Vector2d origin(std::stod(m[1]), std::stod(m[2]));
-  const bool negate = std::regex_search(text, m, std::regex(R"(negate:\s*1)"));
-  const std::string image = field(R"(image:\s*(\S+))")[1];
-  std::ifstream pgm(dir + "/" + image, std::ios::binary);
-  std::string magic;
-  int w = 0, h = 0, maxval = 0;
-  pgm >> magic >> w >> h >> maxval;
-  pgm.get();
-  if (magic != "P5" || maxval != 255) throw std::runtime_error(image + ": not an 8-bit binary PGM");
-  std::vector<unsigned char> px(static_cast<std::size_t>(w) * h);
-  pgm.read(reinterpret_cast<char*>(px.data()), static_cast<std::streamsize>(px.size()));
-  std::vector<std::uint8_t> cells(px.size());
-  for (int r = 0; r < h; ++r) {
-    for (int i = 0; i < w; ++i) {
-      const double v = px[static_cast<std::size_t>(r) * w + i];
-      const double p = negate ? v / 255.0 : (255.0 - v) / 255.0;
-      cells[static_cast<std::size_t>(h - 1 - r) * w + i] = probability_to_cell(p);
-    }
-  }
-  return ProbabilityGrid(resolution, origin, w, h, std::move(cells));
-}
 
 struct Frame {
   MatchResult result;
@@ -119,25 +87,18 @@ int main(int argc, char** argv) {
   const auto& configs = rtlsim::rtl_configurations();
   const accel::AcceleratorConfig config = configs.front().config;
 
+  // The case as the project's match-batch tools read it: the paper profile with case.json's
+  // search settings, the scan line, the map.
   MatchConfig mc = *profile_by_name("paper");
-  if (std::ifstream cj(dir + "/case.json"); cj) {
-    const auto j = nlohmann::json::parse(cj);
-    if (j.contains("linear_window_m")) mc.window.linear_window_m = j["linear_window_m"];
-    if (j.contains("angular_window_rad")) mc.window.angular_window_rad = j["angular_window_rad"];
-    if (j.contains("angular_step_rad")) mc.window.angular_step_rad = j["angular_step_rad"];
-    if (j.contains("pool_factor")) mc.pool_factor = j["pool_factor"];
-    if (j.contains("max_points")) mc.max_points = j["max_points"];
-  }
+  io::apply(io::read_case_settings(dir + "/case.json"), mc);
   std::ifstream scans(dir + "/scans.jsonl");
   std::string line;
   for (int k = 0; k < line_no && std::getline(scans, line); ++k) {
   }
-  const auto j = nlohmann::json::parse(line);
-  PointScan scan;
-  for (const auto& p : j.at("points")) scan.emplace_back(p[0].get<double>(), p[1].get<double>());
-  const Pose2D initial{j.at("initial")[0].get<double>(), j.at("initial")[1].get<double>(),
-                       j.at("initial")[2].get<double>()};
-  const ProbabilityGrid grid = load_map(dir);
+  const io::ScanRecord record = io::parse_scan_line(line);
+  const PointScan& scan = record.points;
+  const Pose2D& initial = record.initial;
+  const ProbabilityGrid grid = io::load_map(dir + "/map.yaml");
 
   const Frame model = run(std::make_unique<accel::AcceleratorModel>(config), config, grid, mc, scan, initial);
   const auto t0 = std::chrono::steady_clock::now();

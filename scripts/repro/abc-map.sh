@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Reproducer: Yosys 0.23's ABC maps rtl/matrix_mac.sv wrongly with "strash; map" (abc -fast's
-# script is strash; dretime; map), with gate-netlist.sh --dsp-split's flow. The same
+# script is strash; dretime; map), after a generic flow with synth_xilinx's map_dsp split of the
+# multiplies (mul2dsp into 25x18 signed pieces, then gates). The same
 # techmapped netlist through ABC's default script is equivalent to the RTL.
 # usage: scripts/repro/abc-map.sh [ABC_COMMAND]   (default: "abc -fast"; try "abc")
 set -euo pipefail

@@ -86,6 +86,12 @@ foreach(vm COVERAGE SYSTEMC TRACE TRACE_VCD TRACE_FST)
     VM_${define}=$<BOOL:$<TARGET_PROPERTY:nlocsm_rtl_models,VERILATOR_${vm}>>)
 endforeach()
 target_link_libraries(nlocsm_gate_models PUBLIC nlocsm_rtl_models)
+set(gate_dir ${CMAKE_CURRENT_BINARY_DIR}/gate)
+# Translation units per model (gate_model_sources.cmake's FAST and SLOW).
+set(gate_fast_units 4)
+set(gate_slow_units 2)
+math(EXPR gate_fast_last "${gate_fast_units} - 1")
+math(EXPR gate_slow_last "${gate_slow_units} - 1")
 foreach(name ${NLOCSM_GATE_LEVEL_CONFIGURATIONS})
   if(NOT NLOCSM_YOSYS)
     break()
@@ -95,7 +101,6 @@ foreach(name ${NLOCSM_GATE_LEVEL_CONFIGURATIONS})
     message(FATAL_ERROR "NLOCSM_GATE_LEVEL_CONFIGURATIONS: '${name}' is not a simulated "
                         "configuration of rtl/configurations.txt")
   endif()
-  set(gate_dir ${CMAKE_CURRENT_BINARY_DIR}/gate)
   set(netlist ${gate_dir}/${ident}.v)
   set(prefix Vnlocsm_gate_${ident})
   set(vdir ${gate_dir}/${prefix}.dir)
@@ -106,10 +111,10 @@ foreach(name ${NLOCSM_GATE_LEVEL_CONFIGURATIONS})
     COMMENT "Yosys: gate-level netlist of the ${name} configuration"
     VERBATIM)
   set(units "")
-  foreach(k 0 1 2 3)
+  foreach(k RANGE ${gate_fast_last})
     list(APPEND units ${vdir}/${prefix}__fast_${k}.cpp)
   endforeach()
-  foreach(k 0 1)
+  foreach(k RANGE ${gate_slow_last})
     list(APPEND units ${vdir}/${prefix}__slow_${k}.cpp)
     # Construction and initialisation only: not worth the optimiser's time.
     set_source_files_properties(${vdir}/${prefix}__slow_${k}.cpp PROPERTIES COMPILE_OPTIONS -O1)
@@ -121,8 +126,8 @@ foreach(name ${NLOCSM_GATE_LEVEL_CONFIGURATIONS})
     COMMAND ${VERILATOR_BIN} --cc --compiler gcc --prefix ${prefix} --Mdir ${vdir}
             --top-module nlocsm_accel -O3 --x-assign fast --x-initial unique
             -Wno-lint -Wno-style -Wno-UNOPTFLAT ${netlist}
-    COMMAND ${CMAKE_COMMAND} -DDIR=${vdir} -DPREFIX=${prefix} -DFAST=4 -DSLOW=2
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/gate_model_sources.cmake
+    COMMAND ${CMAKE_COMMAND} -DDIR=${vdir} -DPREFIX=${prefix} -DFAST=${gate_fast_units}
+            -DSLOW=${gate_slow_units} -P ${CMAKE_CURRENT_SOURCE_DIR}/gate_model_sources.cmake
     DEPENDS ${netlist} ${VERILATOR_BIN} ${CMAKE_CURRENT_SOURCE_DIR}/gate_model_sources.cmake
     COMMENT "Verilator: gate-level model of the ${name} configuration"
     VERBATIM)
