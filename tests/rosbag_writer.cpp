@@ -16,20 +16,14 @@ namespace nlocsm::testing {
 
 namespace {
 
-ros::Time time_of(const bag::Stamp& s) {
-  // The fields as given, not normalised: the tests write corrupt stamps too.
-  ros::Time t;
-  t.sec = s.sec;
-  t.nsec = s.nsec;
-  return t;
-}
-
+// The stamps by bag::to_ros: the fields as given, not normalised (the tests write corrupt stamps
+// too).
 struct Writer {
   rosbag::Bag& bag;
   const BagRecord& record;
   void operator()(const bag::LaserScanMessage& s) const {
     sensor_msgs::LaserScan m;
-    m.header.stamp = time_of(s.stamp);
+    m.header.stamp = bag::to_ros(s.stamp);
     m.header.frame_id = s.frame_id;
     m.angle_min = s.angle_min;
     m.angle_max = s.angle_max;
@@ -37,16 +31,16 @@ struct Writer {
     m.range_min = s.range_min;
     m.range_max = s.range_max;
     m.ranges = s.ranges;
-    bag.write(record.topic, time_of(record.time), m);
+    bag.write(record.topic, bag::to_ros(record.time), m);
   }
   void operator()(const TfRecord& r) const {
     tf2_msgs::TFMessage m;
     for (const bag::TransformMessage& t : r.transforms) m.transforms.push_back(bag::to_ros(t));
-    bag.write(record.topic, time_of(record.time), m);
+    bag.write(record.topic, bag::to_ros(record.time), m);
   }
   void operator()(const OdometryRecord& r) const {
     nav_msgs::Odometry m;
-    m.header.stamp = time_of(r.pose.stamp);
+    m.header.stamp = bag::to_ros(r.pose.stamp);
     m.header.frame_id = r.pose.parent;
     m.child_frame_id = r.pose.child;
     m.pose.pose.position.x = r.pose.x;
@@ -56,12 +50,12 @@ struct Writer {
     m.pose.pose.orientation.y = r.pose.qy;
     m.pose.pose.orientation.z = r.pose.qz;
     m.pose.pose.orientation.w = r.pose.qw;
-    bag.write(record.topic, time_of(record.time), m);
+    bag.write(record.topic, bag::to_ros(record.time), m);
   }
   void operator()(const TextRecord& r) const {
     std_msgs::String m;
     m.data = r.text;
-    bag.write(record.topic, time_of(record.time), m);
+    bag.write(record.topic, bag::to_ros(record.time), m);
   }
 };
 

@@ -26,6 +26,7 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include "nlocsm/rosbag/ros_conversions.hpp"
 #include "nlocsm_node/localizer_session.hpp"
 #include "nlocsm_node/scan_timing_log.hpp"
 #include "nlocsm_node/slam_session.hpp"
@@ -52,7 +53,9 @@ class NlocsmNode {
   struct PendingScan {
     nlocsm_node::RangeScan scan;
     SteadyClock::time_point entered;  ///< the callback's entry
-    ros::Time stamp() const { return to_ros_time(scan.stamp); }
+    /// The header stamp as the ros::Time it came as: tf is looked up at it (in double seconds
+    /// it is some 100 ns off at today's epoch, which moves tf's interpolation).
+    ros::Time stamp() const { return nlocsm::bag::to_ros(scan.stamp); }
   };
   /// The counters /diagnostics and the shutdown summary report.
   struct Counters {

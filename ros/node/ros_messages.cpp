@@ -16,13 +16,6 @@ void to_range_scan(const sensor_msgs::LaserScan& msg, nlocsm_node::RangeScan& ou
   out.frame_id = nlocsm::bag::tf2_frame_name(out.frame_id);
 }
 
-ros::Time to_ros_time(const nlocsm::bag::Stamp& s) {
-  ros::Time t;  // the fields as they came: not normalised, not through a double
-  t.sec = s.sec;
-  t.nsec = s.nsec;
-  return t;
-}
-
 nlocsm_node::Pose to_pose(const geometry_msgs::Transform& t) {
   const tf2::Quaternion q(t.rotation.x, t.rotation.y, t.rotation.z, t.rotation.w);
   return {t.translation.x, t.translation.y, tf2::getYaw(q)};

@@ -16,9 +16,6 @@ namespace nlocsm_ros1 {
 
 /// The scan as the bag reader reads one (nlocsm::bag::from_ros), its frame as tf2 names it.
 void to_range_scan(const sensor_msgs::LaserScan& msg, nlocsm_node::RangeScan& out);
-/// The header stamp a RangeScan kept, as the ros::Time it came as: tf is looked up at it (in
-/// double seconds it is some 100 ns off at today's epoch, which moves tf's interpolation).
-ros::Time to_ros_time(const nlocsm::bag::Stamp& stamp);
 
 /// x, y and the yaw of a transform (tf2::getYaw: the part of the rotation about z).
 nlocsm_node::Pose to_pose(const geometry_msgs::Transform& t);

@@ -20,10 +20,6 @@ namespace nlocsm::bag {
 
 namespace {
 
-Stamp stamp_of(const ros::Time& t) {
-  return {t.sec, t.nsec};
-}
-
 // The ranges are moved out of the message, which is read once.
 void fill(sensor_msgs::LaserScan& m, LaserScanMessage& out) {
   std::vector<float> ranges;
@@ -32,21 +28,8 @@ void fill(sensor_msgs::LaserScan& m, LaserScanMessage& out) {
   out.ranges.swap(ranges);
 }
 
-void fill(const geometry_msgs::TransformStamped& m, TransformMessage& out) {
-  out.stamp = stamp_of(m.header.stamp);
-  out.parent = m.header.frame_id;
-  out.child = m.child_frame_id;
-  out.x = m.transform.translation.x;
-  out.y = m.transform.translation.y;
-  out.z = m.transform.translation.z;
-  out.qx = m.transform.rotation.x;
-  out.qy = m.transform.rotation.y;
-  out.qz = m.transform.rotation.z;
-  out.qw = m.transform.rotation.w;
-}
-
 void fill(const nav_msgs::Odometry& m, TransformMessage& out) {
-  out.stamp = stamp_of(m.header.stamp);
+  out.stamp = from_ros(m.header.stamp);
   out.parent = m.header.frame_id;
   out.child = m.child_frame_id;
   out.x = m.pose.pose.position.x;
@@ -174,7 +157,7 @@ bool MessageReader::next(BagMessage& out) {
     const rosbag::MessageInstance& m = *r.at;
     out.topic = m.getTopic();
     out.kind = r.kinds.at(out.topic);
-    out.record_time = stamp_of(m.getTime());
+    out.record_time = from_ros(m.getTime());
     out.error.clear();
     // A corrupt record or chunk throws from instantiate (rosbag's or the deserialiser's
     // exceptions, or bad_alloc for a garbled length): that message is unreadable, the rest of
@@ -191,7 +174,7 @@ bool MessageReader::next(BagMessage& out) {
           if (ok) {
             out.transforms.resize(tf->transforms.size());
             for (std::size_t k = 0; k < tf->transforms.size(); ++k) {
-              fill(tf->transforms[k], out.transforms[k]);
+              from_ros(tf->transforms[k], out.transforms[k]);
             }
           }
           break;

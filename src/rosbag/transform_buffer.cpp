@@ -101,7 +101,7 @@ Lookup lookup_in(const tf2::BufferCore& core, const std::string& target, const s
     const double n2 = r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w;
     const double cos_tilt = 1.0 - 2.0 * (r.x * r.x + r.y * r.y) / n2;
     out.tilt = std::acos(std::clamp(cos_tilt, -1.0, 1.0));
-    out.stamp = {t.header.stamp.sec, t.header.stamp.nsec};
+    out.stamp = from_ros(t.header.stamp);
     out.ok = true;
   } catch (const tf2::LookupException& e) {
     out.failure = LookupFailure::kUnknownFrame;
