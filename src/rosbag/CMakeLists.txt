@@ -5,7 +5,6 @@
 #                           its headers hold no ROS and no nlocsm type.
 #   nlocsm_rosbag           C++20, the nlocsm side: the topic rules, which scans are bad, and
 #                           the bag as slam::SlamScan in two passes (what nlocsm links).
-find_package(BZip2 REQUIRED)  # the chunk check decompresses as rosbag_storage does
 add_library(nlocsm_rosbag_messages STATIC
   bag_file_check.cpp
   bag_file.cpp
@@ -13,7 +12,7 @@ add_library(nlocsm_rosbag_messages STATIC
 set_target_properties(nlocsm_rosbag_messages PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON
                                                         CXX_EXTENSIONS OFF)
 target_include_directories(nlocsm_rosbag_messages PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_link_libraries(nlocsm_rosbag_messages PRIVATE nlocsm_ros1_bag BZip2::BZip2 nlocsm_warnings)
+target_link_libraries(nlocsm_rosbag_messages PRIVATE nlocsm_ros1_bag nlocsm_warnings)
 
 add_library(nlocsm_rosbag STATIC
   bag_topics.cpp
