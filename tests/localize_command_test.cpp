@@ -8,13 +8,10 @@
 // truth, hence the tolerances 10 cm (two cells) and 2 degrees (at 15 m, 2 degrees moves a
 // point half a metre: well beyond what a scan that fits its walls allows).
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -34,15 +31,12 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::Output;
+using testing::slurp;
 
 constexpr double kTranslationTolerance = 0.10;                   // m: two cells
 constexpr double kRotationTolerance = 2.0 * testing::kPi / 180;  // rad
 constexpr std::uint64_t kSeed = 11;
-
-struct Output {
-  int code = -1;
-  std::string err;
-};
 
 // A row of trajectory.txt or scans.txt: its words.
 using Row = std::vector<std::string>;
@@ -58,13 +52,6 @@ std::vector<Row> read_rows(const fs::path& p, bool skip_comments = true) {
     rows.push_back(row);
   }
   return rows;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 std::string str(const Pose2D& p) {
@@ -99,15 +86,7 @@ class LocalizeCommand : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 
   // Runs nlocsm with `args`; standard error captured (a file: no progress bar).
-  Output run(const std::string& args) const {
-    const fs::path err = dir / "stderr.txt";
-    const std::string cmd = std::string(NLOCSM_CLI) + " " + args + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    Output o;
-    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.err = slurp(err);
-    return o;
-  }
+  Output run(const std::string& args) const { return testing::run_cli(dir, args); }
 
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path p = dir / name;

@@ -12,16 +12,12 @@
 // position error under a quarter cell, none over two cells (5 cm cells), though the odometry
 // drifts metres.
 
-#include <sys/wait.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -40,7 +36,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using testing::aligned_errors;
 using testing::BagRecord;
+using testing::Output;
 using testing::read_table;
+using testing::slurp;
 
 constexpr double kCell = 0.05;                                  // m
 constexpr double kRunsAgree = kCell / 2;                        // m
@@ -48,18 +46,6 @@ constexpr double kRunsAgreeRad = 0.5 * testing::kPi / 180;      // rad
 constexpr double kLocalizeTolerance = 0.10;                     // m: localize_command_test's
 constexpr double kLocalizeRotation = 2.0 * testing::kPi / 180;  // rad
 const Pose2D kMount{0.2, 0.1, 0.3};
-
-struct Output {
-  int code = -1;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 Pose2D pose_of(const std::vector<double>& row) {
   return {row.at(1), row.at(2), row.at(3)};
@@ -97,13 +83,7 @@ class BagCommand : public ::testing::Test {
 
   // Runs nlocsm with `args`; standard error captured (a file: no progress bar).
   Output run_cli(const std::string& args, const std::string& env = "") const {
-    const fs::path err = dir / "stderr.txt";
-    const std::string cmd = env + std::string(NLOCSM_CLI) + " " + args + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    Output o;
-    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    o.err = slurp(err);
-    return o;
+    return testing::run_cli(dir, args, env);
   }
 
   json summary(const std::string& out) const {
@@ -140,8 +120,8 @@ TEST_F(BagCommand, SlamOnABagFollowsTheTruthAndTheCarmenLog) {
   EXPECT_EQ(summary("log")["input"], "carmen_log");
 
   // Keyed by the header stamps, the same as the log's.
-  const auto from_bag = read_table(dir / "bag" / "trajectory-stamp.txt", true);
-  const auto from_log = read_table(dir / "log" / "trajectory-stamp.txt", true);
+  const auto from_bag = read_table(dir / "bag" / "trajectory-stamp.txt");
+  const auto from_log = read_table(dir / "log" / "trajectory-stamp.txt");
   ASSERT_EQ(from_bag.size(), run.truth.size());
   ASSERT_EQ(from_log.size(), run.truth.size());
   double worst_apart = 0.0, worst_apart_rad = 0.0;
@@ -226,7 +206,7 @@ TEST_F(BagCommand, LocalizeOnABagAndOnASavedState) {
   EXPECT_EQ(s["input"], "ros1_bag");
   EXPECT_EQ(s["log_scans"], run.truth.size());
   EXPECT_EQ(s["bag"]["mount_source"], "/tf_static");
-  const auto traj = read_table(dir / "loc" / "trajectory-stamp.txt", true);
+  const auto traj = read_table(dir / "loc" / "trajectory-stamp.txt");
   ASSERT_EQ(traj.size(), run.truth.size());
   double worst = 0.0, worst_rad = 0.0;
   for (std::size_t k = 0; k < traj.size(); ++k) {
@@ -247,7 +227,7 @@ TEST_F(BagCommand, LocalizeOnABagAndOnASavedState) {
   o = run_cli("localize --state " + state.string() + " " + bag.string() +
               " --initial=0,0,0 -q --out " + (dir / "state").string());
   ASSERT_EQ(o.code, 0) << o.err;
-  EXPECT_EQ(read_table(dir / "state" / "trajectory.txt", true).size(), run.truth.size());
+  EXPECT_EQ(read_table(dir / "state" / "trajectory.txt").size(), run.truth.size());
   EXPECT_EQ(summary("state")["state"], state.string());
 }
 

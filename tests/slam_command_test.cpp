@@ -1,12 +1,10 @@
 // `nlocsm slam` as a user runs it: a Carmen log in (plain or gzip), trajectory, map, picture and
 // summary out; bad lines reported and skipped; bad options refused with a message.
 
-#include <sys/wait.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -27,12 +25,9 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using testing::Output;
 using testing::read_table;
-
-struct Output {
-  int code = -1;
-  std::string err;
-};
+using testing::slurp;
 
 class SlamCommand : public ::testing::Test {
  protected:
@@ -49,18 +44,7 @@ class SlamCommand : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir); }
 
   // Runs nlocsm with `args`; standard error captured (standard error is a file: no progress bar).
-  Output run(const std::string& args) const {
-    const fs::path err = dir / "stderr.txt";
-    const std::string cmd = std::string(NLOCSM_CLI) + " " + args + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    Output o;
-    o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::ifstream in(err);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    o.err = ss.str();
-    return o;
-  }
+  Output run(const std::string& args) const { return testing::run_cli(dir, args); }
 
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path p = dir / name;
@@ -78,13 +62,6 @@ class SlamCommand : public ::testing::Test {
     return p;
   }
 };
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 TEST_F(SlamCommand, GzipLogGivesEveryOutput) {
   const fs::path gz = write_gzip("run.log.gz", log.text);

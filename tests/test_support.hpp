@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the tests: seeds, random maps, random free-space poses in the synthetic
-// scenes, pose errors and the commands' tables.
+// scenes, pose errors, the commands' tables and running the command line.
+
+#include <sys/wait.h>
 
 #include <cmath>
 #include <cstdint>
@@ -87,19 +89,44 @@ inline std::vector<double> aligned_errors(const std::vector<Pose2D>& est,
 }
 
 // The numbers of each line of a table the commands write (`stamp x y theta`, `index x y
-// theta`), a row a line; `skip_comments` leaves out the lines that start with '#'.
-inline std::vector<std::vector<double>> read_table(const std::filesystem::path& p,
-                                                   bool skip_comments = false) {
+// theta`), a row a line.
+inline std::vector<std::vector<double>> read_table(const std::filesystem::path& p) {
   std::vector<std::vector<double>> rows;
   std::ifstream in(p);
   for (std::string line; std::getline(in, line);) {
-    if (skip_comments && line.rfind('#', 0) == 0) continue;
     std::istringstream f(line);
     std::vector<double> row;
     for (double v; f >> v;) row.push_back(v);
     rows.push_back(row);
   }
   return rows;
+}
+
+/// The file's bytes ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// How a command run_cli ran ended: its exit code (-1 when it did not exit) and standard error.
+struct Output {
+  int code = -1;
+  std::string err;
+};
+
+/// Runs `env` NLOCSM_CLI `args` through the shell (`env` a prefix such as "env -i "), standard
+/// error captured in dir/stderr.txt (a file: no progress bar).
+inline Output run_cli(const std::filesystem::path& dir, const std::string& args,
+                      const std::string& env = "") {
+  const std::filesystem::path err = dir / "stderr.txt";
+  const std::string cmd = env + std::string(NLOCSM_CLI) + " " + args + " 2>" + err.string();
+  const int status = std::system(cmd.c_str());
+  Output o;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.err = slurp(err);
+  return o;
 }
 
 inline std::filesystem::path shared_cases_dir() {
