@@ -53,13 +53,19 @@ TEST(ScanProblem, AClockwiseScanIsGood) {
 TEST(ScanProblem, BadFieldsAreNamed) {
   RangeScan s = intel_scan();
   s.angle_increment = 0.0f;
-  EXPECT_EQ(scan_problem(s)->rfind("angle_increment is 0: ", 0), 0u) << *scan_problem(s);
+  ASSERT_TRUE(scan_problem(s));
+  EXPECT_EQ(*scan_problem(s),
+            "angle_increment is 0: angle_min -1.57079637, angle_max 1.55334306, angle_increment "
+            "0, range_min 0, range_max 20");
   s = intel_scan();
   s.angle_max = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_TRUE(scan_problem(s));
+  ASSERT_TRUE(scan_problem(s));
+  EXPECT_EQ(scan_problem(s)->rfind("an angle or range field is not finite: ", 0), 0u)
+      << *scan_problem(s);
   s = intel_scan();
   s.range_min = 30.0f;
-  EXPECT_TRUE(scan_problem(s));
+  ASSERT_TRUE(scan_problem(s));
+  EXPECT_EQ(scan_problem(s)->rfind("range_min is above range_max: ", 0), 0u) << *scan_problem(s);
   s = intel_scan();
   s.frame_id.clear();
   EXPECT_TRUE(scan_problem(s));
