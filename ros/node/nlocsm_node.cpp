@@ -1,7 +1,6 @@
 #include "nlocsm_node.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <exception>
 #include <utility>
 
@@ -269,14 +268,12 @@ bool NlocsmNode::start_session(const nlocsm_node::RangeScan& scan) {
   if (!mount) return false;  // readiness() found it; a buffer cleared since
   try {
     if (slam_) {
-      if (const auto saved = slam_->resumed_laser_mount()) {
-        if (std::hypot(saved->x - mount->x, saved->y - mount->y) > 1e-3 ||
-            std::abs(std::remainder(saved->yaw - mount->yaw, 2.0 * M_PI)) > 1e-3) {
-          ROS_WARN(
-              "nlocsm_node: the resumed session's laser mount (%.3f, %.3f, %.3f) differs "
-              "from tf's (%.3f, %.3f, %.3f): the session keeps its own",
-              saved->x, saved->y, saved->yaw, mount->x, mount->y, mount->yaw);
-        }
+      if (slam_->resumed_mount_differs(*mount)) {
+        const Pose saved = *slam_->resumed_laser_mount();
+        ROS_WARN(
+            "nlocsm_node: the resumed session's laser mount (%.3f, %.3f, %.3f) differs from "
+            "tf's (%.3f, %.3f, %.3f): the session keeps its own",
+            saved.x, saved.y, saved.yaw, mount->x, mount->y, mount->yaw);
       }
       slam_->start(*mount);
     } else {

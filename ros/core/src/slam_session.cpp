@@ -40,6 +40,10 @@ std::optional<Pose> SlamSession::resumed_laser_mount() const {
   return to_pose(impl_->resume->laser_mount);
 }
 
+bool SlamSession::resumed_mount_differs(const Pose& mount) const {
+  return impl_->resume && !nlocsm::near(impl_->resume->laser_mount, to_pose2d(mount), 1e-3);
+}
+
 void SlamSession::start(const Pose& laser_mount) {
   std::shared_ptr<nlocsm::slam::Slam> slam;
   if (impl_->resume) {

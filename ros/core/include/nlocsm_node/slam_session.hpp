@@ -53,6 +53,9 @@ class SlamSession {
 
   /// The saved state's laser mount when resuming (the session keeps it), else nothing.
   std::optional<Pose> resumed_laser_mount() const;
+  /// When resuming, whether the saved laser mount is not `mount` (x, y or the yaw, wrapped, more
+  /// than 1e-3 m or rad apart: nlocsm::near); false when not resuming.
+  bool resumed_mount_differs(const Pose& mount) const;
   /// Starts the session with the laser's pose in the robot frame (ignored when resuming).
   /// Throws std::invalid_argument on a mount Slam refuses.
   void start(const Pose& laser_mount);
