@@ -14,7 +14,7 @@ namespace {
 
 constexpr const char* kTf = "/tf";
 constexpr const char* kTfStatic = "/tf_static";
-// Two laser frames whose mounts differ by less than this are one mount.
+// Two laser frames whose mounts differ by at most this are one mount.
 constexpr double kSameMount = 1e-6;  // m and rad
 
 constexpr TransformRefusal kRefusals[] = {
@@ -25,12 +25,6 @@ constexpr TransformRefusal kRefusals[] = {
 std::string stamp_text(const Stamp& s) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%u.%09u", s.sec, s.nsec);
-  return buf;
-}
-
-std::string number(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
   return buf;
 }
 
@@ -352,7 +346,7 @@ const LaserScanMessage* BagScanReader::next_good() {
       continue;
     }
     if (const ScanFault fault = check_laser_scan(s); fault != ScanFault::kNone) {
-      bad(to_string(fault), message_.topic, at, &s.stamp, describe_fault(s));
+      bad(to_string(fault), message_.topic, at, &s.stamp, describe_fault(s, fault));
       continue;
     }
     const auto frame = frames_.find(s.frame_id);

@@ -37,13 +37,8 @@ ScanFault check_laser_scan(const LaserScanMessage& s) {
   return ScanFault::kNone;
 }
 
-std::string describe_fault(const LaserScanMessage& s) {
-  const auto number = [](double v) {
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.9g", v);
-    return std::string(buf);
-  };
-  switch (check_laser_scan(s)) {
+std::string describe_fault(const LaserScanMessage& s, ScanFault fault) {
+  switch (fault) {
     case ScanFault::kNone:
       return {};
     case ScanFault::kWrongLength:
@@ -63,6 +58,12 @@ std::string describe_fault(const LaserScanMessage& s) {
   return std::string(which) + ": angle_min " + number(s.angle_min) + ", angle_max " +
          number(s.angle_max) + ", angle_increment " + number(s.angle_increment) + ", range_min " +
          number(s.range_min) + ", range_max " + number(s.range_max);
+}
+
+std::string number(double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 
 PointScan laser_scan_points(const LaserScanMessage& s, const slam::RangeConfig& range) {

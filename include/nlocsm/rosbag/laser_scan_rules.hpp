@@ -32,11 +32,15 @@ const char* to_string(ScanFault f);
 /// (angle_max - angle_min) / angle_increment + 1, in double.
 double expected_readings(const LaserScanMessage& scan);
 ScanFault check_laser_scan(const LaserScanMessage& scan);
-/// For a log line, what check_laser_scan() found wrong: "170 readings where angle_min A,
-/// angle_max B and angle_increment C give 180", or which field ("angle_increment is 0", "an
-/// angle or range field is not finite", "range_min is above range_max") and the geometry; ""
-/// for a good scan. nlocsm slam BAG and the ROS node say the same of a scan.
-std::string describe_fault(const LaserScanMessage& scan);
+/// For a log line, what check_laser_scan() found wrong (`fault`, its answer for `scan`): "170
+/// readings where angle_min A, angle_max B and angle_increment C give 180", or which field
+/// ("angle_increment is 0", "an angle or range field is not finite", "range_min is above
+/// range_max") and the geometry; "" for kNone. nlocsm slam BAG and the ROS node say the same of
+/// a scan.
+std::string describe_fault(const LaserScanMessage& scan, ScanFault fault);
+
+/// `v` as the log lines print a number: printf's %.9g (a float's digits).
+std::string number(double v);
 
 /// The readings of a good scan as sensor-frame points (the rules above).
 PointScan laser_scan_points(const LaserScanMessage& scan, const slam::RangeConfig& range);

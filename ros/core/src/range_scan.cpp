@@ -14,8 +14,8 @@ std::optional<std::string> scan_problem(const RangeScan& s) {
            ")";
   }
   // The bag reader's rules and words: the node and nlocsm slam BAG refuse the same scans.
-  if (nlocsm::bag::check_laser_scan(s) != nlocsm::bag::ScanFault::kNone) {
-    return nlocsm::bag::describe_fault(s);
+  if (const auto fault = nlocsm::bag::check_laser_scan(s); fault != nlocsm::bag::ScanFault::kNone) {
+    return nlocsm::bag::describe_fault(s, fault);
   }
   return std::nullopt;
 }
