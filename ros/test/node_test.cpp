@@ -256,12 +256,13 @@ TEST_F(NodeSlam, LatchedMapArrives) {
   ASSERT_EQ(map->data.size(), static_cast<std::size_t>(map->info.width) * map->info.height);
   std::size_t unknown = 0, free = 0, occupied = 0;
   for (const std::int8_t c : map->data) {
-    if (c < 0)
+    if (c < 0) {
       ++unknown;
-    else if (c < 20)
+    } else if (c < 20) {
       ++free;
-    else if (c > 65)
+    } else if (c > 65) {
       ++occupied;
+    }
   }
   // Three minutes of a building: rooms and corridors (tens of m^2 free), walls around them.
   EXPECT_GT(free, 20000u);
