@@ -165,13 +165,17 @@ module matrix_mac #(
   // best starts as (0, (0, 0)): equivalent to taking the first candidate, since a candidate only
   // wins with a higher score or, at equal score, a smaller q^2 + r^2.
   // The magnitude first: Yosys 0.23 / ABC maps v == -QW'(k) as false for every negative v, which
-  // would square negative offsets to 0.
+  // would square negative offsets to 0. Each bit of the square is an OR over the magnitudes whose
+  // square sets it (0 beyond 2^SEARCH_W - 1, which the offsets never reach): a balanced tree,
+  // where a loop overwriting the result in turn is a chain of 2^SEARCH_W multiplexers.
   function automatic logic [2*SEARCH_W:0] square(input logic signed [QW-1:0] v);
     logic [QW-1:0] magnitude;
+    logic [(1 << SEARCH_W)-1:0] is_k, sets_bit;
     magnitude = v[QW-1] ? ~v + 1'b1 : v;
-    square = '0;
-    for (int k = 0; k < (1 << SEARCH_W); k++) begin
-      if (magnitude == QW'(k)) square = (2 * SEARCH_W + 1)'(k * k);
+    for (int k = 0; k < (1 << SEARCH_W); k++) is_k[k] = magnitude == QW'(k);
+    for (int j = 0; j <= 2 * SEARCH_W; j++) begin
+      for (int k = 0; k < (1 << SEARCH_W); k++) sets_bit[k] = 1'((k * k) >> j);
+      square[j] = |(is_k & sets_bit);
     end
   endfunction
   // The candidate counters step as the control's do (from -n at the start, at each candidate's

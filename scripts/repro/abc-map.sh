@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../.."
 abc_cmd=${1:-abc -fast}
 dir=$(mktemp -d)
 R=$PWD/rtl
-srcs=("$R/matrix_mac.sv" "$R/fx_rescale.sv" "$R/fx_add_sat.sv" "$R/fx_sat.sv" "$R/delay_line.sv")
+srcs=("$R/matrix_mac.sv" "$R/fx_mul.sv" "$R/fx_rescale.sv" "$R/fx_add_sat.sv" "$R/fx_sat.sv" "$R/delay_line.sv")
 cat >"$dir/flow.ys" <<YS
 read_verilog -sv ${srcs[*]}
 hierarchy -check -top matrix_mac
