@@ -213,7 +213,7 @@ int run_timing_cmd(const AccelOptions& o) {
   asic.power = accel::asic_power();
   auto label = [](const char* window, const accel::AcceleratorConfig& c) {
     std::string s = window;
-    const int interval = c.timing.initiation_interval == 0 ? 6 : c.timing.initiation_interval;
+    const int interval = accel::effective_interval(c.timing);
     s += interval == 1 ? ", 1 point / clock" : ", " + std::to_string(interval) + " clocks / point";
     s += c.driver.hardware_search ? ", search mode" : ", host loop";
     if (c.power.clock_hz != 100e6) s += ", 65 nm at 116 MHz";
@@ -630,7 +630,8 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
       ->check(CLI::Range(0, 64));
   cmd.add_flag("--registered-products", c.timing.registered_products,
                "Accelerator: every multiplier's product registered before its rounding (the "
-               "RTL's REGISTERED_PRODUCTS; one point per clock: 4 + 6 + 7 + 3 + 6 clocks)");
+               "RTL's REGISTERED_PRODUCTS; with --initiation-interval 1 the stages take "
+               "4 + 6 + 7 + 3 + 6 clocks, at 0 or >= 6 they are unchanged)");
   cmd.add_flag_callback(
       "--host-search", [&c] { c.driver.hardware_search = false; },
       "Accelerator driver: the coarse search as one score call per pose (the paper's host loop) "

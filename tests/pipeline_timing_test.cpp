@@ -1,6 +1,7 @@
 #include "nlocsm/accel/pipeline_timing.hpp"
 
 #include <array>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,47 @@ TEST(PipelineTiming, SimulationAgreesWithTheClosedForm) {
       }
     }
   }
+}
+
+// A stage clock below 1 and a negative interval are refused by every function, whatever the
+// other fields (they used to pass unless the products were registered and the interval non-zero).
+TEST(PipelineTiming, RefusesBadStageClocksAndIntervals) {
+  TimingConfig negative;
+  negative.initiation_interval = -1;
+  TimingConfig zero_stage;
+  zero_stage.stage_cycles[0] = 0;
+  TimingConfig negative_stage;
+  negative_stage.stage_cycles[4] = -3;
+  negative_stage.initiation_interval = 1;
+  for (TimingConfig t : {negative, zero_stage, negative_stage}) {
+    for (bool registered : {false, true}) {
+      t.registered_products = registered;
+      for (EngineMode m : {EngineMode::kScore, EngineMode::kHessian}) {
+        EXPECT_THROW(pipeline_cycles(t, m, 90), std::invalid_argument);
+        EXPECT_THROW(pipeline_cycles(t, m, 0), std::invalid_argument);
+        EXPECT_THROW(simulate_pipeline(t, m, 3), std::invalid_argument);
+      }
+      EXPECT_THROW(stage_clocks(t), std::invalid_argument);
+      EXPECT_THROW(synchronous_pipeline(t), std::invalid_argument);
+      EXPECT_THROW(effective_interval(t), std::invalid_argument);
+    }
+  }
+}
+
+// Interval 0 is the longest stage: of all five for the registers (PARAM0) and the RTL, of its
+// own stages for a mode's pipeline (the same with the paper's stage clocks).
+TEST(PipelineTiming, EffectiveInterval) {
+  TimingConfig t;
+  EXPECT_EQ(effective_interval(t), 6);
+  t.initiation_interval = 1;
+  EXPECT_EQ(effective_interval(t), 1);
+  t.initiation_interval = 9;
+  EXPECT_EQ(effective_interval(t), 9);
+  t.initiation_interval = 0;
+  t.stage_cycles = {3, 3, 8, 3, 3};
+  EXPECT_EQ(effective_interval(t), 8);
+  EXPECT_EQ(simulate_pipeline(t, EngineMode::kHessian, 2).interval, 8);
+  EXPECT_EQ(simulate_pipeline(t, EngineMode::kScore, 2).interval, 3);
 }
 
 TEST(PipelineTiming, ScheduleOfTheFirstPoints) {

@@ -14,48 +14,71 @@ struct Shape {
   std::int64_t latency = 0;
 };
 
-// The longest stage of all five (both modes share the slot of the paper's pipeline).
-int longest_stage(const TimingConfig& t) {
-  int longest = 0;
+const std::vector<int> kAllStages{0, 1, 2, 3, 4};
+
+// The checks of every entry point, before anything is computed from the configuration.
+void check(const TimingConfig& t) {
   for (int c : t.stage_cycles) {
     if (c < 1) throw std::invalid_argument("stage clocks must be >= 1");
-    longest = std::max(longest, c);
   }
+  if (t.initiation_interval < 0) throw std::invalid_argument("initiation interval must be >= 0");
+}
+
+// The longest of the given stages.
+int longest_stage(const TimingConfig& t, const std::vector<int>& stages) {
+  int longest = 0;
+  for (int s : stages) longest = std::max(longest, t.stage_cycles[static_cast<std::size_t>(s)]);
   return longest;
 }
 
+// Interval 0 is the longest stage; `longest` is that of the stages it is the interval of.
+int interval_of(const TimingConfig& t, int longest) {
+  return t.initiation_interval == 0 ? longest : t.initiation_interval;
+}
+bool synchronous_with(const TimingConfig& t, int longest) {
+  return t.initiation_interval == 0 || t.initiation_interval >= longest;
+}
+
+// A mode's pipeline runs its own stages only: its interval 0 and whether it is synchronous are
+// those of its stages' longest (with the paper's stage clocks the longest of both modes' stages
+// is the longest of all five, 6).
 Shape shape_of(const TimingConfig& t, EngineMode mode) {
+  check(t);
   Shape sh;
   sh.stages = stages_of(mode);
   const std::array<int, 5> clocks = stage_clocks(t);
-  int longest = 0;
-  for (int s : sh.stages) longest = std::max(longest, t.stage_cycles[s]);
-  const bool synchronous = t.initiation_interval == 0 || t.initiation_interval >= longest;
+  const int longest = longest_stage(t, sh.stages);
+  const bool synchronous = synchronous_with(t, longest);
   sh.synchronous = synchronous;
-  sh.interval = t.initiation_interval == 0 ? longest : t.initiation_interval;
+  sh.interval = interval_of(t, longest);
   int at = 0;
   for (int s : sh.stages) {
     sh.offset.push_back(at);
-    at += synchronous ? sh.interval : clocks[s];
+    at += synchronous ? sh.interval : clocks[static_cast<std::size_t>(s)];
   }
   // A synchronous pipeline's stages hold a point for a whole slot: a call ends with the last
   // stage's slot, whatever the stage's own clocks (the RTL's done comes at the slot's end).
-  sh.latency = synchronous ? at : sh.offset.back() + clocks[sh.stages.back()];
+  sh.latency =
+      synchronous ? at : sh.offset.back() + clocks[static_cast<std::size_t>(sh.stages.back())];
   return sh;
 }
 
 }  // namespace
 
+int effective_interval(const TimingConfig& timing) {
+  check(timing);
+  return interval_of(timing, longest_stage(timing, kAllStages));
+}
+
 bool synchronous_pipeline(const TimingConfig& timing) {
-  if (timing.initiation_interval < 0) {
-    throw std::invalid_argument("initiation interval must be >= 0");
-  }
-  return timing.initiation_interval == 0 || timing.initiation_interval >= longest_stage(timing);
+  check(timing);
+  return synchronous_with(timing, longest_stage(timing, kAllStages));
 }
 
 std::array<int, 5> stage_clocks(const TimingConfig& timing) {
+  check(timing);
   std::array<int, 5> clocks = timing.stage_cycles;
-  if (timing.registered_products && !synchronous_pipeline(timing)) {
+  if (timing.registered_products && !synchronous_with(timing, longest_stage(timing, kAllStages))) {
     for (std::size_t s = 0; s < clocks.size(); ++s) clocks[s] += kRegisteredProductCycles[s];
   }
   return clocks;
@@ -96,8 +119,8 @@ PipelineRun simulate_pipeline(const TimingConfig& timing, EngineMode mode, int p
 }
 
 std::int64_t pipeline_cycles(const TimingConfig& timing, EngineMode mode, std::int64_t points) {
-  if (points <= 0) return 0;
   const Shape sh = shape_of(timing, mode);
+  if (points <= 0) return 0;
   return static_cast<std::int64_t>(points - 1) * sh.interval + sh.latency;
 }
 

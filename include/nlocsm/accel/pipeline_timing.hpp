@@ -43,6 +43,10 @@ std::vector<int> stages_of(EngineMode mode);
 /// to the paper's clocks, and the MAC had its products and rounding registered already.
 inline constexpr std::array<int, 5> kRegisteredProductCycles{1, 0, 2, 0, 0};
 
+/// The clocks between points: the initiation interval, or for 0 the longest of the five
+/// stage_cycles (the paper's 6), as PARAM0 and the RTL's INITIATION_INTERVAL give it. Every
+/// function here throws std::invalid_argument for a stage clock below 1 or a negative interval.
+int effective_interval(const TimingConfig& timing);
 /// Whether the stages advance together, each holding a point for a whole slot of the interval
 /// (interval 0, or at least the longest of stage_cycles): the paper's synchronous pipeline.
 bool synchronous_pipeline(const TimingConfig& timing);
