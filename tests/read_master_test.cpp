@@ -4,12 +4,16 @@
 
 #include "nlocsm/accel/read_master.hpp"
 
+#include <array>
 #include <cstdio>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "matcher_comparison.hpp"
 #include "nlocsm/accel/accelerator_model.hpp"
 #include "nlocsm/accel/fixed_point_engine.hpp"
 #include "nlocsm/scan_matcher.hpp"
@@ -40,10 +44,35 @@ TEST(SystemMemory, BytesResponsesAndLimits) {
   EXPECT_EQ(m.response(96, 8), kRespSlvErr);
   EXPECT_EQ(m.response(104, 8), kRespOkay);
   EXPECT_THROW(m.write((1 << 20) - 2, b), std::out_of_range);
+  // Spans across pages and past the end: what byte() reads, 0 where nothing was written.
+  std::vector<std::uint8_t> page_data(5000);
+  for (std::size_t k = 0; k < page_data.size(); ++k)
+    page_data[k] = static_cast<std::uint8_t>(k * 7 + 1);
+  m.write(8190, page_data);
+  m.write((1 << 20) - 3, b);
+  for (const auto& [at, n] : {std::pair<std::uint64_t, std::size_t>{8180, 5030},
+                              {4090, 10},
+                              {(1 << 20) - 6, 12},
+                              {1 << 20, 4},
+                              {700000, 9000}}) {
+    std::vector<std::uint8_t> got(n, 0xAA);
+    m.read(at, got);
+    for (std::size_t k = 0; k < n; ++k) {
+      ASSERT_EQ(got[k], m.byte(at + k)) << at << " + " << k;
+      const std::uint64_t a = at + k;
+      const std::uint8_t want = a >= 8190 && a < 8190 + 5000          ? page_data[a - 8190]
+                                : a >= (1 << 20) - 3 && a < (1 << 20) ? b[a - ((1 << 20) - 3)]
+                                : a == 4094 || a == 4095 || a == 4096 ? b[a - 4094]
+                                                                      : 0;
+      ASSERT_EQ(got[k], want) << at << " + " << k;
+    }
+  }
 }
 
 TEST(ReadMaster, BurstsNeverCross4KiBNorExceedTheLimit) {
-  std::mt19937_64 rng(7);
+  const std::uint64_t seed = testing::test_seed(7);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
   const std::pair<int, int> kinds[] = {{64, 256}, {32, 256}, {64, 16}, {32, 16}};
   for (const auto& [bits, burst] : kinds) {
     const AcceleratorConfig c = with_master(bits, burst);
@@ -54,7 +83,7 @@ TEST(ReadMaster, BurstsNeverCross4KiBNorExceedTheLimit) {
       const std::vector<Burst> v = fetch_bursts(c, addr, len);
       std::uint64_t next = addr / beat * beat;
       for (const Burst& b : v) {
-        ASSERT_EQ(b.address, next);
+        ASSERT_EQ(b.address, next) << "seed " << seed;
         ASSERT_GE(b.beats, 1);
         ASSERT_LE(b.beats, burst);
         ASSERT_EQ(b.address / 4096, (b.address + b.beats * beat - 1) / 4096);
@@ -68,6 +97,59 @@ TEST(ReadMaster, BurstsNeverCross4KiBNorExceedTheLimit) {
       }
     }
   }
+}
+
+// Fields that describe no read master are refused where a configuration enters (the model, the
+// driver) and by the fetch's rules, whether or not the build has a master: data_bits 0 used to
+// divide by zero, max_burst 0 to plan bursts forever.
+TEST(ReadMaster, FetchConfigIsValidated) {
+  struct Bad {
+    const char* field;
+    void (*set)(FetchConfig&);
+  };
+  const Bad bad[] = {
+      {"data_bits", [](FetchConfig& f) { f.data_bits = 0; }},
+      {"data_bits", [](FetchConfig& f) { f.data_bits = 16; }},
+      {"data_bits", [](FetchConfig& f) { f.data_bits = 128; }},
+      {"max_burst", [](FetchConfig& f) { f.max_burst = 0; }},
+      {"max_burst", [](FetchConfig& f) { f.max_burst = -4; }},
+      {"max_burst", [](FetchConfig& f) { f.max_burst = 257; }},
+      {"address_bits", [](FetchConfig& f) { f.address_bits = -1; }},
+      {"address_bits", [](FetchConfig& f) { f.address_bits = 12; }},
+      {"address_bits", [](FetchConfig& f) { f.address_bits = 65; }},
+      {"memory_latency_cycles", [](FetchConfig& f) { f.memory_latency_cycles = -1; }},
+  };
+  AcceleratorModel good(with_master());
+  for (const Bad& b : bad) {
+    for (bool master : {true, false}) {
+      AcceleratorConfig c = with_master();
+      c.fetch.read_master = master;
+      b.set(c.fetch);
+      try {
+        validate(c.fetch);
+        ADD_FAILURE() << b.field << " accepted";
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(b.field), std::string::npos) << e.what();
+      }
+      EXPECT_THROW(AcceleratorModel{c}, std::invalid_argument) << b.field;
+      EXPECT_THROW(AcceleratorDriver(good, c), std::invalid_argument) << b.field;
+      EXPECT_THROW(FixedPointEngine{c}, std::invalid_argument) << b.field;
+      EXPECT_THROW(fetch_bursts(c, 0x1000, 100), std::invalid_argument) << b.field;
+      EXPECT_THROW(estimated_fetch_cycles(c, 100), std::invalid_argument) << b.field;
+    }
+  }
+  // The edges of the ranges are fine.
+  for (const auto& [bits, burst, address_bits] :
+       {std::array<int, 3>{32, 1, 13}, {64, 256, 64}, {32, 16, 32}, {64, 255, 40}}) {
+    FetchConfig f;
+    f.read_master = true;
+    f.data_bits = bits;
+    f.max_burst = burst;
+    f.address_bits = address_bits;
+    f.memory_latency_cycles = 0;
+    EXPECT_NO_THROW(validate(f)) << bits << " " << burst << " " << address_bits;
+  }
+  EXPECT_NO_THROW(validate(FetchConfig{}));
 }
 
 TEST(ReadMaster, RefusalsStateTheRule) {
@@ -133,8 +215,8 @@ std::vector<std::uint32_t> state(AcceleratorModel& m) {
 }
 
 TEST(ModelFetch, LoadsWhatTheStreamLoads) {
-  const unsigned seed = 20261223u;
-  std::printf("seed %u\n", seed);
+  const std::uint64_t seed = testing::test_seed(20261223u);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
   std::mt19937_64 rng(seed);
   auto uni = [&](long lo, long hi) { return std::uniform_int_distribution<long>(lo, hi)(rng); };
   const AcceleratorConfig c = with_master();
@@ -222,6 +304,27 @@ TEST(ModelFetch, RefusalsAndErrors) {
   m.write_register(reg::kFetch, reg::kFetchMap);
   m.write_register(reg::kCtrl, reg::kCtrlStart);
   EXPECT_EQ(m.read_register(reg::kStatus), reg::kStatusFetchDone | reg::kStatusDone);
+  m.write_register(reg::kStatus, 0x3F);
+  // A zero-length fetch reads no beat (fetch_bursts plans none, as the RTL issues none): no
+  // error at a 4-mod-8 address over a failing beat, nor past the memory's end, on a 64-bit bus.
+  m.system_memory() = SystemMemory(1 << 20);
+  m.system_memory().fail(0x2000, 8);
+  for (const std::uint64_t at : {std::uint64_t{0x2004}, std::uint64_t{(1 << 20) + 4}}) {
+    EXPECT_TRUE(fetch_bursts(c, at, 0).empty());
+    EXPECT_FALSE(fetch_bytes(c, m.system_memory(), at, 0).error) << at;
+    m.write_register(reg::kMapAddrLo, static_cast<std::uint32_t>(at));
+    m.write_register(reg::kMapLength, 0);
+    m.write_register(reg::kFetch, reg::kFetchMap);
+    EXPECT_EQ(m.read_register(reg::kStatus), reg::kStatusFetchDone) << "at 0x" << std::hex << at;
+    m.write_register(reg::kStatus, 0x3F);
+    // One byte there does read the beat.
+    m.write_register(reg::kMapLength, 1);
+    m.write_register(reg::kFetch, reg::kFetchMap);
+    EXPECT_EQ(m.read_register(reg::kStatus),
+              reg::kStatusFetchDone | reg::kStatusFetchError | reg::kStatusError)
+        << "at 0x" << std::hex << at;
+    m.write_register(reg::kStatus, 0x3F);
+  }
   // Without a master the registers are unmapped.
   AcceleratorModel plain{AcceleratorConfig{}};
   plain.write_register(reg::kMapLength, 5);
@@ -235,16 +338,50 @@ TEST(ModelFetch, ScanMatcherOverTheFetchingDriverEqualsStreaming) {
   MatchConfig mc = *profile_by_name("default");
   ScanMatcher a(scene.grid, mc, std::make_unique<FixedPointEngine>(fetching));
   ScanMatcher b(scene.grid, mc, std::make_unique<FixedPointEngine>(AcceleratorConfig{}));
-  std::mt19937_64 rng(5);
-  for (int t = 0; t < 3; ++t) {
-    const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
-    const PointScan scan = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
-    const Pose2D initial{truth.x + 0.1, truth.y - 0.07, truth.theta + 0.04};
-    const MatchResult ra = a.match(scan, initial), rb = b.match(scan, initial);
-    EXPECT_EQ(ra.pose.x, rb.pose.x);
-    EXPECT_EQ(ra.pose.y, rb.pose.y);
-    EXPECT_EQ(ra.pose.theta, rb.pose.theta);
-    EXPECT_EQ(ra.iterations, rb.iterations);
+  const std::uint64_t seed = testing::test_seed(5);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  testing::MatcherComparison cmp;
+  cmp.offset = {0.1, -0.07, 0.04};
+  cmp.what = "seed " + std::to_string(seed);
+  testing::compare_matchers(scene, a, b, rng, cmp);
+}
+
+// A build with a read master whose driver streams anyway (FetchConfig::driver_fetches false):
+// it matches and counts its transfers as the streaming driver of a build without one does, and
+// the read master's registers stay untouched.
+TEST(ModelFetch, DriverThatDoesNotFetchStreams) {
+  const sim::Scene scene = sim::indoor_scene();
+  AcceleratorConfig master = with_master();
+  master.fetch.driver_fetches = false;
+  MatchConfig mc = *profile_by_name("default");
+  auto streaming = std::make_unique<FixedPointEngine>(master);
+  auto plain = std::make_unique<FixedPointEngine>(AcceleratorConfig{});
+  FixedPointEngine* fs = streaming.get();
+  FixedPointEngine* fp = plain.get();
+  ScanMatcher a(scene.grid, mc, std::move(streaming));
+  ScanMatcher b(scene.grid, mc, std::move(plain));
+  const std::uint64_t seed = testing::test_seed(6);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  std::mt19937_64 rng(seed);
+  testing::MatcherComparison c;
+  c.scans = 2;
+  c.what = "seed " + std::to_string(seed);
+  c.before = [&] {
+    fs->driver().reset_ledger();
+    fp->driver().reset_ledger();
+  };
+  c.after = [&](const Pose2D&, const MatchResult&, const MatchResult&, int t) {
+    const CycleLedger &ls = fs->driver().ledger(), &lp = fp->driver().ledger();
+    EXPECT_GT(ls.map_transfers, 0u) << "scan " << t;
+    EXPECT_EQ(ls.map_transfers, lp.map_transfers) << "scan " << t;
+    EXPECT_EQ(ls.map_transfer_cycles, lp.map_transfer_cycles) << "scan " << t;
+    EXPECT_EQ(ls.scan_transfer_cycles, lp.scan_transfer_cycles) << "scan " << t;
+    EXPECT_EQ(ls.total(), lp.total()) << "scan " << t;
+  };
+  testing::compare_matchers(scene, a, b, rng, c);
+  for (std::uint32_t r = reg::kMapAddrLo; r <= reg::kScanLength; r += 4) {
+    EXPECT_EQ(fs->bus().read_register(r), 0u) << "register 0x" << std::hex << r;
   }
 }
 

@@ -29,7 +29,7 @@ std::uint32_t length_mask(std::uint32_t capacity) {
 }  // namespace
 
 AcceleratorModel::AcceleratorModel(const AcceleratorConfig& config)
-    : config_(config), datapath_(config.datapath) {}
+    : config_(validated(config)), datapath_(config.datapath) {}
 
 void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value) {
   const DatapathConfig& d = config_.datapath;
@@ -123,7 +123,7 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
 
 std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const std::uint8_t> bytes) {
   const TimingConfig& t = config_.timing;
-  load(channel, bytes);
+  load(channel, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
   // One 32-bit beat per clock, as the RTL's stream sink accepts them (an empty transfer is one
   // null beat), after the DMA engine's set-up (an assumption about the DMA engine outside the
   // accelerator).
@@ -132,19 +132,19 @@ std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const st
   return t.dma_setup_cycles + beats;
 }
 
-void AcceleratorModel::load(StreamChannel channel, std::span<const std::uint8_t> bytes) {
+void AcceleratorModel::load(StreamChannel channel, std::vector<std::uint8_t> bytes) {
+  bool& overflow = overflow_[index(channel)];
   if (channel == StreamChannel::kMap) {
     // Bytes past the memory are dropped; the transfer is then refused at the next start.
     const std::size_t kept = std::min<std::size_t>(bytes.size(), config_.memory.map_bytes);
-    map_overflow_ = kept < bytes.size();
-    map_.cells.assign(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(kept));
-    if (map_overflow_) status_ |= reg::kStatusError;
+    overflow = kept < bytes.size();
+    bytes.resize(kept);
+    map_.cells = std::move(bytes);
   } else {
     // Two 32-bit words per point; the memory keeps the coordinate format's bits of each.
     const std::size_t n = bytes.size() / 8;
     const std::size_t kept = std::min<std::size_t>(n, config_.memory.scan_points);
-    scan_overflow_ = kept < n;
-    if (scan_overflow_) status_ |= reg::kStatusError;
+    overflow = kept < n;
     scan_.resize(kept);
     const FixedFormat f = config_.datapath.coordinate();
     for (std::size_t k = 0; k < kept; ++k) {
@@ -153,42 +153,54 @@ void AcceleratorModel::load(StreamChannel channel, std::span<const std::uint8_t>
       scan_[k] = {wrap(xy[0], f), wrap(xy[1], f)};
     }
   }
+  if (overflow) status_ |= reg::kStatusError;
 }
 
 bool AcceleratorModel::fetch_write(std::uint32_t address, std::uint32_t value) {
   if (!config_.fetch.read_master) return false;
+  if (address == reg::kFetch) {
+    fetch(value);
+    return true;
+  }
   const int bits = config_.fetch.address_bits;
   const std::uint64_t mask = bits >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << bits) - 1;
-  auto set_lo = [&](std::uint64_t& a) { a = ((a & ~std::uint64_t{0xFFFFFFFFu}) | value) & mask; };
-  auto set_hi = [&](std::uint64_t& a) {
-    a = ((a & 0xFFFFFFFFu) | (std::uint64_t{value} << 32)) & mask;
-  };
-  switch (address) {
-    case reg::kMapAddrLo: set_lo(map_address_); return true;
-    case reg::kMapAddrHi: set_hi(map_address_); return true;
-    case reg::kMapLength: map_length_ = value & length_mask(config_.memory.map_bytes); return true;
-    case reg::kScanAddrLo: set_lo(scan_address_); return true;
-    case reg::kScanAddrHi: set_hi(scan_address_); return true;
-    case reg::kScanLength:
-      scan_length_ = value & length_mask(8 * config_.memory.scan_points);
-      return true;
-    case reg::kFetch: fetch(value); return true;
-    default: return false;
+  for (const StreamChannel channel : kChannels) {
+    std::uint64_t& a = fetch_address_[index(channel)];
+    if (address == reg::addr_lo(channel)) {
+      a = ((a & ~std::uint64_t{0xFFFFFFFFu}) | value) & mask;
+    } else if (address == reg::addr_hi(channel)) {
+      a = ((a & 0xFFFFFFFFu) | (std::uint64_t{value} << 32)) & mask;
+    } else if (address == reg::length(channel)) {
+      fetch_length_[index(channel)] =
+          value & length_mask(static_cast<std::uint32_t>(local_memory_bytes(config_, channel)));
+    } else {
+      continue;
+    }
+    return true;
   }
+  return false;
 }
 
 bool AcceleratorModel::fetch_read(std::uint32_t address, std::uint32_t& value) const {
   if (!config_.fetch.read_master) return false;
-  switch (address) {
-    case reg::kMapAddrLo: value = lo(map_address_); return true;
-    case reg::kMapAddrHi: value = hi(map_address_); return true;
-    case reg::kMapLength: value = map_length_; return true;
-    case reg::kScanAddrLo: value = lo(scan_address_); return true;
-    case reg::kScanAddrHi: value = hi(scan_address_); return true;
-    case reg::kScanLength: value = scan_length_; return true;
-    case reg::kFetch: value = 0; return true;
-    default: return false;
+  if (address == reg::kFetch) {
+    value = 0;
+    return true;
   }
+  for (const StreamChannel channel : kChannels) {
+    const std::uint64_t a = fetch_address_[index(channel)];
+    if (address == reg::addr_lo(channel)) {
+      value = lo(a);
+    } else if (address == reg::addr_hi(channel)) {
+      value = hi(a);
+    } else if (address == reg::length(channel)) {
+      value = fetch_length_[index(channel)];
+    } else {
+      continue;
+    }
+    return true;
+  }
+  return false;
 }
 
 void AcceleratorModel::write_system_memory(std::uint64_t address,
@@ -201,21 +213,22 @@ void AcceleratorModel::write_system_memory(std::uint64_t address,
 // is never busy and never has a stream transfer open when a fetch is written, so it never
 // refuses one for those reasons; its clocks are not modelled (CYCLES counts calls only).
 void AcceleratorModel::fetch(std::uint32_t command) {
-  const bool map = command & reg::kFetchMap, scan = command & reg::kFetchScan;
-  if (!map && !scan) return;
-  if ((map && !fetch_refusal(config_, StreamChannel::kMap, map_address_, map_length_).empty()) ||
-      (scan && !fetch_refusal(config_, StreamChannel::kScan, scan_address_, scan_length_).empty())) {
-    status_ |= reg::kStatusError | reg::kStatusFetchDone;
-    return;
+  if ((command & (reg::kFetchMap | reg::kFetchScan)) == 0) return;
+  for (const StreamChannel channel : kChannels) {
+    const std::size_t c = index(channel);
+    if ((command & reg::fetch_bit(channel)) &&
+        !fetch_refusal(config_, channel, fetch_address_[c], fetch_length_[c]).empty()) {
+      status_ |= reg::kStatusError | reg::kStatusFetchDone;
+      return;
+    }
   }
-  for (const StreamChannel channel : {StreamChannel::kMap, StreamChannel::kScan}) {
-    const bool is_map = channel == StreamChannel::kMap;
-    if (!(is_map ? map : scan)) continue;
-    const FetchedBytes f = fetch_bytes(config_, system_memory_, is_map ? map_address_ : scan_address_,
-                                       is_map ? map_length_ : scan_length_);
-    load(channel, f.bytes);
+  for (const StreamChannel channel : kChannels) {
+    const std::size_t c = index(channel);
+    if (!(command & reg::fetch_bit(channel))) continue;
+    FetchedBytes f = fetch_bytes(config_, system_memory_, fetch_address_[c], fetch_length_[c]);
+    load(channel, std::move(f.bytes));
     if (f.error) {
-      (is_map ? map_overflow_ : scan_overflow_) = true;
+      overflow_[c] = true;
       status_ |= reg::kStatusError | reg::kStatusFetchError;
     }
   }
@@ -224,7 +237,8 @@ void AcceleratorModel::fetch(std::uint32_t command) {
 
 bool AcceleratorModel::inputs_consistent() const {
   const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
-  return !map_overflow_ && !scan_overflow_ && cells == map_.cells.size() && points_ <= scan_.size();
+  return !overflow_[index(StreamChannel::kMap)] && !overflow_[index(StreamChannel::kScan)] &&
+         cells == map_.cells.size() && points_ <= scan_.size();
 }
 
 std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,

@@ -20,7 +20,7 @@ std::uint32_t as_register(std::int64_t raw) {
 }  // namespace
 
 AcceleratorDriver::AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config)
-    : bus_(bus), config_(config) {
+    : bus_(bus), config_(validated(config)) {
   check_build();
 }
 
@@ -34,8 +34,8 @@ void AcceleratorDriver::check_build() {
   }
   const std::string diff = build_mismatch(config_, id, version, read);
   if (!diff.empty()) {
-    throw std::runtime_error("accelerator driver: the accelerator is not the build it is "
-                             "configured for: " + diff);
+    throw std::runtime_error(
+        "accelerator driver: the accelerator is not the build it is configured for: " + diff);
   }
 }
 
@@ -45,25 +45,31 @@ std::uint64_t AcceleratorDriver::transfer(StreamChannel channel,
     return bus_.stream(channel, bytes);
   }
   // The read master: the bytes go to a buffer in system memory, the accelerator fetches them.
-  const bool map = channel == StreamChannel::kMap;
-  const std::uint64_t address = map ? config_.fetch.map_buffer : config_.fetch.scan_buffer;
+  const std::uint64_t address =
+      channel == StreamChannel::kMap ? config_.fetch.map_buffer : config_.fetch.scan_buffer;
   bus_.write_system_memory(address, bytes);
-  write(map ? reg::kMapAddrLo : reg::kScanAddrLo, static_cast<std::uint32_t>(address));
-  write(map ? reg::kMapAddrHi : reg::kScanAddrHi, static_cast<std::uint32_t>(address >> 32));
-  write(map ? reg::kMapLength : reg::kScanLength, static_cast<std::uint32_t>(bytes.size()));
-  write(reg::kFetch, map ? reg::kFetchMap : reg::kFetchScan);
-  bus_.wait_for_interrupt();
-  ledger_.bus_cycles += config_.timing.interrupt_cycles;
-  const std::uint32_t status = bus_.read_register(reg::kStatus);
-  ledger_.bus_cycles += config_.timing.bus_access_cycles;
-  write(reg::kStatus, reg::kStatusFetchDone | reg::kStatusFetchError | reg::kStatusError);
+  write(reg::addr_lo(channel), static_cast<std::uint32_t>(address));
+  write(reg::addr_hi(channel), static_cast<std::uint32_t>(address >> 32));
+  write(reg::length(channel), static_cast<std::uint32_t>(bytes.size()));
+  write(reg::kFetch, reg::fetch_bit(channel));
+  const std::uint32_t status =
+      acknowledge(reg::kStatusFetchDone | reg::kStatusFetchError | reg::kStatusError);
   if (status & (reg::kStatusError | reg::kStatusFetchError)) {
-    throw std::runtime_error(std::string("accelerator refused or failed a fetch (STATUS ") +
-                             std::to_string(status) + "): " +
-                             ((status & reg::kStatusFetchError) ? "the memory answered an error"
-                                                                : "refused"));
+    throw std::runtime_error(
+        std::string("accelerator refused or failed a fetch (STATUS ") + std::to_string(status) +
+        "): " + ((status & reg::kStatusFetchError) ? "the memory answered an error" : "refused"));
   }
   return estimated_fetch_cycles(config_, bytes.size());
+}
+
+std::uint32_t AcceleratorDriver::acknowledge(std::uint32_t clear) {
+  bus_.wait_for_interrupt();
+  ledger_.bus_cycles += config_.timing.interrupt_cycles;
+  // The handler reads why the interrupt came, then clears it.
+  const std::uint32_t status = bus_.read_register(reg::kStatus);
+  ledger_.bus_cycles += config_.timing.bus_access_cycles;
+  write(reg::kStatus, clear);
+  return status;
 }
 
 void AcceleratorDriver::write(std::uint32_t address, std::uint32_t value) {
@@ -177,14 +183,10 @@ std::uint64_t AcceleratorDriver::device_cycles() {
 void AcceleratorDriver::start_and_wait(CallMode mode) {
   const std::uint64_t before = device_cycles();
   write(reg::kCtrl, reg::kCtrlStart | (static_cast<std::uint32_t>(mode) << 1));
-  bus_.wait_for_interrupt();
-  ledger_.bus_cycles += config_.timing.interrupt_cycles;
+  const std::uint32_t status = acknowledge(reg::kStatusDone | reg::kStatusError);
+  // CYCLES stopped with the call (it counts busy clocks only).
   (mode == CallMode::kHessian ? ledger_.hessian_cycles : ledger_.score_cycles) +=
       device_cycles() - before;
-  // The handler reads why the interrupt came, then clears it.
-  const std::uint32_t status = bus_.read_register(reg::kStatus);
-  ledger_.bus_cycles += config_.timing.bus_access_cycles;
-  write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
   if (status & reg::kStatusError) {
     // The driver keeps maps and scans within the memories, so this is a fault, not bad input.
     throw std::runtime_error(

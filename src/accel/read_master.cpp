@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "nlocsm/accel/pipeline_timing.hpp"
+
 namespace nlocsm::accel {
 namespace {
 
@@ -22,18 +24,44 @@ void SystemMemory::write(std::uint64_t address, std::span<const std::uint8_t> by
     throw std::out_of_range("system memory: " + std::to_string(bytes.size()) + " bytes at " +
                             hex(address) + " do not fit below " + hex(size_));
   }
-  for (std::size_t k = 0; k < bytes.size(); ++k) {
+  // Page by page.
+  for (std::size_t k = 0; k < bytes.size();) {
     const std::uint64_t a = address + k;
+    const std::size_t in_page = static_cast<std::size_t>(kPage - a % kPage);
+    const std::size_t n = std::min(in_page, bytes.size() - k);
     std::vector<std::uint8_t>& page = pages_[a / kPage];
     if (page.empty()) page.assign(kPage, 0);
-    page[a % kPage] = bytes[k];
+    std::copy_n(bytes.begin() + static_cast<std::ptrdiff_t>(k), n,
+                page.begin() + static_cast<std::ptrdiff_t>(a % kPage));
+    k += n;
   }
 }
 
 std::uint8_t SystemMemory::byte(std::uint64_t address) const {
-  if (address >= size_) return 0;
-  const auto it = pages_.find(address / kPage);
-  return it == pages_.end() ? 0 : it->second[address % kPage];
+  std::uint8_t b = 0;
+  read(address, {&b, 1});
+  return b;
+}
+
+void SystemMemory::read(std::uint64_t address, std::span<std::uint8_t> out) const {
+  // Page by page; unwritten pages and bytes at or beyond the size read 0.
+  for (std::size_t k = 0; k < out.size();) {
+    const std::uint64_t a = address + k;
+    const std::size_t in_page = static_cast<std::size_t>(kPage - a % kPage);
+    const std::size_t n = std::min(in_page, out.size() - k);
+    const auto dst = out.begin() + static_cast<std::ptrdiff_t>(k);
+    const auto it = a >= size_ ? pages_.end() : pages_.find(a / kPage);
+    if (it == pages_.end()) {
+      std::fill_n(dst, n, std::uint8_t{0});
+    } else {
+      const std::uint64_t offset = a % kPage;
+      // The page's bytes below the size; the rest of the page lies beyond it.
+      const std::size_t valid = static_cast<std::size_t>(std::min<std::uint64_t>(n, size_ - a));
+      std::copy_n(it->second.begin() + static_cast<std::ptrdiff_t>(offset), valid, dst);
+      std::fill_n(dst + static_cast<std::ptrdiff_t>(valid), n - valid, std::uint8_t{0});
+    }
+    k += n;
+  }
 }
 
 void SystemMemory::fail(std::uint64_t address, std::uint64_t length) {
@@ -48,11 +76,35 @@ std::uint32_t SystemMemory::response(std::uint64_t address, std::uint64_t length
   return kRespOkay;
 }
 
+void validate(const FetchConfig& fetch) {
+  auto refuse = [](const std::string& what) {
+    throw std::invalid_argument("accelerator fetch configuration: " + what);
+  };
+  if (fetch.data_bits != 32 && fetch.data_bits != 64) {
+    refuse("data_bits (M_AXI_DATA_W) must be 32 or 64, not " + std::to_string(fetch.data_bits));
+  }
+  if (fetch.max_burst < 1 || fetch.max_burst > 256) {
+    refuse("max_burst (M_AXI_MAX_BURST) must be 1 to 256 beats, not " +
+           std::to_string(fetch.max_burst));
+  }
+  if (fetch.address_bits < 13 || fetch.address_bits > 64) {
+    refuse("address_bits (M_AXI_ADDR_W) must be 13 to 64, not " +
+           std::to_string(fetch.address_bits));
+  }
+  if (fetch.memory_latency_cycles < 0) {
+    refuse("memory_latency_cycles must be >= 0, not " +
+           std::to_string(fetch.memory_latency_cycles));
+  }
+}
+
+std::uint64_t local_memory_bytes(const AcceleratorConfig& config, StreamChannel channel) {
+  return channel == StreamChannel::kMap ? config.memory.map_bytes
+                                        : 8 * std::uint64_t{config.memory.scan_points};
+}
+
 std::string fetch_refusal(const AcceleratorConfig& config, StreamChannel channel,
                           std::uint64_t address, std::uint64_t length) {
-  const std::uint64_t capacity = channel == StreamChannel::kMap
-                                     ? config.memory.map_bytes
-                                     : 8 * std::uint64_t{config.memory.scan_points};
+  const std::uint64_t capacity = local_memory_bytes(config, channel);
   const int bits = config.fetch.address_bits;
   const char* what = channel == StreamChannel::kMap ? "map" : "scan";
   if (address % 4 != 0)
@@ -72,16 +124,21 @@ FetchedBytes fetch_bytes(const AcceleratorConfig& config, const SystemMemory& me
                          std::uint64_t address, std::uint64_t length) {
   const std::uint64_t beat = static_cast<std::uint64_t>(config.fetch.data_bits / 8);
   FetchedBytes out;
-  for (std::uint64_t a = address / beat * beat; a < address + length; a += beat) {
-    if (memory.response(a, beat) != kRespOkay) out.error = true;
+  // The beats the master reads (fetch_bursts: none for a zero length): one of them answering
+  // an error is a burst's range answering one.
+  for (const Burst& b : fetch_bursts(config, address, length)) {
+    if (memory.response(b.address, static_cast<std::uint64_t>(b.beats) * beat) != kRespOkay) {
+      out.error = true;
+    }
   }
   out.bytes.resize(length);
-  for (std::uint64_t k = 0; k < length; ++k) out.bytes[k] = memory.byte(address + k);
+  memory.read(address, out.bytes);
   return out;
 }
 
 std::vector<Burst> fetch_bursts(const AcceleratorConfig& config, std::uint64_t address,
                                 std::uint64_t length) {
+  validate(config.fetch);
   const std::uint64_t beat = static_cast<std::uint64_t>(config.fetch.data_bits / 8);
   std::vector<Burst> v;
   std::uint64_t a = address / beat * beat;
@@ -106,10 +163,7 @@ std::array<std::uint32_t, 7> build_registers(const AcceleratorConfig& config) {
   const DatapathConfig& d = config.datapath;
   const FetchConfig& f = config.fetch;
   auto b = [](int v, int byte) { return (static_cast<std::uint32_t>(v) & 0xFFu) << (8 * byte); };
-  const int interval =
-      config.timing.initiation_interval != 0
-          ? config.timing.initiation_interval
-          : *std::max_element(config.timing.stage_cycles.begin(), config.timing.stage_cycles.end());
+  const int interval = effective_interval(config.timing);
   return {
       b(d.sincos_bits, 0) | b(d.cordic_iterations, 1) | b(d.angle_bits(), 2) | b(interval, 3),
       b(d.coordinate_int, 0) | b(d.coordinate_frac, 1) | b(d.value_int, 2) | b(d.weight_frac, 3),

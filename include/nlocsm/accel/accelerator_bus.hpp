@@ -47,7 +47,7 @@ inline constexpr std::uint32_t kParam2 = 0xA8;
 inline constexpr std::uint32_t kParam3 = 0xAC;
 inline constexpr std::uint32_t kMapBytes = 0xB0;    ///< MAP_BYTES
 inline constexpr std::uint32_t kScanPoints = 0xB4;  ///< SCAN_POINTS
-/// bit 0 read master, bit 1 registered products (reserved), bits 15:8 M_AXI_DATA_W, 23:16
+/// bit 0 read master, bit 1 registered products, bits 15:8 M_AXI_DATA_W, 23:16
 /// M_AXI_ADDR_W, 31:24 M_AXI_MAX_BURST - 1 (the three fields 0 without a read master).
 inline constexpr std::uint32_t kFeatures = 0xB8;
 inline constexpr std::uint32_t kIdValue = 0x4E4C4353;  ///< "NLCS"
@@ -89,6 +89,29 @@ enum class StreamChannel {
   kMap,   ///< cells, row-major from row 0 (bottom); resets the map write pointer
   kScan,  ///< points as two little-endian int32 words (x, y, coordinate format)
 };
+
+namespace reg {
+/// A channel's read master registers: ADDR_LO, ADDR_HI and LENGTH (the scan's lie 0xC above the
+/// map's), and its FETCH bit.
+inline constexpr std::uint32_t fetch_register(StreamChannel channel, std::uint32_t map_register) {
+  return map_register + (channel == StreamChannel::kScan ? kScanAddrLo - kMapAddrLo : 0u);
+}
+inline constexpr std::uint32_t addr_lo(StreamChannel channel) {
+  return fetch_register(channel, kMapAddrLo);
+}
+inline constexpr std::uint32_t addr_hi(StreamChannel channel) {
+  return fetch_register(channel, kMapAddrHi);
+}
+inline constexpr std::uint32_t length(StreamChannel channel) {
+  return fetch_register(channel, kMapLength);
+}
+inline constexpr std::uint32_t fetch_bit(StreamChannel channel) {
+  return channel == StreamChannel::kMap ? kFetchMap : kFetchScan;
+}
+static_assert(addr_lo(StreamChannel::kScan) == kScanAddrLo &&
+              addr_hi(StreamChannel::kScan) == kScanAddrHi &&
+              length(StreamChannel::kScan) == kScanLength);
+}  // namespace reg
 
 class AcceleratorBus {
  public:

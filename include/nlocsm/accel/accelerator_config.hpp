@@ -128,13 +128,15 @@ struct FetchConfig {
   int data_bits = 64;        ///< M_AXI_DATA_W: 32 or 64
   int address_bits = 32;     ///< M_AXI_ADDR_W
   int max_burst = 256;       ///< M_AXI_MAX_BURST: 256 (AXI4) or 16 (AXI3-compatible ports)
+  // validate(const FetchConfig&) (read_master.hpp) checks the fields.
   /// With a read master the driver fetches from these system-memory buffers instead of
   /// streaming (false: it streams anyway).
   bool driver_fetches = true;
   std::uint64_t map_buffer = 0x1000'0000;
   std::uint64_t scan_buffer = 0x1008'0000;
   /// Assumption for the cycle ledger (the RTL's own fetch clocks depend on the memory): clocks
-  /// from a burst's address to its first data beat, per burst.
+  /// from a burst's address to its first data beat, counted once per fetch (the master keeps
+  /// bursts in flight; estimated_fetch_cycles adds a clock per burst).
   int memory_latency_cycles = 24;
 };
 

@@ -4,6 +4,8 @@
 // behaves as the RTL (rtl/nlocsm_accel.sv) does at its registers: registers hold only their
 // hardware widths, memories only their capacity, and CYCLES counts the clocks spent busy.
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -17,6 +19,8 @@ namespace nlocsm::accel {
 
 class AcceleratorModel final : public AcceleratorBus {
  public:
+  /// Throws std::invalid_argument when config.fetch does not describe a read master
+  /// (validate(const FetchConfig&)).
   explicit AcceleratorModel(const AcceleratorConfig& config);
 
   void write_register(std::uint32_t address, std::uint32_t value) override;
@@ -41,7 +45,11 @@ class AcceleratorModel final : public AcceleratorBus {
   /// Whether the memories hold what MAP_ROW_LEN, MAP_ROWS and POINTS describe.
   bool inputs_consistent() const;
   /// The memory's part of a transfer (stream or fetch): contents, size, overflow.
-  void load(StreamChannel channel, std::span<const std::uint8_t> bytes);
+  void load(StreamChannel channel, std::vector<std::uint8_t> bytes);
+  static constexpr StreamChannel kChannels[2] = {StreamChannel::kMap, StreamChannel::kScan};
+  static constexpr std::size_t index(StreamChannel channel) {
+    return channel == StreamChannel::kMap ? 0 : 1;
+  }
   void fetch(std::uint32_t command);
   bool fetch_write(std::uint32_t address, std::uint32_t value);
   bool fetch_read(std::uint32_t address, std::uint32_t& value) const;
@@ -49,9 +57,9 @@ class AcceleratorModel final : public AcceleratorBus {
   AcceleratorConfig config_;
   FixedPointDatapath datapath_;
   MapMemory map_;  // the cells of the last map transfer, at most map_bytes of them
-  bool map_overflow_ = false;
   std::vector<PointRegister> scan_;  // at most scan_points
-  bool scan_overflow_ = false;
+  // By channel (index()): the last transfer overflowed its memory, or its fetch failed.
+  std::array<bool, 2> overflow_{};
   std::uint32_t status_ = 0;
   std::uint32_t map_row_len_ = 0, map_rows_ = 0, points_ = 0;
   // As the registers hold them: the hardware widths, sign-extended.
@@ -61,8 +69,9 @@ class AcceleratorModel final : public AcceleratorBus {
   Accumulators result_;
   std::uint64_t cycles_ = 0;
   // The read master: its registers (addresses keep M_AXI_ADDR_W bits) and the system memory.
-  std::uint64_t map_address_ = 0, scan_address_ = 0;
-  std::uint32_t map_length_ = 0, scan_length_ = 0;
+  // By channel (index()).
+  std::array<std::uint64_t, 2> fetch_address_{};
+  std::array<std::uint32_t, 2> fetch_length_{};
   SystemMemory system_memory_;
 };
 

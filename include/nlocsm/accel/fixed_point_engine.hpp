@@ -34,8 +34,9 @@ class AcceleratorDriver final : public MatchingEngine {
  public:
   /// `bus` must outlive the driver. Reads the ID, version and parameter registers and throws
   /// std::runtime_error, naming every field that differs, when the accelerator is not the build
-  /// `config` describes. With a read master (config.fetch) the map and the scan are fetched from
-  /// system memory instead of streamed.
+  /// `config` describes, and std::invalid_argument when config.fetch is not a valid read master
+  /// (validate(const FetchConfig&)). With a read master (config.fetch) the map and the scan are
+  /// fetched from system memory instead of streamed.
   AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config);
 
   void set_map(const GridLevel& level) override;
@@ -71,6 +72,9 @@ class AcceleratorDriver final : public MatchingEngine {
   std::uint64_t device_cycles();
   void write(std::uint32_t address, std::uint32_t value);
   void start_and_wait(CallMode mode);
+  /// The interrupt handler: waits for the interrupt, reads STATUS, writes `clear` to it and
+  /// returns what it read (the ledger counts the interrupt and both accesses).
+  std::uint32_t acknowledge(std::uint32_t clear);
 
   AcceleratorBus& bus_;
   AcceleratorConfig config_;

@@ -29,6 +29,8 @@ class SystemMemory {
   /// Throws std::out_of_range when the bytes do not fit below the size.
   void write(std::uint64_t address, std::span<const std::uint8_t> bytes);
   std::uint8_t byte(std::uint64_t address) const;
+  /// The bytes from `address` into `out` (unwritten ones and those at or beyond the size: 0).
+  void read(std::uint64_t address, std::span<std::uint8_t> out) const;
   /// Reads of [address, address + length) answer SLVERR from now on.
   void fail(std::uint64_t address, std::uint64_t length);
   void clear_failures() { failures_.clear(); }
@@ -42,6 +44,19 @@ class SystemMemory {
   std::vector<std::pair<std::uint64_t, std::uint64_t>> failures_;  // [begin, end)
 };
 
+/// Throws std::invalid_argument, naming the field, unless the fields describe a read master
+/// (checked whether or not the build has one): data_bits 32 or 64, max_burst 1 to 256,
+/// address_bits 13 to 64 (axi_read_master.sv's range), memory_latency_cycles >= 0.
+void validate(const FetchConfig& fetch);
+/// `config` once validate(config.fetch) passed: for constructors' initialiser lists.
+inline const AcceleratorConfig& validated(const AcceleratorConfig& config) {
+  validate(config.fetch);
+  return config;
+}
+
+/// The bytes a channel's local memory holds: MAP_BYTES, or 8 x SCAN_POINTS.
+std::uint64_t local_memory_bytes(const AcceleratorConfig& config, StreamChannel channel);
+
 /// Why a fetch of one memory is refused, or empty when it may run: the address a multiple of 4,
 /// the length at most the local memory's (MAP_BYTES; 8 x SCAN_POINTS) and inside the master's
 /// address space.
@@ -49,7 +64,8 @@ std::string fetch_refusal(const AcceleratorConfig& config, StreamChannel channel
                           std::uint64_t address, std::uint64_t length);
 
 /// The bytes a fetch hands to the local memory, and whether any bus beat answered an error:
-/// the bus beats from `address` rounded down to the data width to the end, each checked.
+/// the beats of fetch_bursts() (from `address` rounded down to the data width to the end; none
+/// for a zero length), each checked.
 struct FetchedBytes {
   std::vector<std::uint8_t> bytes;
   bool error = false;
@@ -67,8 +83,8 @@ std::vector<Burst> fetch_bursts(const AcceleratorConfig& config, std::uint64_t a
                                 std::uint64_t length);
 
 /// The clocks the driver's ledger counts for a fetch of `length` bytes (an estimate; the RTL's
-/// depend on the memory): per burst the assumed memory latency, then one 32-bit word per clock
-/// (the stream sink's rate).
+/// depend on the memory): the assumed memory latency once (the master keeps bursts in flight),
+/// a clock per burst, then one 32-bit word per clock (the stream sink's rate).
 std::uint64_t estimated_fetch_cycles(const AcceleratorConfig& config, std::uint64_t length);
 
 /// The build-information registers a configuration answers: PARAM0..3, MAP_BYTES, SCAN_POINTS
