@@ -1,17 +1,14 @@
 #include "axi_memory.hpp"
 
 #include <algorithm>
+#include <array>
+#include <span>
 
 namespace nlocsm::rtlsim {
 
 AxiSlaveMemory::AxiSlaveMemory(const accel::AcceleratorConfig& config,
                                const accel::SystemMemory& memory, AxiMemoryOptions options)
     : config_(config), memory_(memory), options_(options), rng_(options.seed) {}
-
-void AxiSlaveMemory::set_options(const AxiMemoryOptions& options) {
-  options_ = options;
-  rng_.seed(options.seed);
-}
 
 bool AxiSlaveMemory::chance(double p) {
   return p > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < p;
@@ -22,18 +19,23 @@ void AxiSlaveMemory::drive(RtlPins& p) {
   // A data beat, once offered, stays until taken (AXI); the next may be held back.
   if (!r_offered_ && !pending_.empty() && now_ >= pending_.front().ready_at &&
       !chance(options_.r_stall_probability)) {
+    // The beat, read once: it stays on the bus, unchanged, until the master takes it.
     r_offered_ = true;
+    const Pending& b = pending_.front();
+    const std::size_t bytes = static_cast<std::size_t>(config_.fetch.data_bits / 8);
+    const std::uint64_t a = b.address + static_cast<std::uint64_t>(b.next) * bytes;
+    std::array<std::uint8_t, 8> lanes{};
+    memory_.read(a, std::span<std::uint8_t>(lanes.data(), bytes));
+    r_data_ = 0;
+    for (std::size_t k = 0; k < bytes; ++k) r_data_ |= std::uint64_t{lanes[k]} << (8 * k);
+    r_resp_ = static_cast<std::uint8_t>(memory_.response(a, bytes));
+    r_last_ = b.next + 1 == b.beats;
   }
   p.m_rvalid = r_offered_;
   if (r_offered_) {
-    const Pending& b = pending_.front();
-    const std::uint64_t bytes = static_cast<std::uint64_t>(config_.fetch.data_bits / 8);
-    const std::uint64_t a = b.address + static_cast<std::uint64_t>(b.next) * bytes;
-    std::uint64_t data = 0;
-    for (std::uint64_t k = 0; k < bytes; ++k) data |= std::uint64_t{memory_.byte(a + k)} << (8 * k);
-    p.m_rdata = data;
-    p.m_rresp = static_cast<std::uint8_t>(memory_.response(a, bytes));
-    p.m_rlast = b.next + 1 == b.beats;
+    p.m_rdata = r_data_;
+    p.m_rresp = r_resp_;
+    p.m_rlast = r_last_;
   } else {
     // Not valid: anything; keep it changing so that nothing relies on it.
     p.m_rdata = rng_();
@@ -53,11 +55,15 @@ void AxiSlaveMemory::sample(const RtlPins& p) {
   ar_len_ = p.m_arlen;
   if (p.m_arvalid && p.m_arready) {
     const int beats = p.m_arlen + 1;
-    Seen s{p.m_araddr, beats, p.m_arsize, p.m_arburst};
+    const Seen s{p.m_araddr, beats};
     seen_.push_back(s);
     const std::uint64_t last = s.address + static_cast<std::uint64_t>(beats) * bytes - 1;
-    if (s.burst != 1) violations_.push_back("ARBURST is not INCR");
-    if ((1u << s.size) != bytes) violations_.push_back("ARSIZE is not the data width");
+    if (p.m_arburst != 1) violations_.push_back("ARBURST is not INCR");
+    if ((1u << p.m_arsize) != bytes) violations_.push_back("ARSIZE is not the data width");
+    // What axi_read_master.sv drives: normal, non-cacheable, bufferable; unprivileged, secure,
+    // data.
+    if (p.m_arcache != 0b0011) violations_.push_back("ARCACHE is not 0011");
+    if (p.m_arprot != 0) violations_.push_back("ARPROT is not 000");
     if (beats > config_.fetch.max_burst) violations_.push_back("a burst longer than the limit");
     if (s.address / 4096 != last / 4096) violations_.push_back("a burst crosses 4 KiB");
     if (s.address % bytes != 0) violations_.push_back("an address not aligned to the data width");

@@ -2,8 +2,8 @@
 // An AXI4 slave memory on the read master's port of the simulated top (RtlBus): bursts answered
 // from an accel::SystemMemory (SLVERR where it fails, DECERR beyond its size), with a random
 // latency from each address to its first data beat and random back-pressure (ARREADY low, RVALID
-// held back), all from one seed. It checks the master's side of the protocol and records every
-// burst.
+// held back), all from one seed (AxiMemoryOptions, rtl_bus.hpp). It checks the master's side
+// of the protocol and records every burst.
 
 #include <cstdint>
 #include <deque>
@@ -13,23 +13,18 @@
 
 #include "nlocsm/accel/accelerator_config.hpp"
 #include "nlocsm/accel/read_master.hpp"
+#include "nlocsm/rtlsim/rtl_bus.hpp"
 #include "rtl_top.hpp"
 
 namespace nlocsm::rtlsim {
-
-struct AxiMemoryOptions {
-  double ar_stall_probability = 0.0;     ///< per clock, ARREADY low
-  double r_stall_probability = 0.0;      ///< per clock, a data beat that could go is held back
-  int latency_min = 1, latency_max = 1;  ///< clocks from an address to its first beat
-  std::uint64_t seed = 1;
-};
 
 class AxiSlaveMemory {
  public:
   AxiSlaveMemory(const accel::AcceleratorConfig& config, const accel::SystemMemory& memory,
                  AxiMemoryOptions options);
 
-  /// Before the top settles: ARREADY and the R channel.
+  /// Before the top settles: ARREADY and the R channel (a beat's data and response read from
+  /// the memory once, when it is first offered, and held until taken).
   void drive(RtlPins& pins);
   /// After it settled (the clock's handshakes), then the edge.
   void sample(const RtlPins& pins);
@@ -37,13 +32,11 @@ class AxiSlaveMemory {
   struct Seen {
     std::uint64_t address = 0;
     int beats = 0;
-    int size = 0, burst = 0;
   };
   const std::vector<Seen>& bursts() const { return seen_; }
   /// Protocol rules the master broke (empty: none).
   const std::vector<std::string>& violations() const { return violations_; }
   std::size_t max_outstanding() const { return max_outstanding_; }
-  void set_options(const AxiMemoryOptions& options);
   void clear_log() { seen_.clear(); }
 
  private:
@@ -62,7 +55,10 @@ class AxiSlaveMemory {
   std::vector<Seen> seen_;
   std::vector<std::string> violations_;
   std::uint64_t now_ = 0;
-  bool r_offered_ = false;   // RVALID raised, waiting for RREADY
+  bool r_offered_ = false;    // RVALID raised, waiting for RREADY
+  std::uint64_t r_data_ = 0;  // the offered beat, as read when it was first offered
+  std::uint8_t r_resp_ = 0;
+  bool r_last_ = false;
   bool ar_waiting_ = false;  // ARVALID seen without its handshake
   std::uint64_t ar_addr_ = 0;
   int ar_len_ = 0;

@@ -1,53 +1,53 @@
 #include "nlocsm/rtlsim/rtl_bus.hpp"
 
-#include <functional>
+#include <algorithm>
+#include <memory>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "axi_memory.hpp"
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
 #include "rtl_gate_model_headers.inc"
 #include "rtl_gate_models.inc"
 #include "rtl_model_headers.inc"
 #include "rtl_models.inc"
 #include "rtl_top.hpp"
-#include "axi_memory.hpp"
 
 namespace nlocsm::rtlsim {
 namespace {
 
-std::unique_ptr<RtlTop> make_top(const std::string& name, std::uint64_t seed) {
-  static const std::vector<
-      std::pair<std::string, std::function<std::unique_ptr<RtlTop>(std::uint64_t)>>>
-      factories = {
-#define NLOCSM_RTL_FACTORY(ident, name, overrides)                               \
-  {name, [](std::uint64_t s) {                                                   \
-     return std::unique_ptr<RtlTop>(new VerilatedTop<Vnlocsm_accel_##ident>(s)); \
-   }},
-          NLOCSM_RTL_MODELS(NLOCSM_RTL_FACTORY)
-#undef NLOCSM_RTL_FACTORY
-      };
-  for (const auto& [n, make] : factories) {
-    if (n == name) return make(seed);
-  }
-  throw std::logic_error("no Verilated model named " + name);
+template <class Model>
+std::unique_ptr<RtlTop> make_verilated(std::uint64_t seed) {
+  return std::make_unique<VerilatedTop<Model>>(seed);
 }
 
-// The configuration's gate-level netlist (src/rtlsim/CMakeLists.txt), or nothing.
-std::unique_ptr<RtlTop> make_gate_top(const std::string& name, std::uint64_t seed) {
-  static const std::vector<
-      std::pair<std::string, std::function<std::unique_ptr<RtlTop>(std::uint64_t)>>>
-      factories = {
-#define NLOCSM_GATE_FACTORY(ident, name)                                        \
-  {name, [](std::uint64_t s) {                                                  \
-     return std::unique_ptr<RtlTop>(new VerilatedTop<Vnlocsm_gate_##ident>(s)); \
-   }},
-          NLOCSM_GATE_MODELS(NLOCSM_GATE_FACTORY)
+// The configuration's model: its RTL, or its gate-level netlist (src/rtlsim/CMakeLists.txt);
+// nothing when the build has none.
+std::unique_ptr<RtlTop> make_top(const std::string& name, bool gate_level, std::uint64_t seed) {
+  struct Factory {
+    std::string name;
+    bool gate_level;
+    std::unique_ptr<RtlTop> (*make)(std::uint64_t);
+  };
+  static const std::vector<Factory> factories = {
+#define NLOCSM_RTL_FACTORY(ident, name, overrides) \
+  {name, false, &make_verilated<Vnlocsm_accel_##ident>},
+#define NLOCSM_GATE_FACTORY(ident, name) {name, true, &make_verilated<Vnlocsm_gate_##ident>},
+      NLOCSM_RTL_MODELS(NLOCSM_RTL_FACTORY) NLOCSM_GATE_MODELS(NLOCSM_GATE_FACTORY)
+#undef NLOCSM_RTL_FACTORY
 #undef NLOCSM_GATE_FACTORY
-      };
-  for (const auto& [n, make] : factories) {
-    if (n == name) return make(seed);
+  };
+  for (const Factory& f : factories) {
+    if (f.name == name && f.gate_level == gate_level) return f.make(seed);
   }
   return nullptr;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string s;
+  for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "none" : s;
 }
 
 // The register window of the AXI4-Lite slave (AXIL_ADDR_W = 12).
@@ -64,25 +64,19 @@ RtlBus::RtlBus(const accel::AcceleratorConfig& config, RtlBusOptions options)
         (rtl_configurations().empty() ? std::string("none") : describe_rtl_configurations()));
   }
   configuration_ = c->name;
-  if (options_.gate_level) {
-    top_ = make_gate_top(c->name, options_.initial_state_seed);
-    if (!top_) {
-      const auto& built = gate_level_configurations();
-      std::string names;
-      for (const std::string& n : built) names += (names.empty() ? "" : ", ") + n;
-      throw std::invalid_argument("no gate-level model of the " + c->name +
-                                  " configuration in this build; built: " +
-                                  (names.empty() ? std::string("none") : names));
-    }
-  } else {
-    top_ = make_top(c->name, options_.initial_state_seed);
+  top_ = make_top(c->name, options_.gate_level, options_.initial_state_seed);
+  if (!top_ && options_.gate_level) {
+    throw std::invalid_argument(
+        "no gate-level model of the " + c->name +
+        " configuration in this build; built: " + joined(gate_level_configurations()));
   }
-  system_memory_ = std::make_unique<accel::SystemMemory>(options_.memory_size);
-  memory_port_ = std::make_unique<AxiSlaveMemory>(
-      c->config, *system_memory_,
-      AxiMemoryOptions{options_.memory_stall_probability, options_.memory_stall_probability,
-                       options_.memory_latency_min, options_.memory_latency_max,
-                       options_.memory_seed});
+  if (!top_) throw std::logic_error("no Verilated model named " + c->name);
+  system_memory_ = std::make_unique<accel::SystemMemory>(options_.memory.size);
+  // Without a read master the top ignores the master's inputs: they stay idle (RtlPins'
+  // defaults: ARREADY, RVALID and the data low), and no slave memory answers.
+  if (c->config.fetch.read_master) {
+    memory_port_ = std::make_unique<AxiSlaveMemory>(c->config, *system_memory_, options_.memory);
+  }
   if (!options_.trace_path.empty()) top_->trace_to(options_.trace_path);
   // Synchronous reset over two clocks.
   top_->pins.rst = true;
@@ -98,7 +92,18 @@ bool RtlBus::stall() {
   return std::uniform_real_distribution<double>(0.0, 1.0)(rng_) < options_.stall_probability;
 }
 
+AxiSlaveMemory& RtlBus::memory_port() {
+  if (!memory_port_) {
+    throw std::logic_error("RTL: the " + configuration_ + " configuration has no read master");
+  }
+  return *memory_port_;
+}
+
 void RtlBus::settle() {
+  if (!memory_port_) {
+    top_->settle();
+    return;
+  }
   if (top_->pins.rst) {
     // Before reset the top's outputs are random: the slave memory neither answers nor listens.
     top_->pins.m_arready = top_->pins.m_rvalid = false;
@@ -191,7 +196,7 @@ std::uint32_t RtlBus::read_register(std::uint32_t address) {
   return transact({}, {&address, 1}).read_data.front();
 }
 
-std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
+std::vector<RtlBus::StreamBeat> RtlBus::beats_of(std::span<const std::uint8_t> bytes) {
   // Four cells or one coordinate word per beat, the last one partial; an empty transfer is one
   // null beat.
   constexpr std::size_t kBeat = accel::kStreamBeatBytes;
@@ -204,7 +209,11 @@ std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::
     }
   }
   beats.back().last = true;
-  return config_.timing.dma_setup_cycles + stream_beats(channel, beats);
+  return beats;
+}
+
+std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
+  return config_.timing.dma_setup_cycles + stream_beats(channel, beats_of(bytes));
 }
 
 std::uint64_t RtlBus::stream_beats(accel::StreamChannel channel,

@@ -3,6 +3,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "nlocsm/accel/pipeline_timing.hpp"
+
 #include "rtl_gate_models.inc"
 #include "rtl_models.inc"
 
@@ -25,24 +27,12 @@ RtlParameters parse_overrides(const std::string& text) {
   return p;
 }
 
-// The read master's parameters (READ_MASTER, M_AXI_*) and accel::FetchConfig; without a master
-// they keep the top's defaults.
-void add_fetch_parameters(const accel::FetchConfig& f, RtlParameters& p) {
-  const accel::FetchConfig none;
-  p["READ_MASTER"] = f.read_master ? 1 : 0;
-  p["M_AXI_DATA_W"] = f.read_master ? f.data_bits : none.data_bits;
-  p["M_AXI_ADDR_W"] = f.read_master ? f.address_bits : none.address_bits;
-  p["M_AXI_MAX_BURST"] = f.read_master ? f.max_burst : none.max_burst;
-}
-
 void fetch_config_of(const RtlParameters& p, accel::FetchConfig& f) {
   f.read_master = p.at("READ_MASTER") != 0;
   f.data_bits = static_cast<int>(p.at("M_AXI_DATA_W"));
   f.address_bits = static_cast<int>(p.at("M_AXI_ADDR_W"));
   f.max_burst = static_cast<int>(p.at("M_AXI_MAX_BURST"));
 }
-
-std::optional<RtlParameters> core_rtl_parameters(const accel::AcceleratorConfig& config);
 
 accel::AcceleratorConfig config_of(const RtlParameters& p) {
   accel::AcceleratorConfig c;
@@ -69,26 +59,25 @@ accel::AcceleratorConfig config_of(const RtlParameters& p) {
   return c;
 }
 
+// A built configuration: its name and the top's parameters it overrides.
+RtlConfiguration configuration(const char* name, const char* overrides) {
+  const RtlParameters p = parse_overrides(overrides);
+  return {name, p, config_of(p)};
+}
+
 }  // namespace
 
 std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& config) {
-  std::optional<RtlParameters> p = core_rtl_parameters(config);
-  if (p) add_fetch_parameters(config.fetch, *p);
-  return p;
-}
-
-namespace {
-
-std::optional<RtlParameters> core_rtl_parameters(const accel::AcceleratorConfig& config) {
   const accel::DatapathConfig& d = config.datapath;
   const accel::TimingConfig& t = config.timing;
   // The RTL's units take the paper's stage clocks, plus kRegisteredProductCycles with
   // registered products in the pipelined datapath (accel::stage_clocks); nlocsm_accel checks
   // at elaboration that its pipeline latencies are these sums.
-  if (t.stage_cycles != kRtlStageCycles) return std::nullopt;
-  // The model's 0 is the longest stage: 6.
-  const int interval = t.initiation_interval == 0 ? 6 : t.initiation_interval;
+  if (t.stage_cycles != kRtlStageCycles || t.initiation_interval < 0) return std::nullopt;
+  const int interval = accel::effective_interval(t);
   if (interval != 1 && interval < 6) return std::nullopt;
+  // Without a read master the M_AXI_* parameters keep the top's defaults.
+  const accel::FetchConfig& f = config.fetch.read_master ? config.fetch : accel::FetchConfig{};
   return RtlParameters{{"SINCOS_BITS", d.sincos_bits},
                        {"CORDIC_ITERATIONS", d.cordic_iterations},
                        {"ANGLE_FRAC", d.angle_bits()},
@@ -106,34 +95,28 @@ std::optional<RtlParameters> core_rtl_parameters(const accel::AcceleratorConfig&
                        {"MAP_BYTES", static_cast<long>(config.memory.map_bytes)},
                        {"SCAN_POINTS", static_cast<long>(config.memory.scan_points)},
                        {"INITIATION_INTERVAL", interval},
-                       {"REGISTERED_PRODUCTS", t.registered_products ? 1 : 0}};
+                       {"REGISTERED_PRODUCTS", t.registered_products ? 1 : 0},
+                       {"READ_MASTER", f.read_master ? 1 : 0},
+                       {"M_AXI_DATA_W", f.data_bits},
+                       {"M_AXI_ADDR_W", f.address_bits},
+                       {"M_AXI_MAX_BURST", f.max_burst}};
 }
 
-}  // namespace
-
 const std::vector<RtlConfiguration>& rtl_configurations() {
-  static const std::vector<RtlConfiguration> all = [] {
-    std::vector<RtlConfiguration> v;
-#define NLOCSM_ADD_CONFIGURATION(ident, name, overrides) \
-  {                                                      \
-    const RtlParameters p = parse_overrides(overrides);  \
-    v.push_back({name, p, config_of(p)});                \
-  }
-    NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
+  static const std::vector<RtlConfiguration> all = {
+#define NLOCSM_ADD_CONFIGURATION(ident, name, overrides) configuration(name, overrides),
+      NLOCSM_RTL_MODELS(NLOCSM_ADD_CONFIGURATION)
 #undef NLOCSM_ADD_CONFIGURATION
-    return v;
-  }();
+  };
   return all;
 }
 
 const std::vector<std::string>& gate_level_configurations() {
-  static const std::vector<std::string> all = [] {
-    std::vector<std::string> v;
-#define NLOCSM_ADD_GATE_MODEL(ident, name) v.push_back(name);
-    NLOCSM_GATE_MODELS(NLOCSM_ADD_GATE_MODEL)
+  static const std::vector<std::string> all = {
+#define NLOCSM_ADD_GATE_MODEL(ident, name) name,
+      NLOCSM_GATE_MODELS(NLOCSM_ADD_GATE_MODEL)
 #undef NLOCSM_ADD_GATE_MODEL
-    return v;
-  }();
+  };
   return all;
 }
 

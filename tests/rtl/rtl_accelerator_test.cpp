@@ -18,6 +18,7 @@
 #include "nlocsm/rtlsim/rtl_bus.hpp"
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
 #include "rtl_test_support.hpp"
+#include "test_support.hpp"
 
 namespace nlocsm::rtlsim {
 namespace {
@@ -29,29 +30,24 @@ using rtltest::cycles;
 
 // RtlBus's slave memory with a random latency and back-pressure when the build has a read
 // master (the seed follows the scenario seed).
-RtlBusOptions memory_options(const accel::AcceleratorConfig& c, unsigned seed, bool gate_level) {
+RtlBusOptions memory_options(const accel::AcceleratorConfig& c, std::uint64_t seed,
+                             bool gate_level) {
   RtlBusOptions o = rtltest::options(gate_level);
   if (c.fetch.read_master) {
-    o.memory_stall_probability = 0.3;
-    o.memory_latency_min = 1;
-    o.memory_latency_max = 40;
-    o.memory_seed = seed;
+    o.memory.ar_stall_probability = o.memory.r_stall_probability = 0.3;
+    o.memory.latency_min = 1;
+    o.memory.latency_max = 40;
+    o.memory.seed = seed;
   }
   return o;
 }
 
 // The same bus operations on the model and on the RTL.
-struct Pair {
-  accel::AcceleratorModel model;
-  RtlBus rtl;
+struct Pair : rtltest::ModelAndRtl {
   std::mt19937_64* fetch_rng = nullptr;  // with a read master: half the transfers are fetches
   int fetches = 0;
-  Pair(const accel::AcceleratorConfig& c, unsigned seed, bool gate_level)
-      : model(c), rtl(c, memory_options(c, seed, gate_level)) {}
-  void write(std::uint32_t a, std::uint32_t v) {
-    model.write_register(a, v);
-    rtl.write_register(a, v);
-  }
+  Pair(const accel::AcceleratorConfig& c, std::uint64_t seed, bool gate_level)
+      : ModelAndRtl(c, memory_options(c, seed, gate_level)) {}
   void stream(StreamChannel ch, const std::vector<std::uint8_t>& bytes) {
     if (fetch_rng && (*fetch_rng)() % 2 == 0 && fetch(ch, bytes)) return;
     const std::uint64_t m = model.stream(ch, bytes), r = rtl.stream(ch, bytes);
@@ -66,11 +62,10 @@ struct Pair {
     const std::uint64_t address =
         rng() % 2 ? base + 4096 * (rng() % 16) - 4 * (rng() % 8) : base + 4 * (rng() % 100000);
     if (!accel::fetch_refusal(model.config(), ch, address, bytes.size()).empty()) return false;
-    model.write_system_memory(address, bytes);
-    rtl.write_system_memory(address, bytes);
-    write(map ? reg::kMapAddrLo : reg::kScanAddrLo, static_cast<std::uint32_t>(address));
-    write(map ? reg::kMapLength : reg::kScanLength, static_cast<std::uint32_t>(bytes.size()));
-    write(reg::kFetch, map ? reg::kFetchMap : reg::kFetchScan);
+    put(address, bytes);
+    write(reg::addr_lo(ch), static_cast<std::uint32_t>(address));
+    write(reg::length(ch), static_cast<std::uint32_t>(bytes.size()));
+    write(reg::kFetch, reg::fetch_bit(ch));
     rtl.wait_for_interrupt();
     const std::uint32_t status = model.read_register(reg::kStatus);
     EXPECT_EQ(status, rtl.read_register(reg::kStatus)) << "STATUS after a fetch";
@@ -81,7 +76,23 @@ struct Pair {
   }
 };
 
-// Every readable register, named, from one side.
+// The build registers (constants): compared once, after construction.
+std::vector<std::pair<std::string, std::uint32_t>> build_registers(AcceleratorBus& bus) {
+  std::vector<std::pair<std::string, std::uint32_t>> v;
+  const std::pair<const char*, std::uint32_t> named[] = {{"ID", reg::kId},
+                                                         {"VERSION", reg::kVersion},
+                                                         {"PARAM0", reg::kParam0},
+                                                         {"PARAM1", reg::kParam1},
+                                                         {"PARAM2", reg::kParam2},
+                                                         {"PARAM3", reg::kParam3},
+                                                         {"MAP_BYTES", reg::kMapBytes},
+                                                         {"SCAN_POINTS", reg::kScanPoints},
+                                                         {"FEATURES", reg::kFeatures}};
+  for (const auto& [name, a] : named) v.emplace_back(name, bus.read_register(a));
+  return v;
+}
+
+// Every other readable register, named, from one side.
 std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus) {
   std::vector<std::pair<std::string, std::uint32_t>> v;
   const std::pair<const char*, std::uint32_t> named[] = {{"STATUS", reg::kStatus},
@@ -97,15 +108,6 @@ std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus
                                                          {"CTRL", reg::kCtrl},
                                                          {"SEARCH_STEPS", reg::kSearchSteps},
                                                          {"BEST_OFFSET", reg::kBestOffset},
-                                                         {"ID", reg::kId},
-                                                         {"VERSION", reg::kVersion},
-                                                         {"PARAM0", reg::kParam0},
-                                                         {"PARAM1", reg::kParam1},
-                                                         {"PARAM2", reg::kParam2},
-                                                         {"PARAM3", reg::kParam3},
-                                                         {"MAP_BYTES", reg::kMapBytes},
-                                                         {"SCAN_POINTS", reg::kScanPoints},
-                                                         {"FEATURES", reg::kFeatures},
                                                          {"MAP_ADDR_LO", reg::kMapAddrLo},
                                                          {"MAP_ADDR_HI", reg::kMapAddrHi},
                                                          {"MAP_LENGTH", reg::kMapLength},
@@ -209,16 +211,18 @@ Scenario random_scenario(const accel::AcceleratorConfig& c, std::mt19937_64& rng
 void random_calls(const std::string& configuration, bool gate_level, int scenarios) {
   const RtlConfiguration* conf = &rtltest::configuration(configuration);
   const accel::AcceleratorConfig& config = conf->config;
-  const unsigned seed =
-      20261216u + static_cast<unsigned>(std::hash<std::string>{}(configuration) % 1000);
+  const std::uint64_t seed = testing::test_seed(
+      20261216u + static_cast<unsigned>(std::hash<std::string>{}(configuration) % 1000));
   const char* what = gate_level ? "gate-level netlist" : "RTL";
-  std::printf("seed %u (configuration %s, %s, %d scenarios)\n", seed, conf->name.c_str(), what,
-              scenarios);
+  std::printf("seed %llu (configuration %s, %s, %d scenarios)\n",
+              static_cast<unsigned long long>(seed), conf->name.c_str(), what, scenarios);
   std::mt19937_64 rng(seed);
   auto uni = [&](long lo, long hi) { return std::uniform_int_distribution<long>(lo, hi)(rng); };
   Pair p(config, seed, gate_level);
   std::mt19937_64 fetch_rng(seed + 1);
   if (config.fetch.read_master) p.fetch_rng = &fetch_rng;
+  // The build registers are constants: equal once, equal always.
+  ASSERT_EQ(build_registers(p.model), build_registers(p.rtl)) << what;
   const accel::DatapathConfig& d = config.datapath;
   const long coord_max = (1L << (d.coordinate().bits - 1)) - 1;
   const long angle_max = (1L << (d.angle().bits - 1)) - 1;
@@ -269,8 +273,8 @@ void random_calls(const std::string& configuration, bool gate_level, int scenari
       p.rtl.wait_for_interrupt();
       const std::string diff = compare(p);
       ++compares;
-      ASSERT_EQ(diff, "") << what << ", seed " << seed << ", scenario " << scenario << ", call " << q
-                          << " (mode " << (ctrl >> 1) << ", map " << s.width << "x" << s.height
+      ASSERT_EQ(diff, "") << what << ", seed " << seed << ", scenario " << scenario << ", call "
+                          << q << " (mode " << (ctrl >> 1) << ", map " << s.width << "x" << s.height
                           << ", " << s.points << " points)";
       const std::uint64_t took = cycles(p.model) - before;
       const bool accepted = (p.model.read_register(reg::kStatus) & reg::kStatusError) == 0;
@@ -306,32 +310,23 @@ void random_calls(const std::string& configuration, bool gate_level, int scenari
   EXPECT_GT(refused, scenarios / 250);
 }
 
-class RtlAccelerator : public ::testing::TestWithParam<std::string> {};
+// The RTL runs 2,500 scenarios, a gate-level netlist (ctest -L gate) 400: it simulates some 20
+// times slower.
+class RtlAccelerator : public ::testing::TestWithParam<rtltest::Model> {};
 
 TEST_P(RtlAccelerator, EqualsTheModelOnRandomCalls) {
-  random_calls(GetParam(), false, 2500);
+  const rtltest::Model& m = GetParam();
+  random_calls(m.configuration, m.gate_level, m.gate_level ? kGateLevelScenarios : 2500);
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlAccelerator,
-                         ::testing::ValuesIn(rtltest::configuration_names()),
-                         [](const auto& param_info) {
-                           return rtltest::test_name(param_info.param);
+                         ::testing::ValuesIn(rtltest::models(false)), [](const auto& param_info) {
+                           return rtltest::test_name(param_info.param.configuration);
                          });
-
-// The same on the gate-level netlists this build has (ctest -L gate): fewer scenarios, since a
-// netlist simulates some 20 times slower than the RTL.
-class GateLevelAccelerator : public ::testing::TestWithParam<std::string> {};
-
-TEST_P(GateLevelAccelerator, EqualsTheModelOnRandomCalls) {
-  random_calls(GetParam(), true, kGateLevelScenarios);
-}
-
-INSTANTIATE_TEST_SUITE_P(GateLevel, GateLevelAccelerator,
-                         ::testing::ValuesIn(gate_level_configurations()),
+INSTANTIATE_TEST_SUITE_P(GateLevel, RtlAccelerator, ::testing::ValuesIn(rtltest::models(true)),
                          [](const auto& param_info) {
-                           return rtltest::test_name(param_info.param);
+                           return rtltest::test_name(param_info.param.configuration);
                          });
-GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(GateLevelAccelerator);
 
 }  // namespace
 }  // namespace nlocsm::rtlsim

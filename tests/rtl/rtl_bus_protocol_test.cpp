@@ -5,7 +5,6 @@
 
 #include <cstdio>
 #include <cstring>
-#include <ostream>
 #include <random>
 #include <string>
 #include <vector>
@@ -54,29 +53,13 @@ void load_call(AcceleratorBus& bus, const accel::AcceleratorConfig& c, int point
   bus.write_register(reg::kTarget, 1u << c.datapath.value_frac);
 }
 
-// A configuration's RTL, or its gate-level netlist.
-struct Model {
-  std::string configuration;
-  bool gate_level = false;
-};
-
-void PrintTo(const Model& m, std::ostream* os) {
-  *os << m.configuration << (m.gate_level ? " (gate level)" : " (RTL)");
-}
-
-class RtlBusProtocol : public ::testing::TestWithParam<Model> {
+class RtlBusProtocol : public ::testing::TestWithParam<rtltest::Model> {
  protected:
   const accel::AcceleratorConfig& config() const {
     return rtltest::configuration(GetParam().configuration).config;
   }
   RtlBusOptions options() const { return rtltest::options(GetParam().gate_level); }
 };
-
-std::vector<Model> models(const std::vector<std::string>& names, bool gate_level) {
-  std::vector<Model> v;
-  for (const std::string& n : names) v.push_back({n, gate_level});
-  return v;
-}
 
 // With a master that raises valid and ready at once, a register write and a read each take two
 // clocks: the model's TimingConfig::bus_access_cycles is this figure.
@@ -287,13 +270,8 @@ TEST_P(RtlBusProtocol, NullBeatsCarryNothing) {
   bus.stream_beats(StreamChannel::kMap, beats);
   // A scan of two points with a null beat between x and y.
   const auto scan = scan_bytes({{1, 2}, {3, 3}}, c.datapath.coordinate_frac);
-  std::vector<Beat> scan_beats;
-  for (std::size_t k = 0; k < scan.size(); k += 4) {
-    std::uint32_t w = 0;
-    for (int b = 0; b < 4; ++b) w |= std::uint32_t{scan[k + b]} << (8 * b);
-    scan_beats.push_back({w, 0xF, k + 4 == scan.size()});
-    if (k == 0) scan_beats.push_back({0x55555555u, 0x0, false});
-  }
+  std::vector<Beat> scan_beats = RtlBus::beats_of(scan);
+  scan_beats.insert(scan_beats.begin() + 1, Beat{0x55555555u, 0x0, false});
   bus.stream_beats(StreamChannel::kScan, scan_beats);
   accel::AcceleratorModel model(c);
   std::vector<std::uint8_t> cells;
@@ -323,8 +301,8 @@ TEST_P(RtlBusProtocol, NullBeatsCarryNothing) {
   EXPECT_EQ(bus.read_register(reg::kStatus), reg::kStatusDone | reg::kStatusError);
   bus.write_register(reg::kStatus, reg::kStatusDone | reg::kStatusError);
   // The whole memory, then a null TLAST beat: no overflow.
-  std::vector<Beat> full(c.memory.map_bytes / 4, Beat{0x01010101u, 0xF, false});
-  full.push_back({0, 0, true});
+  std::vector<Beat> full(c.memory.map_bytes / 4 + 1, Beat{0x01010101u, 0xF, false});
+  full.back() = Beat{0, 0, true};
   bus.stream_beats(StreamChannel::kMap, full);
   EXPECT_EQ(bus.read_register(reg::kStatus), 0u);
 }
@@ -397,14 +375,39 @@ TEST_P(RtlBusProtocol, SearchSaturatesAtTheFormatsEnd) {
   EXPECT_EQ(nonzero, 4u);  // the points do land on the map
 }
 
+// stream()'s beats: four bytes each, the last partial with TLAST, an empty transfer one null
+// TLAST beat.
+TEST(RtlBusStream, BeatsOf) {
+  const std::vector<RtlBus::StreamBeat> none = RtlBus::beats_of({});
+  ASSERT_EQ(none.size(), 1u);
+  EXPECT_EQ(none[0].keep, 0u);
+  EXPECT_TRUE(none[0].last);
+  const std::vector<std::uint8_t> bytes{1, 2, 3, 4, 5, 6};
+  const std::vector<RtlBus::StreamBeat> two = RtlBus::beats_of(bytes);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_EQ(two[0].data, 0x04030201u);
+  EXPECT_EQ(two[0].keep, 0xFu);
+  EXPECT_FALSE(two[0].last);
+  EXPECT_EQ(two[1].data, 0x0605u);
+  EXPECT_EQ(two[1].keep, 0x3u);
+  EXPECT_TRUE(two[1].last);
+}
+
+// A build without a read master has no slave memory on the master's port.
+TEST(RtlBusStream, NoMemoryPortWithoutAReadMaster) {
+  for (const RtlConfiguration& c : rtl_configurations()) {
+    if (c.config.fetch.read_master) continue;
+    RtlBus bus(c.config);
+    EXPECT_THROW(bus.memory_port(), std::logic_error) << c.name;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Configurations, RtlBusProtocol,
-                         ::testing::ValuesIn(models(rtltest::configuration_names(), false)),
-                         [](const auto& param_info) {
+                         ::testing::ValuesIn(rtltest::models(false)), [](const auto& param_info) {
                            return rtltest::test_name(param_info.param.configuration);
                          });
 // The same on the gate-level netlists this build has (ctest -L gate).
-INSTANTIATE_TEST_SUITE_P(GateLevel, RtlBusProtocol,
-                         ::testing::ValuesIn(models(gate_level_configurations(), true)),
+INSTANTIATE_TEST_SUITE_P(GateLevel, RtlBusProtocol, ::testing::ValuesIn(rtltest::models(true)),
                          [](const auto& param_info) {
                            return rtltest::test_name(param_info.param.configuration);
                          });

@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "matcher_comparison.hpp"
 #include "nlocsm/accel/fixed_point_engine.hpp"
 #include "nlocsm/io/map_io.hpp"
 #include "nlocsm/rtlsim/rtl_bus.hpp"
@@ -46,20 +47,16 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
     MatchConfig mc = *profile_by_name(profile);
     ScanMatcher on_model(scene.grid, mc, std::move(model_engine));
     ScanMatcher on_rtl(scene.grid, mc, std::move(rtl_engine));
-    std::mt19937_64 rng(31);
-    for (int t = 0; t < 3; ++t) {
-      const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
-      const PointScan scan = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
-      const Pose2D initial{truth.x + 0.12, truth.y - 0.08, truth.theta + 0.05};
+    const std::uint64_t seed = testing::test_seed(31);
+    std::printf("profile %s, seed %llu\n", profile, static_cast<unsigned long long>(seed));
+    std::mt19937_64 rng(seed);
+    testing::MatcherComparison c;
+    c.what = std::string(profile) + ", seed " + std::to_string(seed);
+    c.before = [&] {
       fm->driver().reset_ledger();
       fr->driver().reset_ledger();
-      const MatchResult a = on_model.match(scan, initial);
-      const MatchResult b = on_rtl.match(scan, initial);
-      EXPECT_EQ(a.status, b.status);
-      EXPECT_EQ(a.pose.x, b.pose.x) << profile << " scan " << t;
-      EXPECT_EQ(a.pose.y, b.pose.y) << profile << " scan " << t;
-      EXPECT_EQ(a.pose.theta, b.pose.theta) << profile << " scan " << t;
-      EXPECT_EQ(a.iterations, b.iterations);
+    };
+    c.after = [&](const Pose2D& truth, const MatchResult&, const MatchResult& b, int t) {
       EXPECT_EQ(fm->driver().ledger().total(), fr->driver().ledger().total());
       EXPECT_EQ(fm->driver().ledger().hessian_cycles, fr->driver().ledger().hessian_cycles);
       EXPECT_EQ(fm->driver().ledger().map_transfer_cycles,
@@ -69,7 +66,8 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
       if (std::string(profile) == "default") {
         EXPECT_LT(testing::translation_error(b.pose, truth), 2e-3) << "scan " << t;
       }
-    }
+    };
+    testing::compare_matchers(scene, on_model, on_rtl, rng, c);
   }
 }
 
@@ -79,8 +77,6 @@ INSTANTIATE_TEST_SUITE_P(Configurations, RtlEngine,
                            return rtltest::test_name(param_info.param);
                          });
 
-// The named datapaths of accelerator_config.hpp each have an RTL build, in both pipelines for the
-// paper's widths.
 // Each named set of parameters finds its own build, told apart by every parameter (the build may
 // verilate only some configurations: NLOCSM_RTL_CONFIGURATIONS, as the sanitizer preset does).
 TEST(RtlConfigurations, NamedDatapathsAreBuilt) {

@@ -8,12 +8,14 @@
 
 #include <cstdio>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "axi_memory.hpp"
+#include "matcher_comparison.hpp"
 #include "nlocsm/accel/accelerator_model.hpp"
 #include "nlocsm/accel/fixed_point_engine.hpp"
 #include "nlocsm/accel/read_master.hpp"
@@ -40,35 +42,17 @@ std::vector<std::string> master_configurations() {
 
 RtlBusOptions memory(double stall, int latency_min, int latency_max, std::uint64_t seed) {
   RtlBusOptions o;
-  o.memory_stall_probability = stall;
-  o.memory_latency_min = latency_min;
-  o.memory_latency_max = latency_max;
-  o.memory_seed = seed;
-  o.memory_size = std::uint64_t{1} << 26;  // 64 MiB: reads beyond answer DECERR
+  o.memory.ar_stall_probability = o.memory.r_stall_probability = stall;
+  o.memory.latency_min = latency_min;
+  o.memory.latency_max = latency_max;
+  o.memory.seed = seed;
+  o.memory.size = std::uint64_t{1} << 26;  // 64 MiB: reads beyond answer DECERR
   return o;
 }
 
 // The model and the RTL side by side; every readable register compared.
-struct Rig {
-  accel::AcceleratorModel model;
-  RtlBus rtl;
-  Rig(const accel::AcceleratorConfig& c, const RtlBusOptions& o) : model(c), rtl(c, o) {
-    model.system_memory() = accel::SystemMemory(o.memory_size);
-  }
-  void write(std::uint32_t a, std::uint32_t v) {
-    model.write_register(a, v);
-    rtl.write_register(a, v);
-  }
-  void put(std::uint64_t address, const std::vector<std::uint8_t>& bytes) {
-    model.write_system_memory(address, bytes);
-    rtl.write_system_memory(address, bytes);
-  }
-  void set_buffer(StreamChannel ch, std::uint64_t address, std::uint64_t length) {
-    const bool map = ch == StreamChannel::kMap;
-    write(map ? reg::kMapAddrLo : reg::kScanAddrLo, static_cast<std::uint32_t>(address));
-    write(map ? reg::kMapAddrHi : reg::kScanAddrHi, static_cast<std::uint32_t>(address >> 32));
-    write(map ? reg::kMapLength : reg::kScanLength, static_cast<std::uint32_t>(length));
-  }
+struct Rig : rtltest::ModelAndRtl {
+  using ModelAndRtl::ModelAndRtl;
   // FETCH on both; the RTL runs to its interrupt.
   void fetch(std::uint32_t what) {
     write(reg::kFetch, what);
@@ -160,7 +144,7 @@ TEST_P(RtlFetch, FetchedMemoriesEqualStreamedOnes) {
   int rounds = 0, calls = 0;
   for (const Behaviour& b :
        {Behaviour{0.0, 1, 1}, Behaviour{0.3, 1, 60}, Behaviour{0.7, 20, 200}}) {
-    const std::uint64_t seed = 4242 + static_cast<std::uint64_t>(b.hi);
+    const std::uint64_t seed = testing::test_seed(4242 + static_cast<std::uint64_t>(b.hi));
     std::printf("memory: stall %.1f, latency %d..%d, seed %llu\n", b.stall, b.lo, b.hi,
                 static_cast<unsigned long long>(seed));
     Rig r(c, memory(b.stall, b.lo, b.hi, seed));
@@ -224,9 +208,10 @@ TEST_P(RtlFetch, FetchedMemoriesEqualStreamedOnes) {
 // 8 with a 64-bit bus, page ends, and more beats than one burst holds; the model fetches too.
 TEST_P(RtlFetch, EdgeLengthsAndAddresses) {
   const accel::AcceleratorConfig& c = config();
-  std::printf("memory seed 99\n");
-  Rig r(c, memory(0.4, 1, 30, 99));
-  std::mt19937_64 rng(99);
+  const std::uint64_t seed = testing::test_seed(99);
+  std::printf("memory seed %llu\n", static_cast<unsigned long long>(seed));
+  Rig r(c, memory(0.4, 1, 30, seed));
+  std::mt19937_64 rng(seed);
   const auto data = random_bytes(3 * 4096 * 8, rng);
   r.put(0x40000, data);
   const std::uint64_t lengths[] = {0,
@@ -269,12 +254,13 @@ TEST_P(RtlFetch, EdgeLengthsAndAddresses) {
       r.fetch(reg::kFetchScan);
       r.rtl.memory_port().clear_log();
       r.write(reg::kPoints, static_cast<std::uint32_t>(scan_len / 8));
-      ASSERT_EQ(r.compare(), "") << "map at 0x" << std::hex << a << std::dec << ", " << n
-                                 << " bytes";
+      ASSERT_EQ(r.compare(), "") << "seed " << seed << ", map at 0x" << std::hex << a << std::dec
+                                 << ", " << n << " bytes";
       r.write(reg::kStatus, 0x3F);
       for (std::uint32_t mode = 0; mode < 3; ++mode) {
         ASSERT_EQ(r.call(mode, static_cast<std::uint32_t>(rng() % ((n + 1) << 8)), 0x80, 1234), "")
-            << "map at 0x" << std::hex << a << std::dec << ", " << n << " bytes, mode " << mode;
+            << "seed " << seed << ", map at 0x" << std::hex << a << std::dec << ", " << n
+            << " bytes, mode " << mode;
       }
       ++cases;
     }
@@ -285,8 +271,10 @@ TEST_P(RtlFetch, EdgeLengthsAndAddresses) {
 // A refused fetch reads nothing and changes nothing but STATUS (error and fetch done at once).
 TEST_P(RtlFetch, RefusedFetchesReadNothing) {
   const accel::AcceleratorConfig& c = config();
-  Rig r(c, memory(0.0, 1, 1, 5));
-  std::mt19937_64 rng(5);
+  const std::uint64_t seed = testing::test_seed(5);
+  std::printf("seed %llu\n", static_cast<unsigned long long>(seed));
+  Rig r(c, memory(0.0, 1, 1, seed));
+  std::mt19937_64 rng(seed);
   const auto cells = random_bytes(40 * 30, rng);
   r.put(0x1000, cells);
   r.set_buffer(StreamChannel::kMap, 0x1000, cells.size());
@@ -337,9 +325,10 @@ TEST_P(RtlFetch, RefusedFetchesReadNothing) {
 // error, and the memory it filled refuses the next start until a good transfer.
 TEST_P(RtlFetch, ReadErrorsAreReported) {
   const accel::AcceleratorConfig& c = config();
-  std::printf("memory seed 17\n");
-  Rig r(c, memory(0.3, 1, 20, 17));
-  std::mt19937_64 rng(17);
+  const std::uint64_t seed = testing::test_seed(17);
+  std::printf("memory seed %llu\n", static_cast<unsigned long long>(seed));
+  Rig r(c, memory(0.3, 1, 20, seed));
+  std::mt19937_64 rng(seed);
   const auto cells = random_bytes(64 * 64, rng);
   const auto scan = random_scan(50, 64, 64, c.datapath.coordinate_frac, rng);
   r.put(0x10000, cells);
@@ -381,6 +370,56 @@ TEST_P(RtlFetch, ReadErrorsAreReported) {
     ASSERT_EQ(r.call(1, 30 << 8, 30 << 8, 0), "") << "case " << k;
     EXPECT_GT(r.model.cycles(), before) << "case " << k;
   }
+  // A zero-length fetch reads no beat (fetch_bursts plans none, the RTL issues none): no error at
+  // a 4-mod-8 address over a failing beat, nor past the memory's end (the model used to count a
+  // beat there on a 64-bit bus).
+  const std::uint64_t end = std::uint64_t{1} << 26;
+  for (accel::SystemMemory* m : {&r.rtl.system_memory(), &r.model.system_memory()}) {
+    m->fail(0x10000 + 1000, 8);
+  }
+  for (const std::uint64_t at : {std::uint64_t{0x10000 + 1004}, end + 4}) {
+    ASSERT_EQ(accel::fetch_refusal(c, StreamChannel::kMap, at, 0), "");
+    r.rtl.memory_port().clear_log();
+    r.set_buffer(StreamChannel::kMap, at, 0);
+    r.fetch(reg::kFetchMap);
+    EXPECT_EQ(r.rtl.read_register(reg::kStatus), reg::kStatusFetchDone)
+        << "at 0x" << std::hex << at;
+    ASSERT_EQ(r.compare(), "") << "at 0x" << std::hex << at;
+    EXPECT_TRUE(r.rtl.memory_port().bursts().empty());
+    r.write(reg::kStatus, 0x3F);
+  }
+}
+
+// The driver's ledger counts estimated_fetch_cycles() for a fetch (the memory's latency once,
+// a clock per burst, a clock per 32-bit word). With that latency and no back-pressure the RTL's
+// fetch, from the FETCH write to the interrupt (RtlBus::last_wait_clocks()), takes at most a few
+// clocks more, and no less than the estimate without its latency and burst clocks (the master
+// keeps bursts in flight, so their clocks mostly hide; a zero-length fetch issues no burst).
+TEST_P(RtlFetch, EstimatedFetchCyclesMatchTheRtl) {
+  // The FETCH write's handshake, the refusal checks and the interrupt (measured: 4).
+  constexpr std::uint64_t kFetchSlack = 8;
+  const accel::AcceleratorConfig& c = config();
+  const int latency = c.fetch.memory_latency_cycles;
+  Rig r(c, memory(0.0, latency, latency, 1));
+  std::mt19937_64 rng(1);
+  const auto data = random_bytes(c.memory.map_bytes, rng);
+  r.put(0x100000, data);
+  for (const std::uint64_t n :
+       {std::uint64_t{0}, std::uint64_t{4}, std::uint64_t{100}, std::uint64_t{4096},
+        std::uint64_t{40000}, std::uint64_t{c.memory.map_bytes}}) {
+    r.set_buffer(StreamChannel::kMap, 0x100000, n);
+    r.fetch(reg::kFetchMap);
+    ASSERT_EQ(r.rtl.read_register(reg::kStatus), reg::kStatusFetchDone);
+    const std::uint64_t took = r.rtl.last_wait_clocks();
+    const std::uint64_t estimate = accel::estimated_fetch_cycles(c, n);
+    std::printf("%llu bytes: %llu clocks, estimated %llu\n", static_cast<unsigned long long>(n),
+                static_cast<unsigned long long>(took), static_cast<unsigned long long>(estimate));
+    const std::uint64_t hidden =
+        static_cast<std::uint64_t>(latency) + accel::fetch_bursts(c, 0x100000, n).size();
+    EXPECT_LE(took, estimate + kFetchSlack) << n << " bytes";
+    EXPECT_GE(took + hidden, estimate) << n << " bytes";
+    r.write(reg::kStatus, 0x3F);
+  }
 }
 
 // AXI4-Lite and AXI4-Stream traffic while a fetch runs. Defined: register reads and writes of
@@ -392,7 +431,7 @@ TEST_P(RtlFetch, TrafficDuringAFetch) {
   const accel::AcceleratorConfig& c = config();
   const int frac = c.datapath.coordinate_frac;
   for (double stall : {0.0, 0.5}) {
-    const std::uint64_t seed = 300 + static_cast<std::uint64_t>(stall * 10);
+    const std::uint64_t seed = testing::test_seed(300 + static_cast<std::uint64_t>(stall * 10));
     std::printf("stalls %.1f on every bus, seed %llu\n", stall,
                 static_cast<unsigned long long>(seed));
     RtlBusOptions o = memory(stall, 10, 80, seed);
@@ -454,13 +493,8 @@ TEST_P(RtlFetch, TrafficDuringAFetch) {
           << "call " << q;
     }
     // An open stream transfer on the scan channel: a scan fetch is refused, a map fetch runs.
-    std::vector<RtlBus::StreamBeat> half;
-    for (std::size_t k = 0; k < 40; ++k) {
-      std::uint32_t wv = 0;
-      for (int b = 0; b < 4; ++b) wv |= std::uint32_t{streamed_scan[4 * k + b]} << (8 * b);
-      half.push_back({wv, 0xF, false});
-    }
-    r.rtl.stream_beats(StreamChannel::kScan, half);
+    const std::vector<RtlBus::StreamBeat> beats = RtlBus::beats_of(streamed_scan);
+    r.rtl.stream_beats(StreamChannel::kScan, std::span(beats).first(40));
     r.rtl.write_register(reg::kFetch, reg::kFetchScan);
     r.rtl.wait_for_interrupt();
     EXPECT_EQ(r.rtl.read_register(reg::kStatus), reg::kStatusFetchDone | reg::kStatusError);
@@ -472,13 +506,7 @@ TEST_P(RtlFetch, TrafficDuringAFetch) {
     EXPECT_FALSE(r.rtl.memory_port().bursts().empty());
     r.rtl.write_register(reg::kStatus, 0x3F);
     // The rest of the stream's transfer: the scan memory holds all of it.
-    std::vector<RtlBus::StreamBeat> rest;
-    for (std::size_t k = 40; k < streamed_scan.size() / 4; ++k) {
-      std::uint32_t wv = 0;
-      for (int b = 0; b < 4; ++b) wv |= std::uint32_t{streamed_scan[4 * k + b]} << (8 * b);
-      rest.push_back({wv, 0xF, k + 1 == streamed_scan.size() / 4});
-    }
-    r.rtl.stream_beats(StreamChannel::kScan, rest);
+    r.rtl.stream_beats(StreamChannel::kScan, std::span(beats).subspan(40));
     ASSERT_EQ(r.compare(), "");
     ASSERT_EQ(r.call(1, 90u << frac, 80u << frac, 3000), "");
     EXPECT_EQ(r.rtl.memory_port().violations(), std::vector<std::string>{});
@@ -504,25 +532,20 @@ TEST_P(RtlFetch, ScanMatcherOverTheFetchingDriverEqualsFixed) {
   fixed.fetch = {};
   const sim::Scene scene = sim::indoor_scene();
   MatchConfig mc = *profile_by_name("default");
-  std::printf("memory: stall 0.3, latency 1..50, seed 8\n");
-  RtlBusOptions o = memory(0.3, 1, 50, 8);
-  o.memory_size = std::uint64_t{1} << 32;  // the driver's buffers (FetchConfig) lie at 256 MiB
+  const std::uint64_t seed = testing::test_seed(8);
+  std::printf("memory: stall 0.3, latency 1..50, seed %llu\n",
+              static_cast<unsigned long long>(seed));
+  RtlBusOptions o = memory(0.3, 1, 50, seed);
+  o.memory.size = std::uint64_t{1} << 32;  // the driver's buffers (FetchConfig) lie at 256 MiB
   auto rtl_engine = std::make_unique<accel::FixedPointEngine>(std::make_unique<RtlBus>(c, o), c);
   accel::FixedPointEngine* fr = rtl_engine.get();
   ScanMatcher on_rtl(scene.grid, mc, std::move(rtl_engine));
   ScanMatcher on_model(scene.grid, mc, std::make_unique<accel::FixedPointEngine>(fixed));
-  std::mt19937_64 rng(8);
-  for (int t = 0; t < 2; ++t) {
-    const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
-    const PointScan scan = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
-    const Pose2D initial{truth.x + 0.12, truth.y - 0.08, truth.theta + 0.05};
-    const MatchResult a = on_model.match(scan, initial), b = on_rtl.match(scan, initial);
-    EXPECT_EQ(a.status, b.status);
-    EXPECT_EQ(a.pose.x, b.pose.x) << "scan " << t;
-    EXPECT_EQ(a.pose.y, b.pose.y) << "scan " << t;
-    EXPECT_EQ(a.pose.theta, b.pose.theta) << "scan " << t;
-    EXPECT_EQ(a.iterations, b.iterations);
-  }
+  std::mt19937_64 rng(seed);
+  testing::MatcherComparison cmp;
+  cmp.scans = 2;
+  cmp.what = "seed " + std::to_string(seed);
+  testing::compare_matchers(scene, on_model, on_rtl, rng, cmp);
   // It did fetch: the slave memory saw the bursts.
   auto& bus = static_cast<RtlBus&>(fr->bus());
   EXPECT_FALSE(bus.memory_port().bursts().empty());

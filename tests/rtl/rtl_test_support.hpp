@@ -1,13 +1,18 @@
 #pragma once
-// Helpers shared by the RTL tests: the built configurations by name, and the registers read the
-// same way from the model and from the RTL.
+// Helpers shared by the RTL tests: the built configurations by name, the models a test runs on
+// (RTL or gate level), the model and the RTL side by side, and the registers read the same way
+// from both.
 
 #include <cstdint>
+#include <ostream>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "nlocsm/accel/accelerator_bus.hpp"
+#include "nlocsm/accel/accelerator_model.hpp"
+#include "nlocsm/accel/read_master.hpp"
 #include "nlocsm/rtlsim/rtl_bus.hpp"
 #include "nlocsm/rtlsim/rtl_configurations.hpp"
 
@@ -33,12 +38,57 @@ inline std::string test_name(const std::string& configuration) {
   return s;
 }
 
+/// A configuration's RTL, or its gate-level netlist: the parameter of the tests that run on both.
+/// They instantiate the RTL as Configurations/..., the netlists as GateLevel/... (the prefix that
+/// tests/rtl/CMakeLists.txt labels gate).
+struct Model {
+  std::string configuration;
+  bool gate_level = false;
+};
+
+inline void PrintTo(const Model& m, std::ostream* os) {
+  *os << m.configuration << (m.gate_level ? " (gate level)" : " (RTL)");
+}
+
+/// Every built configuration's RTL, or every gate-level netlist the build has.
+inline std::vector<Model> models(bool gate_level) {
+  std::vector<Model> v;
+  for (const std::string& n : gate_level ? gate_level_configurations() : configuration_names()) {
+    v.push_back({n, gate_level});
+  }
+  return v;
+}
+
 /// The bus options of the RTL, or of the configuration's gate-level netlist.
 inline RtlBusOptions options(bool gate_level) {
   RtlBusOptions o;
   o.gate_level = gate_level;
   return o;
 }
+
+/// The C++ model and the RTL of one configuration side by side, their system memories of the
+/// same size.
+struct ModelAndRtl {
+  accel::AcceleratorModel model;
+  RtlBus rtl;
+  ModelAndRtl(const accel::AcceleratorConfig& c, const RtlBusOptions& o) : model(c), rtl(c, o) {
+    model.system_memory() = accel::SystemMemory(o.memory.size);
+  }
+  void write(std::uint32_t a, std::uint32_t v) {
+    model.write_register(a, v);
+    rtl.write_register(a, v);
+  }
+  void put(std::uint64_t address, std::span<const std::uint8_t> bytes) {
+    model.write_system_memory(address, bytes);
+    rtl.write_system_memory(address, bytes);
+  }
+  /// A channel's buffer in system memory: its address and length registers.
+  void set_buffer(accel::StreamChannel ch, std::uint64_t address, std::uint64_t length) {
+    write(accel::reg::addr_lo(ch), static_cast<std::uint32_t>(address));
+    write(accel::reg::addr_hi(ch), static_cast<std::uint32_t>(address >> 32));
+    write(accel::reg::length(ch), static_cast<std::uint32_t>(length));
+  }
+};
 
 inline std::uint64_t cycles(accel::AcceleratorBus& bus) {
   return bus.read_register(accel::reg::kCyclesLo) |

@@ -1,8 +1,9 @@
 // Each RTL unit against the model's function for it (accel::Cordic, accel::FixedPointDatapath),
 // in both datapath variants: shared (one point per slot of six clocks) and pipelined (a new
 // input every clock, its latency the cycle model's stage clocks), each also with registered
-// products (REGISTERED_PRODUCTS = 1) where that changes the unit. Inputs are random over the formats' whole ranges, so saturating values
-// occur; the CORDIC is swept over its whole angle register plus the edges 0, +-pi/2, +-pi.
+// products (REGISTERED_PRODUCTS = 1) where that changes the unit. Inputs are random over the
+// formats' whole ranges, so saturating values occur; the CORDIC is swept over its whole angle
+// register plus the edges 0, +-pi/2, +-pi.
 
 #include <cmath>
 #include <cstdio>

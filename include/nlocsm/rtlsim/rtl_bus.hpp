@@ -18,6 +18,18 @@
 
 namespace nlocsm::rtlsim {
 
+/// The AXI4 slave memory on the read master's port (builds with READ_MASTER = 1; none without):
+/// per clock, the chance that ARREADY is low and that a data beat is held back; clocks from an
+/// address to its first data beat, uniform in [min, max]; all from one seed. The system memory
+/// behind it has `size` bytes (reads beyond: DECERR).
+struct AxiMemoryOptions {
+  double ar_stall_probability = 0.0;     ///< per clock, ARREADY low
+  double r_stall_probability = 0.0;      ///< per clock, a data beat that could go is held back
+  int latency_min = 1, latency_max = 1;  ///< clocks from an address to its first beat
+  std::uint64_t seed = 1;
+  std::uint64_t size = std::uint64_t{1} << 32;
+};
+
 struct RtlBusOptions {
   /// Per clock, the chance that the master holds back a valid it could raise, or lowers a ready
   /// (BREADY, RREADY). 0: valid and ready as early as AXI allows.
@@ -29,19 +41,14 @@ struct RtlBusOptions {
   std::uint64_t interrupt_timeout = 50'000'000;
   /// Seed of the random values registers and memories start with before reset.
   std::uint64_t initial_state_seed = 1;
-  /// The AXI4 slave memory on the read master's port (builds with READ_MASTER = 1): per clock,
-  /// the chance that ARREADY is low and that a data beat is held back; clocks from an address to
-  /// its first data beat, uniform in [min, max]; the memory's size (reads beyond: DECERR).
-  double memory_stall_probability = 0.0;
-  int memory_latency_min = 1, memory_latency_max = 1;
-  std::uint64_t memory_seed = 1;
-  std::uint64_t memory_size = std::uint64_t{1} << 32;
+  /// The slave memory on the read master's port and the system memory behind it.
+  AxiMemoryOptions memory;
   /// Simulate the configuration's Yosys gate-level netlist (scripts/gate-netlist.sh) instead of
   /// the RTL; only for gate_level_configurations(). No waveform (trace_path must be empty).
   bool gate_level = false;
 };
 
-class RtlTop;  // the simulated top (src/rtlsim/rtl_top.hpp)
+class RtlTop;          // the simulated top (src/rtlsim/rtl_top.hpp)
 class AxiSlaveMemory;  // its read master's memory (src/rtlsim/axi_memory.hpp)
 
 class RtlBus final : public accel::AcceleratorBus {
@@ -61,7 +68,9 @@ class RtlBus final : public accel::AcceleratorBus {
   /// Into the system memory behind the slave memory model.
   void write_system_memory(std::uint64_t address, std::span<const std::uint8_t> bytes) override;
   accel::SystemMemory& system_memory() { return *system_memory_; }
-  AxiSlaveMemory& memory_port() { return *memory_port_; }
+  /// The slave memory on the read master's port; throws std::logic_error for a build without a
+  /// read master (which has none: the master's inputs stay idle).
+  AxiSlaveMemory& memory_port();
   /// Clocks the last wait_for_interrupt() took.
   std::uint64_t last_wait_clocks() const { return last_wait_clocks_; }
 
@@ -86,6 +95,9 @@ class RtlBus final : public accel::AcceleratorBus {
     std::uint8_t keep = 0;
     bool last = false;
   };
+  /// The beats stream() sends for `bytes`: four bytes a beat, the last one partial and with
+  /// TLAST; an empty transfer is one null beat (TKEEP 0) with TLAST.
+  static std::vector<StreamBeat> beats_of(std::span<const std::uint8_t> bytes);
   /// Beats as given (TKEEP and TLAST included); returns the clocks they took.
   std::uint64_t stream_beats(accel::StreamChannel channel, std::span<const StreamBeat> beats);
   /// A start written without waiting for the interrupt (tests of a start while busy).
@@ -94,7 +106,6 @@ class RtlBus final : public accel::AcceleratorBus {
   void idle(std::uint64_t clocks);
 
   const std::string& configuration() const { return configuration_; }
-  bool gate_level() const { return options_.gate_level; }
   std::uint64_t clocks() const { return clocks_; }
   /// Clocks the last register access took, and its response (0 OKAY, 2 SLVERR).
   std::uint64_t last_access_clocks() const { return last_access_clocks_; }
@@ -103,7 +114,7 @@ class RtlBus final : public accel::AcceleratorBus {
 
  private:
   bool stall();
-  void clock();  // settles the master's signals, then one rising edge
+  void clock();   // settles the master's signals, then one rising edge
   void settle();  // the slave memory's outputs, the top's, then the memory sees the handshakes
   void rise();
 
