@@ -2,9 +2,11 @@
 """Area per unit of the top from Yosys's JSON netlist (units kept as modules, asic.sh step 2).
 
   area_report.py NETLIST.json --top TOP --liberty CELLS.lib --nand2 CELL --sram SRAM.json
+                 [--buffers BUFFERS.json]
 
 Prints one JSON object: per unit (the top's instances) its standard-cell count, um^2 and NAND2
-equivalents (um^2 / the NAND2's area), its SRAM macros; the top's own glue; the totals. Exits 3
+equivalents (um^2 / the NAND2's area), its SRAM macros; the top's own glue; the buffer trees
+asic/fanout_buffers.py added to the flat netlist (counted with the logic); the totals. Exits 3
 when a unit has no cell at all (a miscompiled netlist, not a small design).
 """
 import argparse
@@ -35,6 +37,7 @@ def main():
     ap.add_argument("--liberty", required=True)
     ap.add_argument("--nand2", required=True)
     ap.add_argument("--sram", required=True)
+    ap.add_argument("--buffers", help="asic/fanout_buffers.py's summary")
     a = ap.parse_args()
     areas = liberty_areas(a.liberty)
     nand2 = areas[a.nand2]
@@ -72,10 +75,17 @@ def main():
             glue["cells"] += 1
             glue["area_um2"] += areas[t]
     glue["nand2_eq"] = round(glue["area_um2"] / nand2)
-    logic = sum(u["area_um2"] for u in units.values()) + glue["area_um2"]
+    buffers = {"cells": 0, "area_um2": 0.0}
+    if a.buffers:
+        b = json.load(open(a.buffers))
+        buffers = {"cell": b["buffer"], "cells": b["buffers"], "nets": b["nets_buffered"],
+                   "area_um2": round(b["buffers"] * areas[b["buffer"]], 2)}
+    buffers["nand2_eq"] = round(buffers["area_um2"] / nand2)
+    logic = sum(u["area_um2"] for u in units.values()) + glue["area_um2"] + buffers["area_um2"]
     memory = sum(m["area_um2"] for u in units.values() for m in u["macros"])
     report = {"nand2_cell": a.nand2, "nand2_um2": nand2, "units": units, "top_glue": glue,
-              "logic_cells": sum(u["cells"] for u in units.values()) + glue["cells"],
+              "fanout_buffers": buffers,
+              "logic_cells": sum(u["cells"] for u in units.values()) + glue["cells"] + buffers["cells"],
               "logic_um2": round(logic, 1), "logic_nand2_eq": round(logic / nand2),
               "memory_um2": round(memory, 1), "memory_nand2_eq": round(memory / nand2),
               "total_um2": round(logic + memory, 1),

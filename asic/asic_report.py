@@ -58,6 +58,7 @@ def main():
     ap.add_argument("--config", required=True)
     ap.add_argument("--lib", required=True)
     ap.add_argument("--clock-ns", type=float, required=True)
+    ap.add_argument("--mapper", required=True, help="direct or abc (scripts/asic.sh --mapper)")
     ap.add_argument("--seconds", type=float, required=True)
     ap.add_argument("--text", metavar="FILE", help="also write the summary text to FILE")
     a = ap.parse_args()
@@ -75,7 +76,7 @@ def main():
         i["count"] = max(1, len(re.findall(r"^\s*" + re.escape(i["macro"]) + r"\s", netlist, re.M)))
     node, vdd = sram_model.LIB_NODE[a.lib]
     f65 = node_scaling.factors(node, vdd)
-    r = {"config": a.config, "lib": a.lib, "clock_ns": a.clock_ns, "node_nm": int(node), "vdd": vdd,
+    r = {"config": a.config, "lib": a.lib, "mapper": a.mapper, "clock_ns": a.clock_ns, "node_nm": int(node), "vdd": vdd,
          "worst_slack_ns": round(slack, 4), "fmax_logic_mhz": round(logic_fmax, 2),
          "sram_min_period_ns": round(macro_min, 3), "fmax_mhz": round(fmax, 2),
          "fmax_limited_by": "logic" if logic_fmax <= 1e3 / macro_min else "sram minimum period",
@@ -133,13 +134,18 @@ def main():
     if not a.text:
         return
     text = []
-    text.append(f"asic: {a.config} on {a.lib} ({node} nm, {vdd} V), clock {a.clock_ns} ns")
+    text.append(f"asic: {a.config} on {a.lib} ({node} nm, {vdd} V), clock {a.clock_ns} ns, "
+                f"{a.mapper} mapping")
     text.append(f"  area: logic {area['logic_um2']:.0f} um^2 = {area['logic_nand2_eq']} NAND2 eq "
                  f"({area['logic_cells']} cells); memory {area['memory_um2'] / 1e6:.2f} mm^2 = "
                  f"{area['memory_nand2_eq']} NAND2 eq ({len(sram['instances'])} macros)")
     for k, u in area["units"].items():
         mac = " + " + ", ".join(m["macro"] for m in u["macros"]) if u["macros"] else ""
         text.append(f"    {k:14s} {u['cells']:6d} cells {u['area_um2']:10.0f} um^2 {u['nand2_eq']:7d} NAND2{mac}")
+    fb = area.get("fanout_buffers", {})
+    if fb.get("cells"):
+        text.append(f"    {'buffer trees':14s} {fb['cells']:6d} cells {fb['area_um2']:10.0f} um^2 "
+                    f"{fb['nand2_eq']:7d} NAND2 ({fb['cell']} on {fb['nets']} nets)")
     text.append(f"  timing: worst slack {slack:.3f} ns, logic fmax {logic_fmax:.1f} MHz, "
                  f"fmax {fmax:.1f} MHz ({r['fmax_limited_by']})")
     cp = r["critical_path"]

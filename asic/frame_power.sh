@@ -3,7 +3,7 @@
 
 # The simulation netlist: the STA netlist with each cell replaced by its Liberty function
 # (read_liberty without -lib; osu018's Verilog models use UDPs that Verilator rejects), the
-# SRAM macros by their behavioural models.
+# SRAM macros by their behavioural models (asic/sram_views.py), as written, not through Yosys.
 {
   echo "read_verilog $out/netlist.v"
   echo "read_liberty -ignore_miss_func $out/cells.lib"
@@ -11,7 +11,10 @@
   # undriven, every constant 1 of the netlist an X): their functions given here.
   echo "delete sky130_fd_sc_hd__conb_1 LOGIC1_X1 LOGIC0_X1"
   echo "read_verilog $out/tie_cells.v"
-  echo "read_verilog $out/sram_sim.v"
+  # The macros as black boxes here, their behavioural models appended to sim.v below: Yosys
+  # 0.23's write_verilog drops the memory writes of a process it has not run proc on (the
+  # models' byte-lane writes vanished, and with them every frame's equality with the model).
+  echo "read_verilog -lib $out/sram_box.v"
   echo "hierarchy -top $TOP"
   # Not flattened: the cells stay modules (Verilator inlines them), so that the top holds the
   # netlist's nets only and they alone are made public (asic/harness: a control file), not the
@@ -26,6 +29,7 @@ module LOGIC1_X1 (output Z); assign Z = 1'b1; endmodule
 module LOGIC0_X1 (output Z); assign Z = 1'b0; endmodule
 V
 yosys_run sim_netlist
+cat "$out/sram_sim.v" >>"$out/sim.v"
 
 # The harness: cmake into the out directory (Release), the project's accelerator libraries built
 # there too. CONFIG_PARAMS: the configuration's overrides, for rtl_configurations().

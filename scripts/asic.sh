@@ -14,13 +14,18 @@ usage() {
   cat <<EOF2
 usage: scripts/asic.sh [--config NAME] [--lib sky130|nangate45|osu018] [--clock-ns T]
                        [--param NAME=VALUE ...] [--case DIR] [--scan N] [--no-power]
-                       [--json] [--out DIR]
+                       [--mapper direct|abc] [--json] [--out DIR]
 
 Synthesis   Yosys: the top's units kept as modules (u_axil ... u_mac; their submodules
             flattened into them), memories inferred (memory -nomap) and mapped by memory_libmap
             onto SRAM macros of their exact shape (asic/sram_shapes.py), which stay black boxes;
-            then synth, dfflibmap and abc -liberty with a delay-targeted script
-            (asic/abc_map.script.in, target = the clock), tie cells (hilomap), setundef -zero.
+            then synth to Yosys's simple gates, dfflibmap, and the gates to library cells:
+            --mapper direct (default): each gate onto the smallest cell of its function
+            (asic/gate_cells.py), the netlist the gate-level tests verify, one to one;
+            --mapper abc: abc -liberty with a delay-targeted script (asic/abc_map.script.in,
+            target = the clock), smaller and faster, but Yosys 0.23's ABC maps this design to
+            non-equivalent netlists (docs/asic.md), so its power frame fails the model check.
+            Then tie cells (hilomap), setundef -zero.
             Libraries: sky130 = sky130_fd_sc_hd tt 25 C 1.80 V (lpflow/probe/clkdlybuf/dlygate/
             dlymetal cells dont_use), nangate45 = NanGate FreePDK45 typical 1.10 V, osu018 =
             Debian's qflow OSU 0.18 um library 1.8 V (no tie cells: constants stay constants).
@@ -68,6 +73,7 @@ clock_ns=10
 json=0
 out=""
 power=1
+mapper=direct
 case_dir=$CASES/intel-odom
 scan=1
 extra=()
@@ -80,6 +86,7 @@ while [ $# -gt 0 ]; do
     --case) case_dir="${2:?--case needs a directory}"; shift 2 ;;
     --scan) scan="${2:?--scan needs a line number}"; shift 2 ;;
     --no-power) power=0; shift ;;
+    --mapper) mapper="${2:?--mapper needs direct or abc}"; shift 2 ;;
     --json) json=1; shift ;;
     --out) out="${2:?--out needs a directory}"; shift 2 ;;
     -h|--help) usage; exit 0 ;;
@@ -92,15 +99,21 @@ case "$lib" in
   # outputs loaded as if by about 16 gate inputs, so that abc buffers the strobes that leave a
   # unit for many others (the slot-end pulse reaches every datapath unit).
   sky130) nand2=sky130_fd_sc_hd__nand2_1; wireload=Small; drive=sky130_fd_sc_hd__buf_2; port_load=0.04
+          fanout_buffer=sky130_fd_sc_hd__buf_4:A:X
           tie="-hicell sky130_fd_sc_hd__conb_1 HI -locell sky130_fd_sc_hd__conb_1 LO" ;;
-  nangate45) nand2=NAND2_X1; wireload=5K_hvratio_1_1; drive=BUF_X2; port_load=25; tie="-hicell LOGIC1_X1 Z -locell LOGIC0_X1 Z" ;;
-  osu018) nand2=NAND2X1; wireload=""; tie=""; drive=BUFX2; port_load=0.15 ;;
+  nangate45) nand2=NAND2_X1; wireload=5K_hvratio_1_1; drive=BUF_X2; port_load=25; tie="-hicell LOGIC1_X1 Z -locell LOGIC0_X1 Z"
+             fanout_buffer=BUF_X4:A:Z ;;
+  osu018) nand2=NAND2X1; wireload=""; tie=""; drive=BUFX2; port_load=0.15; fanout_buffer=BUFX4:A:Y ;;
   *) echo "asic.sh: unknown library '$lib'; known: sky130 nangate45 osu018" >&2; exit 2 ;;
 esac
 if ! [[ "$clock_ns" =~ ^[0-9]+(\.[0-9]+)?$ ]] || ! awk -v t="$clock_ns" 'BEGIN { exit !(t >= 0.5 && t <= 1000) }'; then
   echo "asic.sh: --clock-ns wants a period in ns between 0.5 and 1000, got '$clock_ns'" >&2
   exit 2
 fi
+case "$mapper" in
+  direct|abc) ;;
+  *) echo "asic.sh: unknown --mapper '$mapper'; known: direct abc" >&2; exit 2 ;;
+esac
 if ! [[ "$scan" =~ ^[1-9][0-9]*$ ]]; then
   echo "asic.sh: --scan wants a line number (1, 2, ...), got '$scan'" >&2; exit 2
 fi
@@ -110,7 +123,7 @@ fi
 params+=("${extra[@]+"${extra[@]}"}")
 rtl_params asic.sh "$TOP" "${params[@]+"${params[@]}"}"
 label=$(rtl_label "$config" "${extra[@]+"${extra[@]}"}")
-out=${out:-out/asic/$(echo "$label" | tr '=+' '-_')-$lib}
+out=${out:-out/asic/$(echo "$label" | tr '=+' '-_')-$lib$([ "$mapper" = direct ] || echo "-$mapper")}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 t_start=$(date +%s.%N)
@@ -180,7 +193,13 @@ sed "s/@PS@/$ps/g; s|@CONSTR@|$out/abc.constr|g" asic/abc_map.script.in | grep -
   echo "flatten"
   echo "synth -top $TOP -run fine: -noabc"
   echo "dfflibmap -liberty $yosys_lib"
-  echo "abc -liberty $yosys_lib -script $out/abc.script"
+  if [ "$mapper" = abc ]; then
+    echo "abc -liberty $yosys_lib -script $out/abc.script"
+  else
+    echo "techmap -map $out/gate_cells.v"
+    # Every simple gate must have become a library cell.
+    echo "select -assert-none t:\$\_*"
+  fi
   echo "setundef -zero"
   [ -z "$tie" ] || echo "hilomap -singleton $tie"
   echo "opt_clean -purge"
@@ -189,13 +208,40 @@ sed "s/@PS@/$ps/g; s|@CONSTR@|$out/abc.constr|g" asic/abc_map.script.in | grep -
   echo "setattr -mod -unset keep_hierarchy @units"
   echo "flatten"
   echo "opt_clean -purge"
-  echo "write_verilog -noattr -noexpr $out/netlist.v"
+  if [ "$mapper" = abc ]; then
+    echo "write_verilog -noattr -noexpr $out/netlist.v"
+  else
+    # The cells' port directions for asic/fanout_buffers.py.
+    echo "read_liberty -lib $out/cells.lib"
+    echo "write_json $out/flat.json"
+  fi
 } >"$out/cells.ys"
+if [ "$mapper" = direct ]; then
+  gate_exclude=()
+  # sky130: no clock-tree cells and no _0 (weaker than _1) drives for logic.
+  [ "$lib" != sky130 ] || gate_exclude=('__clk' '_0$')
+  "$PYTHON" asic/gate_cells.py "$yosys_lib" "$out/gate_cells.v" "${gate_exclude[@]+"${gate_exclude[@]}"}" \
+    2>"$out/gate_cells.log" || fail "a gate has no cell in $lib: $out/gate_cells.log"
+fi
 TIMEFORMAT='%R'
 { time yosys_run cells; } 2>"$out/cells.time"
 log "  Yosys done ($(cat "$out/cells.time") s for the mapping)"
+if [ "$mapper" = direct ]; then
+  "$PYTHON" asic/fanout_buffers.py "$out/flat.json" "$out/flat_buffered.json" --top "$TOP" \
+    --buffer "$fanout_buffer" --fanout 12 --skip clk >"$out/buffers.json" || fail "fanout buffering failed"
+  {
+    # The JSON holds the cells' and macros' black boxes too (write_verilog leaves them out).
+    echo "read_json $out/flat_buffered.json"
+    echo "hierarchy -top $TOP"
+    echo "write_verilog -noattr -noexpr $out/netlist.v"
+  } >"$out/buffered.ys"
+  yosys_run buffered
+  log "  buffer trees: $(cat "$out/buffers.json")"
+fi
+buffers_arg=()
+[ "$mapper" = abc ] || buffers_arg=(--buffers "$out/buffers.json")
 "$PYTHON" asic/area_report.py "$out/netlist_units.json" --top "$TOP" --liberty "$out/cells.lib" \
-  --nand2 "$nand2" --sram "$out/sram.json" >"$out/area.json" || fail "a unit of $TOP has no cells: miscompiled netlist ($out/area.json)" 3
+  --nand2 "$nand2" --sram "$out/sram.json" ${buffers_arg[@]+"${buffers_arg[@]}"} >"$out/area.json" || fail "a unit of $TOP has no cells: miscompiled netlist ($out/area.json)" 3
 
 # --- 3. timing
 half=$(awk -v t="$clock_ns" 'BEGIN { printf "%.4f", 0.2 * t }')
@@ -222,7 +268,7 @@ fi
 # --- 5. the report
 seconds=$(awk -v a="$t_start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 (cd asic && "$PYTHON" asic_report.py "$out" --config "$label" --lib "$lib" --clock-ns "$clock_ns" \
-  --seconds "$seconds" --text "$out/report.txt") >"$out/report.json"
+  --mapper "$mapper" --seconds "$seconds" --text "$out/report.txt") >"$out/report.json"
 if [ "$json" = 1 ]; then
   cat "$out/report.json"
 else

@@ -52,6 +52,6 @@ extra = ""
 if frame:
     extra = (f", {r['energy']['power_at_clock_w'] * 1e3:.2f} mW at 100 MHz, frame equal to the model "
              f"({r['frame']['simulated_clocks']} clocks)")
-print(f"check-asic: {r['config']} on sky130: {r['area']['logic_nand2_eq']} NAND2 eq, "
+print(f"check-asic: {r['config']} on sky130 ({r['mapper']} mapping): {r['area']['logic_nand2_eq']} NAND2 eq, "
       f"{r['fmax_mhz']} MHz{extra}, {sys.argv[2]} s")
 PY

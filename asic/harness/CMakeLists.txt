@@ -25,9 +25,13 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_models.inc
   "#define NLOCSM_RTL_MODELS(X) X(netlist, \"${CONFIG_NAME}\", \"${CONFIG_PARAMS}\")\n")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_model_headers.inc
   "#include \"counted_netlist.hpp\"\n")
+# No gate-level models of the project's own (the netlist here takes the RTL's place).
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_gate_models.inc "#define NLOCSM_GATE_MODELS(X)\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/rtl_gate_model_headers.inc "")
 
 add_executable(asic_frame frame_harness.cpp toggle_counter.cpp
-  ${NLOCSM_ROOT}/src/rtlsim/rtl_bus.cpp ${NLOCSM_ROOT}/src/rtlsim/rtl_configurations.cpp)
+  ${NLOCSM_ROOT}/src/rtlsim/rtl_bus.cpp ${NLOCSM_ROOT}/src/rtlsim/axi_memory.cpp
+  ${NLOCSM_ROOT}/src/rtlsim/rtl_configurations.cpp)
 target_include_directories(asic_frame PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated ${NLOCSM_ROOT}/src/rtlsim)
 # Our warnings on our sources only (Verilator's generated code has its own).

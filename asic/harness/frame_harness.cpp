@@ -140,6 +140,20 @@ int main(int argc, char** argv) {
       {"score", gate.result.score}, {"iterations", gate.result.iterations},
       {"cycles_register", cycles}, {"ledger_clocks", gate.ledger}, {"model_ledger_clocks", model.ledger},
       {"simulated_clocks", counter->clocks()}, {"simulation_seconds", seconds}};
+  if (first_difference != SIZE_MAX) {
+    // The reads up to the first difference, both sides: where to start looking.
+    nlohmann::json trail = nlohmann::json::array();
+    const std::size_t from = first_difference >= 4 ? first_difference - 4 : 0;
+    for (std::size_t k = from; k <= first_difference; ++k) {
+      nlohmann::json entry = {{"read", k}};
+      if (k < gate.reads.size())
+        entry["netlist"] = {gate.reads[k].first, gate.reads[k].second};
+      if (k < model.reads.size())
+        entry["model"] = {model.reads[k].first, model.reads[k].second};
+      trail.push_back(entry);
+    }
+    out["reads_to_first_difference"] = trail;
+  }
   std::cout << out.dump(1) << "\n";
   return equal ? 0 : 4;
 }

@@ -2,7 +2,9 @@
 # Reproducer: Yosys 0.23's ABC maps rtl/matrix_mac.sv wrongly with "strash; map" (abc -fast's
 # script is strash; dretime; map), after a generic flow with synth_xilinx's map_dsp split of the
 # multiplies (mul2dsp into 25x18 signed pieces, then gates). The same
-# techmapped netlist through ABC's default script is equivalent to the RTL.
+# techmapped netlist through ABC's default script is equivalent to the RTL. It reproduced when
+# written (57,645 differing words); since fx_mul is a module of its own (the same logic)
+# it prints bad=0 with -fast too: the fault depends on the netlist's structure.
 # usage: scripts/repro/abc-map.sh [ABC_COMMAND]   (default: "abc -fast"; try "abc")
 set -euo pipefail
 cd "$(dirname "$0")/../.."
