@@ -2,7 +2,8 @@
 # CI's ASIC step: scripts/asic.sh on one small configuration (the paper's datapath with a 16 KiB
 # map window and 128 scan points, sky130). Fails on a tool error, a unit synthesised away, a
 # gate-level frame that differs from the model (asic.sh's own exit codes) and on any figure
-# missing from its JSON. Prints one line.
+# missing from its JSON; first proves asic/gate_cells.py's mapping rules for each library
+# (asic/gate_cells_check.v). Prints two lines.
 #   scripts/check-asic.sh [--out DIR] [--frame]
 # Without --frame the gate-level frame is left out (--no-power): compiling the Verilated netlist
 # (about 40,000 cells; 38 MB of generated C++) takes 6 to 22 minutes on two shared cores, more
@@ -18,6 +19,44 @@ while [ $# -gt 0 ]; do
     *) echo "check-asic.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
 done
+# asic/gate_cells.py's rules, for each library, proven equivalent (Yosys equiv_simple) on a module
+# with every gate they map: the cells as their Liberty functions against Yosys's gates.
+PDK=${NLOCSM_PDK_DIR:-../shared/pdk}
+rules=$(mktemp -d)
+trap 'rm -rf "$rules"' EXIT
+zcat "$PDK/sky130hd_tt.lib.gz" >"$rules/sky130_all.lib"
+/usr/bin/python3 asic/liberty_for_yosys.py "$rules/sky130_all.lib" "$rules/sky130.lib" \
+  '__lpflow_' '__probe_' '__clkdlybuf' '__dlygate' '__dlymetal' 2>/dev/null
+zcat "$PDK/nangate45_typ.lib.gz" >"$rules/nangate45.lib"
+cp /usr/share/qflow/tech/osu018/osu018_stdcells.lib "$rules/osu018.lib"
+for lib in sky130 nangate45 osu018; do
+  exclude=()
+  [ "$lib" != sky130 ] || exclude=('__clk' '_0$')
+  /usr/bin/python3 asic/gate_cells.py "$rules/$lib.lib" "$rules/$lib.v" "${exclude[@]+"${exclude[@]}"}" 2>/dev/null
+  cat >"$rules/$lib.ys" <<YS
+read_verilog -icells asic/gate_cells_check.v
+synth -top gate_cells_check -noabc
+design -save gold
+techmap -map $rules/$lib.v
+select -assert-none t:\$_*
+read_liberty -ignore_miss_func $rules/$lib.lib
+flatten
+design -stash gate
+design -copy-from gold -as gold gate_cells_check
+design -copy-from gate -as gate gate_cells_check
+equiv_make gold gate equiv
+hierarchy -top equiv
+equiv_simple
+equiv_status -assert
+YS
+  if ! yosys -q -l "$rules/$lib.log" -s "$rules/$lib.ys" >/dev/null 2>&1; then
+    echo "check-asic: FAILED: asic/gate_cells.py's rules for $lib are not equivalent to Yosys's gates:" >&2
+    grep -E 'ERROR|unproven' "$rules/$lib.log" | tail -5 >&2
+    exit 1
+  fi
+done
+echo "check-asic: gate_cells.py's rules proven equivalent for sky130, nangate45, osu018"
+
 power=(--no-power)
 [ "$frame" = 0 ] || power=()
 mkdir -p "$(dirname "$out")"
