@@ -21,7 +21,8 @@ Synthesis   Yosys: the top's units kept as modules (u_axil ... u_mac; their subm
             onto SRAM macros of their exact shape (asic/sram_shapes.py), which stay black boxes;
             then synth to Yosys's simple gates, dfflibmap, and the gates to library cells:
             --mapper direct (default): each gate onto the smallest cell of its function
-            (asic/gate_cells.py), the netlist the gate-level tests verify, one to one;
+            (asic/gate_cells.py), the netlist the gate-level tests verify, one to one, then
+            buffer trees on nets of more than 12 inputs (asic/fanout_buffers.py);
             --mapper abc: abc -liberty with a delay-targeted script (asic/abc_map.script.in,
             target = the clock), smaller and faster, but Yosys 0.23's ABC maps this design to
             non-equivalent netlists (docs/asic.md), so its power frame fails the model check.
