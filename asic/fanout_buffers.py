@@ -33,25 +33,17 @@ def main():
 
     # Sinks per net bit: (cell, pin, index) for every input pin connection.
     sinks = defaultdict(list)
-    next_bit = 2
     for name, c in cells.items():
         dirs = c.get("port_directions", {})
         for pin, bits in c["connections"].items():
-            for k, b in enumerate(bits):
-                if isinstance(b, int):
-                    next_bit = max(next_bit, b + 1)
-                    if dirs.get(pin) == "input":
-                        sinks[b].append((name, pin, k))
             if pin not in dirs:
                 raise SystemExit(f"fanout_buffers: {name} ({c['type']}) has no direction for {pin}")
-    for p in top["ports"].values():
-        for b in p["bits"]:
-            if isinstance(b, int):
-                next_bit = max(next_bit, b + 1)
-    for n in top["netnames"].values():
-        for b in n["bits"]:
-            if isinstance(b, int):
-                next_bit = max(next_bit, b + 1)
+            if dirs[pin] == "input":
+                for k, b in enumerate(bits):
+                    if isinstance(b, int):
+                        sinks[b].append((name, pin, k))
+    # New nets take bit numbers above every one in use (net names cover the ports' bits).
+    next_bit = 1 + max(b for n in top["netnames"].values() for b in n["bits"] if isinstance(b, int))
     # Constants (hilomap's single tie cell drives them as a net; without tie cells they are
     # "0"/"1" strings and need no buffer).
     before = max((len(s) for s in sinks.values()), default=0)

@@ -7,7 +7,6 @@ set -euo pipefail
 TOP=nlocsm_accel
 PYTHON=/usr/bin/python3
 PDK=${NLOCSM_PDK_DIR:-$(dirname "$0")/../../shared/pdk}
-OSU018_LIB=/usr/share/qflow/tech/osu018/osu018_stdcells.lib
 CASES=${NLOCSM_CASES_DIR:-$(dirname "$0")/../../shared/cases}
 
 usage() {
@@ -67,6 +66,8 @@ EOF2
 cd "$(dirname "$0")/.."
 # shellcheck source=scripts/rtl_params.sh
 . scripts/rtl_params.sh
+# shellcheck source=asic/liberty.sh
+. asic/liberty.sh
 ROOT=$PWD
 config=paper
 lib=sky130
@@ -135,19 +136,8 @@ fail() { echo "asic.sh: $*" >&2; exit "${2:-1}"; }
 rm -f "$out/frame.json" "$out/power.json"
 
 # --- the Liberty files, decompressed into the out directory (Yosys and sta read plain files)
-case "$lib" in
-  sky130) [ -f "$PDK/sky130hd_tt.lib.gz" ] || fail "no $PDK/sky130hd_tt.lib.gz (set NLOCSM_PDK_DIR)" 2
-          zcat "$PDK/sky130hd_tt.lib.gz" >"$out/cells.lib"
-          "$PYTHON" asic/liberty_for_yosys.py "$out/cells.lib" "$out/cells_yosys.lib" \
-            '__lpflow_' '__probe_' '__clkdlybuf' '__dlygate' '__dlymetal' 2>"$out/liberty.log" ;;
-  nangate45) [ -f "$PDK/nangate45_typ.lib.gz" ] || fail "no $PDK/nangate45_typ.lib.gz (set NLOCSM_PDK_DIR)" 2
-          zcat "$PDK/nangate45_typ.lib.gz" >"$out/cells.lib" ;;
-  osu018) [ -f "$OSU018_LIB" ] || fail "no $OSU018_LIB (apt-get install qflow-tech-osu018)" 2
-          cp "$OSU018_LIB" "$out/cells.lib" ;;
-esac
-# The Liberty file Yosys maps to: sky130's with its dont_use cells marked, else the same file.
-yosys_lib=$out/cells.lib
-[ "$lib" != sky130 ] || yosys_lib=$out/cells_yosys.lib
+why=$(asic_liberty "$lib" "$out") || fail "$why" 2
+yosys_lib=$out/cells_yosys.lib
 
 yosys_run() {  # yosys_run NAME: runs $out/NAME.ys, log in $out/NAME.log
   local status=0
@@ -218,11 +208,7 @@ sed "s/@PS@/$ps/g; s|@CONSTR@|$out/abc.constr|g" asic/abc_map.script.in | grep -
   fi
 } >"$out/cells.ys"
 if [ "$mapper" = direct ]; then
-  gate_exclude=()
-  # sky130: no clock-tree cells and no _0 (weaker than _1) drives for logic.
-  [ "$lib" != sky130 ] || gate_exclude=('__clk' '_0$')
-  "$PYTHON" asic/gate_cells.py "$yosys_lib" "$out/gate_cells.v" "${gate_exclude[@]+"${gate_exclude[@]}"}" \
-    2>"$out/gate_cells.log" || fail "a gate has no cell in $lib: $out/gate_cells.log"
+  asic_gate_rules "$lib" "$out" || fail "a gate has no cell in $lib: $out/gate_cells.log"
 fi
 TIMEFORMAT='%R'
 { time yosys_run cells; } 2>"$out/cells.time"

@@ -22,24 +22,21 @@ done
 # asic/gate_cells.py's rules, for each library, proven equivalent (Yosys equiv_simple) on a module
 # with every gate they map: the cells as their Liberty functions against Yosys's gates.
 PDK=${NLOCSM_PDK_DIR:-../shared/pdk}
+# shellcheck source=asic/liberty.sh
+. asic/liberty.sh
 rules=$(mktemp -d)
 trap 'rm -rf "$rules"' EXIT
-zcat "$PDK/sky130hd_tt.lib.gz" >"$rules/sky130_all.lib"
-/usr/bin/python3 asic/liberty_for_yosys.py "$rules/sky130_all.lib" "$rules/sky130.lib" \
-  '__lpflow_' '__probe_' '__clkdlybuf' '__dlygate' '__dlymetal' 2>/dev/null
-zcat "$PDK/nangate45_typ.lib.gz" >"$rules/nangate45.lib"
-cp /usr/share/qflow/tech/osu018/osu018_stdcells.lib "$rules/osu018.lib"
 for lib in sky130 nangate45 osu018; do
-  exclude=()
-  [ "$lib" != sky130 ] || exclude=('__clk' '_0$')
-  /usr/bin/python3 asic/gate_cells.py "$rules/$lib.lib" "$rules/$lib.v" "${exclude[@]+"${exclude[@]}"}" 2>/dev/null
+  mkdir -p "$rules/$lib"
+  why=$(asic_liberty "$lib" "$rules/$lib") || { echo "check-asic: $why" >&2; exit 1; }
+  asic_gate_rules "$lib" "$rules/$lib" || { echo "check-asic: $(cat "$rules/$lib/gate_cells.log")" >&2; exit 1; }
   cat >"$rules/$lib.ys" <<YS
 read_verilog -icells asic/gate_cells_check.v
 synth -top gate_cells_check -noabc
 design -save gold
-techmap -map $rules/$lib.v
+techmap -map $rules/$lib/gate_cells.v
 select -assert-none t:\$_*
-read_liberty -ignore_miss_func $rules/$lib.lib
+read_liberty -ignore_miss_func $rules/$lib/cells_yosys.lib
 flatten
 design -stash gate
 design -copy-from gold -as gold gate_cells_check
