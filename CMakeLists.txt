@@ -83,6 +83,8 @@ add_library(nlocsm_accel
   src/accel/fixed_point.cpp
   src/accel/cordic.cpp
   src/accel/fixed_point_datapath.cpp
+  src/accel/fixed_point_solver.cpp
+  src/accel/match_unit.cpp
   src/accel/pipeline_timing.cpp
   src/accel/accelerator_model.cpp
   src/accel/fixed_point_engine.cpp)

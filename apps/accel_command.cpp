@@ -632,6 +632,36 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
                "Accelerator: every multiplier's product registered before its rounding (the "
                "RTL's REGISTERED_PRODUCTS; with --initiation-interval 1 the stages take "
                "4 + 6 + 7 + 3 + 6 clocks, at 0 or >= 6 they are unchanged)");
+  // The match unit's lanes are the pipelined datapath with registered products: the flag sets
+  // both, as the configuration "wide" does (rtl/configurations.txt).
+  cmd.add_flag_callback(
+      "--match-unit",
+      [&c] {
+        c.match_unit.enabled = true;
+        c.timing.initiation_interval = 1;
+        c.timing.registered_products = true;
+      },
+      "Accelerator: the whole-match unit (configuration wide): search and Gauss-Newton with its "
+      "solve in one call; sets --initiation-interval 1 --registered-products");
+  cmd.add_option("--search-lanes", c.match_unit.search_lanes,
+                 "Match unit: points scored at once in the search (8)")
+      ->check(CLI::Range(1, 64));
+  cmd.add_option("--search-banks", c.match_unit.search_banks,
+                 "Match unit: banks of the pooled map, a row of that many candidates per read "
+                 "(8: windows up to +-3 pooled cells)")
+      ->check(CLI::IsMember({1, 2, 4, 8, 16, 32, 64}));
+  cmd.add_option("--fine-lanes", c.match_unit.fine_lanes,
+                 "Match unit: points per clock in Gauss-Newton (2)")
+      ->check(CLI::Range(1, 16));
+  cmd.add_option("--pooled-bytes", c.match_unit.pooled_bytes,
+                 "Match unit: the pooled map memory in bytes (65536)")
+      ->check(CLI::Range(16, 1 << 24));
+  cmd.add_option("--solve-entry-bits", c.match_unit.solve_entry_bits,
+                 "Match unit: bits of the normalised H entries in the solve (18)")
+      ->check(CLI::Range(4, 21));
+  cmd.add_option("--solve-rhs-bits", c.match_unit.solve_rhs_bits,
+                 "Match unit: bits of the normalised K entries in the solve (25)")
+      ->check(CLI::Range(4, 55));
   cmd.add_flag_callback(
       "--host-search", [&c] { c.driver.hardware_search = false; },
       "Accelerator driver: the coarse search as one score call per pose (the paper's host loop) "

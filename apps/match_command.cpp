@@ -141,8 +141,15 @@ int run_match(const MatchOptions& o) {
     l.time_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
     std::vector<std::pair<std::string, double>> extra;
     if (fixed) {
-      l.cycles = static_cast<double>(fixed->driver().ledger().total());
-      extra = {{"accel_cycles", l.cycles}, {"accel_time_us", l.cycles / clock_hz * 1e6}};
+      const accel::CycleLedger& ledger = fixed->driver().ledger();
+      l.cycles = static_cast<double>(ledger.total());
+      // The map's upload apart (once a window, not once a scan), and the accelerator's own busy
+      // clocks.
+      extra = {{"accel_cycles", l.cycles},
+               {"accel_time_us", l.cycles / clock_hz * 1e6},
+               {"accel_map_cycles", static_cast<double>(ledger.map_transfer_cycles)},
+               {"accel_busy_cycles", static_cast<double>(ledger.score_cycles + ledger.hessian_cycles +
+                                                         ledger.match_cycles)}};
     }
     l.result = io::format_result_line(rec.id, res, l.time_us, extra);
     l.status = std::string(to_string(res.status));
@@ -241,8 +248,10 @@ void add_match_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--algo", opts->algo, "nlo-csm (default) or csm (brute force at full resolution)")
       ->check(CLI::IsMember({"nlo-csm", "csm"}));
   cmd->add_option("--profile", opts->profile,
-                  "default (best settings) or paper (Algorithm 2 as written: 50 fixed iterations)")
-      ->check(CLI::IsMember({"default", "paper"}));
+                  "default (best settings), paper (Algorithm 2 as written: 50 fixed iterations) or "
+                  "full-grid (default with Gauss-Newton on the full grid only and a plain inverse: "
+                  "what the accelerator's match unit runs)")
+      ->check(CLI::IsMember({"default", "paper", "full-grid"}));
   cmd->add_option("--out,-o", opts->out, "Results file ('-' = standard output, the default)");
   cmd->add_option("--linear-window", opts->linear_window,
                   "Search +- this in x and y (m); default from case.json");

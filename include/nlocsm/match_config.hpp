@@ -99,7 +99,10 @@ MatchConfig default_profile();
 /// full grid with a plain 3x3 inverse. The gradient keeps the corrected sign and units (the
 /// literal eq. 4 cannot converge; see GradientFormula::kPaperLiteral).
 MatchConfig paper_profile();
-/// "paper" or "default"; nullopt otherwise.
+/// The default profile with Gauss-Newton on the full grid only and a plain 3x3 inverse: what the
+/// accelerator's match unit runs in one call (step control and the trust radius kept).
+MatchConfig full_grid_profile();
+/// "paper", "default" or "full-grid"; nullopt otherwise.
 std::optional<MatchConfig> profile_by_name(std::string_view name);
 
 /// Empty when usable, else a message naming the bad parameter.

@@ -5,6 +5,7 @@
 // accelerator model (nlocsm/accel) implements the same interface.
 
 #include <cstdint>
+#include <optional>
 
 #include "nlocsm/correlative_search.hpp"
 #include "nlocsm/gauss_newton_refiner.hpp"
@@ -14,6 +15,25 @@
 #include "nlocsm/pose2d.hpp"
 
 namespace nlocsm {
+
+/// One scan's whole NLO-CSM match for an engine that runs it in one piece (the accelerator's
+/// match unit): the correlative search on `search_level`, Gauss-Newton on `fine_level` only.
+struct WholeMatchRequest {
+  const GridLevel* search_level = nullptr;
+  const GridLevel* fine_level = nullptr;
+  Pose2D start;
+  const MatchConfig* config = nullptr;
+  double length_scale = 1.0;  ///< RMS distance of the scan's points (m), the rotation's weight
+};
+
+struct WholeMatchResult {
+  CorrelativeSearchResult coarse;
+  Pose2D pose;
+  HessianDerivs at_pose;  ///< H and K on the fine level at `pose` (world units)
+  int iterations = 0;
+  int evaluations = 0;
+  bool converged = false;
+};
 
 class MatchingEngine {
  public:
@@ -31,6 +51,13 @@ class MatchingEngine {
   /// The correlative search of Algorithm 1 on the current map. The default is the host loop of
   /// the paper: one score() per pose, best first by score, then by nearness to `center`.
   virtual CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window);
+  /// The whole match of the current scan in one piece, or nullopt when this engine does not run
+  /// matches whole or not with this configuration (the default): ScanMatcher then drives the
+  /// search and Gauss-Newton through the calls above.
+  virtual std::optional<WholeMatchResult> whole_match(const WholeMatchRequest& request) {
+    (void)request;
+    return std::nullopt;
+  }
   /// Points a scan may have (an accelerator's scan memory); 0: no limit.
   virtual std::size_t point_capacity() const { return 0; }
 

@@ -21,6 +21,9 @@ std::uint32_t as_word(std::int64_t v) {
 std::int64_t from_word(std::uint32_t v) {
   return static_cast<std::int32_t>(v);
 }
+// POOL_X and POOL_Y: 16-bit signed pooled cells.
+constexpr FixedFormat kPoolOffset{16, 0};
+
 // A length register keeps the bits that hold its memory's capacity.
 std::uint32_t length_mask(std::uint32_t capacity) {
   return static_cast<std::uint32_t>((std::uint64_t{1} << std::bit_width(capacity)) - 1);
@@ -29,11 +32,14 @@ std::uint32_t length_mask(std::uint32_t capacity) {
 }  // namespace
 
 AcceleratorModel::AcceleratorModel(const AcceleratorConfig& config)
-    : config_(validated(config)), datapath_(config.datapath) {}
+    : config_(validated(config)), datapath_(config.datapath) {
+  if (config_.match_unit.enabled) match_unit_ = std::make_unique<MatchUnit>(config_);
+}
 
 void AcceleratorModel::write_register(std::uint32_t address, std::uint32_t value) {
   const DatapathConfig& d = config_.datapath;
   if (fetch_write(address, value)) return;
+  if (match_write(address, value)) return;
   switch (address) {
     case reg::kCtrl:
       if (value & reg::kCtrlStart) start(value);
@@ -86,6 +92,7 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
     return build_registers(config_)[(address - reg::kParam0) / 4];
   }
   if (std::uint32_t v = 0; fetch_read(address, v)) return v;
+  if (std::uint32_t v = 0; match_read(address, v)) return v;
   switch (address) {
     case reg::kStatus:
       return status_;
@@ -123,6 +130,17 @@ std::uint32_t AcceleratorModel::read_register(std::uint32_t address) {
 
 std::uint64_t AcceleratorModel::stream(StreamChannel channel, std::span<const std::uint8_t> bytes) {
   const TimingConfig& t = config_.timing;
+  if (channel == StreamChannel::kPooledMap) {
+    if (!match_unit_) {
+      throw std::invalid_argument("AcceleratorModel::stream: no pooled map memory (no match unit)");
+    }
+    const std::size_t kept = std::min<std::size_t>(bytes.size(), config_.match_unit.pooled_bytes);
+    pooled_overflow_ = kept < bytes.size();
+    pooled_.cells.assign(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(kept));
+    if (pooled_overflow_) status_ |= reg::kStatusError;
+    return t.dma_setup_cycles +
+           std::max<std::size_t>(1, (bytes.size() + kStreamBeatBytes - 1) / kStreamBeatBytes);
+  }
   load(channel, std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
   // One 32-bit beat per clock, as the RTL's stream sink accepts them (an empty transfer is one
   // null beat), after the DMA engine's set-up (an assumption about the DMA engine outside the
@@ -237,8 +255,126 @@ void AcceleratorModel::fetch(std::uint32_t command) {
 
 bool AcceleratorModel::inputs_consistent() const {
   const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
+  // The match unit's map memory banks cells by the parity of column and row: even rows only.
+  const bool banked_rows = !match_unit_ || map_row_len_ % 2 == 0;
   return !overflow_[index(StreamChannel::kMap)] && !overflow_[index(StreamChannel::kScan)] &&
-         cells == map_.cells.size() && points_ <= scan_.size();
+         cells == map_.cells.size() && points_ <= scan_.size() && banked_rows;
+}
+
+bool AcceleratorModel::match_inputs_consistent() const {
+  const std::uint64_t cells = std::uint64_t{pool_row_len_} * pool_rows_;
+  return !pooled_overflow_ && cells == pooled_.cells.size() &&
+         static_cast<int>(search_steps_) <= config_.match_unit.max_search_steps();
+}
+
+bool AcceleratorModel::match_write(std::uint32_t address, std::uint32_t value) {
+  if (!match_unit_) return false;
+  const DatapathConfig& d = config_.datapath;
+  switch (address) {
+    case reg::kPoolRowLen:
+      pool_row_len_ = value;
+      return true;
+    case reg::kPoolRows:
+      pool_rows_ = value;
+      return true;
+    case reg::kPoolShift:
+      pool_shift_ = value & 7u;
+      return true;
+    case reg::kAngleSteps:
+      angle_steps_ = value & 0xFFu;
+      return true;
+    case reg::kAngleStep:
+      angle_step_ = wrap(from_word(value), d.angle());
+      return true;
+    case reg::kIterations:
+      iterations_ = value & 0xFFFFu;
+      return true;
+    case reg::kMatchFlags:
+      match_flags_ = value & reg::kMatchStepControl;
+      return true;
+    case reg::kTolerance:
+      tolerance_ = wrap(from_word(value), d.coordinate());
+      return true;
+    case reg::kMaxStep:
+      max_step_ = wrap(from_word(value), d.coordinate());
+      return true;
+    case reg::kLengthScale:
+      length_scale_ = wrap(from_word(value), d.coordinate());
+      return true;
+    case reg::kPoolX:
+      pool_x_ = wrap(from_word(value), kPoolOffset);
+      return true;
+    case reg::kPoolY:
+      pool_y_ = wrap(from_word(value), kPoolOffset);
+      return true;
+    default:
+      // The read-only match registers ignore writes; other addresses are not the unit's.
+      return address >= reg::kPoolRowLen && address <= reg::kPoolY;
+  }
+}
+
+bool AcceleratorModel::match_read(std::uint32_t address, std::uint32_t& value) const {
+  if (!match_unit_ || address < reg::kPoolRowLen || address > reg::kPoolY || address % 4) {
+    return false;
+  }
+  const MatchUnitConfig& m = config_.match_unit;
+  auto b = [](int v, int byte) { return (static_cast<std::uint32_t>(v) & 0xFFu) << (8 * byte); };
+  switch (address) {
+    case reg::kPoolRowLen: value = pool_row_len_; break;
+    case reg::kPoolRows: value = pool_rows_; break;
+    case reg::kPoolShift: value = pool_shift_; break;
+    case reg::kAngleSteps: value = angle_steps_; break;
+    case reg::kAngleStep: value = as_word(angle_step_); break;
+    case reg::kIterations: value = iterations_; break;
+    case reg::kMatchFlags: value = match_flags_; break;
+    case reg::kTolerance: value = as_word(tolerance_); break;
+    case reg::kMaxStep: value = as_word(max_step_); break;
+    case reg::kLengthScale: value = as_word(length_scale_); break;
+    case reg::kMatchPoseX: value = as_word(match_.x); break;
+    case reg::kMatchPoseY: value = as_word(match_.y); break;
+    case reg::kMatchPoseTheta: value = as_word(match_.theta); break;
+    case reg::kBestAngle: value = as_word(match_.best_a); break;
+    case reg::kMatchCounts:
+      value = (static_cast<std::uint32_t>(match_.iterations) & 0xFFFFu) |
+              (static_cast<std::uint32_t>(match_.evaluations) << 16);
+      break;
+    case reg::kMatchStatus:
+      value = (match_.out_of_map ? reg::kMatchOutOfMap : 0u) |
+              (match_.singular ? reg::kMatchSingular : 0u) |
+              (match_.converged ? reg::kMatchConverged : 0u);
+      break;
+    case reg::kParam4:
+      value = b(m.search_lanes, 0) | b(m.search_banks, 1) | b(m.fine_lanes, 2) |
+              b(m.solve_entry_bits, 3);
+      break;
+    case reg::kParam5: value = static_cast<std::uint32_t>(m.solve_rhs_bits); break;
+    case reg::kPoolBytes: value = m.pooled_bytes; break;
+    case reg::kPoolX: value = as_word(pool_x_); break;
+    case reg::kPoolY: value = as_word(pool_y_); break;
+    default: value = 0; break;
+  }
+  return true;
+}
+
+void AcceleratorModel::run_match(const std::vector<PointRegister>& points) {
+  pooled_.row_len = pool_row_len_;
+  pooled_.rows = pool_rows_;
+  MatchRequest rq;
+  rq.x = pose_x_, rq.y = pose_y_, rq.theta = pose_theta_, rq.target = target_;
+  rq.pool_shift = static_cast<int>(pool_shift_);
+  rq.pool_x = pool_x_, rq.pool_y = pool_y_;
+  rq.search_steps = static_cast<int>(search_steps_);
+  rq.angle_steps = static_cast<int>(angle_steps_);
+  rq.angle_step = angle_step_;
+  rq.max_iterations = static_cast<int>(iterations_);
+  rq.step_control = (match_flags_ & reg::kMatchStepControl) != 0;
+  rq.tolerance = tolerance_, rq.max_step = max_step_, rq.length_scale = length_scale_;
+  match_ = match_unit_->run(map_, pooled_, points, rq);
+  result_ = match_.at_pose;
+  result_.score = match_.raw_score;
+  best_q_ = match_.best_q;
+  best_r_ = match_.best_r;
+  cycles_ += match_.cycles;
 }
 
 std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
@@ -254,9 +390,11 @@ std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
 void AcceleratorModel::start(std::uint32_t ctrl) {
   result_ = {};
   best_q_ = best_r_ = 0;
+  if (match_unit_) match_ = {};
   status_ &= ~reg::kStatusDone;
   const auto mode = static_cast<CallMode>((ctrl & reg::kCtrlModeMask) >> 1);
-  if (!inputs_consistent() || (ctrl & reg::kCtrlModeMask) == reg::kCtrlModeMask) {
+  const bool match_mode = mode == CallMode::kMatch;
+  if (!inputs_consistent() || (match_mode && (!match_unit_ || !match_inputs_consistent()))) {
     // Refused: nothing runs, done and error at once.
     status_ |= reg::kStatusError | reg::kStatusDone;
     return;
@@ -264,6 +402,11 @@ void AcceleratorModel::start(std::uint32_t ctrl) {
   map_.row_len = map_row_len_;
   map_.rows = map_rows_;
   const std::vector<PointRegister> points(scan_.begin(), scan_.begin() + points_);
+  if (match_mode) {
+    run_match(points);
+    status_ |= reg::kStatusDone;
+    return;
+  }
   const SinCos trig = datapath_.cordic().compute(pose_theta_);
   if (mode == CallMode::kHessian) {
     result_ = datapath_.hessian_derivs(points, {pose_x_, pose_y_, trig}, map_, target_);

@@ -2,12 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <vector>
 
 #include "nlocsm/accel/fixed_point.hpp"
+#include "nlocsm/accel/match_unit.hpp"
 #include "nlocsm/accel/read_master.hpp"
 
 namespace nlocsm::accel {
@@ -21,6 +23,7 @@ std::uint32_t as_register(std::int64_t raw) {
 
 AcceleratorDriver::AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config)
     : bus_(bus), config_(validated(config)) {
+  validate(config_.match_unit, config_);
   check_build();
 }
 
@@ -32,7 +35,26 @@ void AcceleratorDriver::check_build() {
   for (std::size_t k = 0; k < read.size(); ++k) {
     read[k] = bus_.read_register(reg::kParam0 + 4 * static_cast<std::uint32_t>(k));
   }
-  const std::string diff = build_mismatch(config_, id, version, read);
+  std::string diff = build_mismatch(config_, id, version, read);
+  if (diff.empty() && config_.match_unit.enabled) {
+    // The match unit's lanes, banks and widths.
+    const MatchUnitConfig& m = config_.match_unit;
+    const std::uint32_t p4 = bus_.read_register(reg::kParam4);
+    const std::uint32_t p5 = bus_.read_register(reg::kParam5);
+    const std::uint32_t pool = bus_.read_register(reg::kPoolBytes);
+    const int want[4] = {m.search_lanes, m.search_banks, m.fine_lanes, m.solve_entry_bits};
+    const char* names[4] = {"SEARCH_LANES", "SEARCH_BANKS", "FINE_LANES", "SOLVE_ENTRY_BITS"};
+    auto add = [&diff](const std::string& name, std::uint32_t have, std::uint32_t wanted) {
+      diff += (diff.empty() ? "" : "; ") + name + ": the hardware has " + std::to_string(have) +
+              ", the driver's configuration " + std::to_string(wanted);
+    };
+    for (int k = 0; k < 4; ++k) {
+      const std::uint32_t have = (p4 >> (8 * k)) & 0xFFu;
+      if (have != static_cast<std::uint32_t>(want[k])) add(names[k], have, want[k]);
+    }
+    if (p5 != static_cast<std::uint32_t>(m.solve_rhs_bits)) add("SOLVE_RHS_BITS", p5, m.solve_rhs_bits);
+    if (pool != m.pooled_bytes) add("POOL_BYTES", pool, m.pooled_bytes);
+  }
   if (!diff.empty()) {
     throw std::runtime_error(
         "accelerator driver: the accelerator is not the build it is configured for: " + diff);
@@ -117,6 +139,16 @@ void AcceleratorDriver::upload_map_around(const Pose2D& pose) {
   } else if (resident_level_ == &level) {
     return;
   }
+  // The match unit's map memory takes even rows only: a column of zeros (outside the level),
+  // or one column less of a window.
+  if (config_.match_unit.enabled && w % 2 != 0) {
+    if (static_cast<std::uint64_t>(w + 1) * static_cast<std::uint64_t>(h) <= capacity) {
+      ++w;
+    } else {
+      --w;
+    }
+  }
+  pooled_fine_level_ = nullptr;  // the match unit's windows no longer line up
   // Local memory holds c / 256: the host rescales the grid's c / 255 (255 saturates at 255/256).
   std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   for (int j = 0; j < h; ++j) {
@@ -185,8 +217,9 @@ void AcceleratorDriver::start_and_wait(CallMode mode) {
   write(reg::kCtrl, reg::kCtrlStart | (static_cast<std::uint32_t>(mode) << 1));
   const std::uint32_t status = acknowledge(reg::kStatusDone | reg::kStatusError);
   // CYCLES stopped with the call (it counts busy clocks only).
-  (mode == CallMode::kHessian ? ledger_.hessian_cycles : ledger_.score_cycles) +=
-      device_cycles() - before;
+  (mode == CallMode::kHessian ? ledger_.hessian_cycles
+   : mode == CallMode::kMatch ? ledger_.match_cycles
+                              : ledger_.score_cycles) += device_cycles() - before;
   if (status & reg::kStatusError) {
     // The driver keeps maps and scans within the memories, so this is a fault, not bad input.
     throw std::runtime_error(
@@ -278,6 +311,193 @@ HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target
                std::ldexp(1.0, -std::min(dp.jacobian_frac, dp.accumulator_frac)) * ic * ic;
   ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
   return hd;
+}
+
+void AcceleratorDriver::write_cached(std::uint32_t address, std::uint32_t value) {
+  const auto it = written_.find(address);
+  if (it != written_.end() && it->second == value) return;
+  write(address, value);
+  written_[address] = value;
+}
+
+std::string AcceleratorDriver::whole_match_refusal(const MatchConfig& c,
+                                                   const GridLevel& search_level,
+                                                   const GridLevel& fine_level) const {
+  const MatchUnitConfig& m = config_.match_unit;
+  if (!m.enabled) return "this accelerator has no match unit";
+  if (c.algorithm != Algorithm::kNloCsm) return "the match unit runs NLO-CSM only";
+  if (c.search != SearchMethod::kBruteForce) return "the branch-and-bound search runs on the host";
+  if (c.window.translation_penalty > 0.0 || c.window.rotation_penalty > 0.0) {
+    return "the match unit's search has no penalty";
+  }
+  if (c.refiner.coarse_to_fine && search_level.factor() != fine_level.factor()) {
+    return "the match unit runs Gauss-Newton on the full grid only (coarse_to_fine off)";
+  }
+  if (c.refiner.pseudo_inverse) return "the match unit's solve is a plain inverse (pseudo_inverse off)";
+  if (c.refiner.gradient != GradientFormula::kCorrected) return "the corrected gradient only";
+  if (fine_level.factor() != 1) return "Gauss-Newton on the full grid";
+  const int f = search_level.factor();
+  if (!std::has_single_bit(static_cast<unsigned>(f)) || f > 128) {
+    return "the pool factor must be a power of two up to 128";
+  }
+  if (search_half_steps(c.window.linear_window_m, search_level.cell_size()) >
+      m.max_search_steps()) {
+    return "the linear window spans more than " + std::to_string(m.max_search_steps()) +
+           " pooled cells on a side (search_banks " + std::to_string(m.search_banks) + ")";
+  }
+  if (search_half_steps(c.window.angular_window_rad, c.window.angular_step_rad) > 255) {
+    return "more than 255 angle steps on a side";
+  }
+  if (c.refiner.max_iterations > 0xFFFF) return "more than 65535 iterations";
+  return {};
+}
+
+void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& pooled) {
+  const GridLevel& fine = *level_;
+  const int f = pooled.factor();
+  auto round_up = [](int v, int m) { return (v + m - 1) / m * m; };
+  auto cells = [](const GridLevel& level, int i0, int j0, int cw, int ch) {
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch));
+    for (int j = 0; j < ch; ++j) {
+      for (int i = 0; i < cw; ++i) {
+        const int c = level.at(i0 + i, j0 + j);
+        bytes[static_cast<std::size_t>(j) * cw + i] =
+            static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
+      }
+    }
+    return bytes;
+  };
+  // A window of `total` cells' level, `size` cells, centred near c, starting on a multiple of
+  // `align`; kept while c stays in its middle half.
+  auto place = [](double c, int size, int total, int align) {
+    const double start = std::clamp(c - size / 2.0, 0.0, std::max(0.0, double(total - size)));
+    return static_cast<int>(start) / align * align;
+  };
+  auto keeps = [](double c, int start, int size) { return std::abs(c - (start + size / 2.0)) <= size / 4.0; };
+
+  // The full level: an even row, the origin on a pooled cell's corner.
+  const std::uint64_t capacity = config_.memory.map_bytes;
+  const int step = std::max(2, f);
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(capacity)));
+  const int w = std::min(side / step * step, round_up(fine.width(), step));
+  if (w < step) throw std::runtime_error("accelerator driver: the map memory is too small");
+  const int h = std::min(static_cast<int>(capacity / static_cast<std::uint64_t>(w)),
+                         round_up(fine.height(), 2));
+  const double ic = fine.inv_cell_size();
+  const double cx = std::isfinite(pose.x) ? (pose.x - fine.origin().x()) * ic : 0.0;
+  const double cy = std::isfinite(pose.y) ? (pose.y - fine.origin().y()) * ic : 0.0;
+  const bool fine_kept = resident_level_ == &fine && pooled_fine_level_ == &fine &&
+                         window_w_ == w && window_h_ == h && keeps(cx, window_x_, w) &&
+                         keeps(cy, window_y_, h);
+  if (!fine_kept) {
+    const int x0 = place(cx, w, fine.width(), f), y0 = place(cy, h, fine.height(), f);
+    const std::vector<std::uint8_t> bytes = cells(fine, x0, y0, w, h);
+    write(reg::kMapRowLen, static_cast<std::uint32_t>(w));
+    write(reg::kMapRows, static_cast<std::uint32_t>(h));
+    ledger_.map_transfer_cycles += transfer(StreamChannel::kMap, bytes);
+    ++ledger_.map_transfers;
+    ledger_.map_bytes += bytes.size();
+    resident_level_ = &fine;
+    window_x_ = x0, window_y_ = y0, window_w_ = w, window_h_ = h;
+    pooled_fine_level_ = &fine;
+  }
+  // The pooled level: as much around the pose as its memory holds (more than the full window:
+  // the search's far points still score).
+  const std::uint64_t pooled_capacity = config_.match_unit.pooled_bytes;
+  const int pside = static_cast<int>(std::sqrt(static_cast<double>(pooled_capacity)));
+  const int pw = std::max(1, std::min(pside, pooled.width()));
+  const int ph = std::min(static_cast<int>(pooled_capacity / static_cast<std::uint64_t>(pw)),
+                          pooled.height());
+  const double pcx = cx / f, pcy = cy / f;
+  const bool pooled_kept = pooled_level_ == &pooled && pool_w_ == pw && pool_h_ == ph &&
+                           keeps(pcx, pool_x_, pw) && keeps(pcy, pool_y_, ph);
+  if (!pooled_kept) {
+    const int px0 = place(pcx, pw, pooled.width(), 1), py0 = place(pcy, ph, pooled.height(), 1);
+    const std::vector<std::uint8_t> bytes = cells(pooled, px0, py0, pw, ph);
+    write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(pw));
+    write_cached(reg::kPoolRows, static_cast<std::uint32_t>(ph));
+    ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kPooledMap, bytes);
+    ++ledger_.map_transfers;
+    ledger_.map_bytes += bytes.size();
+    pooled_level_ = &pooled;
+    pool_x_ = px0, pool_y_ = py0, pool_w_ = pw, pool_h_ = ph;
+  }
+  write_cached(reg::kPoolX, as_register(window_x_ / f - pool_x_));
+  write_cached(reg::kPoolY, as_register(window_y_ / f - pool_y_));
+}
+
+std::optional<WholeMatchResult> AcceleratorDriver::whole_match(const WholeMatchRequest& rq) {
+  if (!config_.match_unit.enabled || !rq.config || !rq.search_level || !rq.fine_level) {
+    return std::nullopt;
+  }
+  const MatchConfig& c = *rq.config;
+  const GridLevel& pooled = *rq.search_level;
+  if (!whole_match_refusal(c, pooled, *rq.fine_level).empty()) return std::nullopt;
+  level_ = rq.fine_level;
+  upload_match_maps(rq.start, pooled);
+  upload_scan_if_needed();
+  const DatapathConfig& d = config_.datapath;
+  const FixedFormat cf = d.coordinate();
+  const int n = search_half_steps(c.window.linear_window_m, pooled.cell_size());
+  const int na = search_half_steps(c.window.angular_window_rad, c.window.angular_step_rad);
+  const double cell = level_->cell_size();
+  write_pose(rq.start, 0.5);
+  write_cached(reg::kTarget, as_register(quantize(1.0, d.value())));
+  write_cached(reg::kSearchSteps, static_cast<std::uint32_t>(n));
+  write_cached(reg::kPoolShift, static_cast<std::uint32_t>(std::countr_zero(
+                                    static_cast<unsigned>(pooled.factor()))));
+  write_cached(reg::kAngleSteps, static_cast<std::uint32_t>(na));
+  write_cached(reg::kAngleStep,
+               as_register(std::llround(std::ldexp(c.window.angular_step_rad, d.angle_bits()))));
+  write_cached(reg::kIterations, static_cast<std::uint32_t>(c.refiner.max_iterations));
+  write_cached(reg::kMatchFlags, c.refiner.step_control ? reg::kMatchStepControl : 0u);
+  write_cached(reg::kTolerance, as_register(quantize(c.refiner.convergence_cell_fraction, cf)));
+  write_cached(reg::kMaxStep, as_register(quantize(c.refiner.max_step_cells, cf)));
+  write_cached(reg::kLengthScale, as_register(quantize(rq.length_scale / cell, cf)));
+  start_and_wait(CallMode::kMatch);
+  ++ledger_.match_calls;
+  auto read = [this](std::uint32_t address) {
+    ledger_.bus_cycles += config_.timing.bus_access_cycles;
+    return bus_.read_register(address);
+  };
+  WholeMatchResult out;
+  out.coarse.raw_score = read64(reg::kScoreLo);
+  const std::uint32_t offset = read(reg::kBestOffset);
+  const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
+  const int r = static_cast<std::int16_t>(offset >> 16);
+  const int a = static_cast<std::int32_t>(read(reg::kBestAngle));
+  const double pooled_cell = pooled.cell_size();
+  out.coarse.pose = {rq.start.x + q * pooled_cell, rq.start.y + r * pooled_cell,
+                     normalize_angle(rq.start.theta + a * c.window.angular_step_rad)};
+  out.coarse.candidates = window_candidates(n, na);
+  out.coarse.evaluated = out.coarse.candidates;
+  const auto px = static_cast<std::int32_t>(read(reg::kMatchPoseX));
+  const auto py = static_cast<std::int32_t>(read(reg::kMatchPoseY));
+  const auto pt = static_cast<std::int32_t>(read(reg::kMatchPoseTheta));
+  out.pose = {level_->origin().x() + (to_double(px, cf) + 0.5 + window_x_) * cell,
+              level_->origin().y() + (to_double(py, cf) + 0.5 + window_y_) * cell,
+              normalize_angle(std::ldexp(static_cast<double>(pt), -d.angle_bits()))};
+  double v[10];
+  for (int k = 0; k < 10; ++k) {
+    v[k] = to_double(static_cast<std::int64_t>(read64(reg::kResults + 8 * k)), d.accumulator());
+  }
+  HessianDerivs& hd = out.at_pose;
+  const double ic = level_->inv_cell_size();
+  const Eigen::Vector3d s(ic, ic, 1.0);
+  hd.H << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
+  hd.H = s.asDiagonal() * hd.H * s.asDiagonal();
+  hd.K << v[6], v[7], v[8];
+  hd.K = s.asDiagonal() * hd.K;
+  hd.cost = v[9];
+  hd.h_noise = std::sqrt(static_cast<double>(points_->size())) *
+               std::ldexp(1.0, -std::min(d.jacobian_frac, d.accumulator_frac)) * ic * ic;
+  const std::uint32_t counts = read(reg::kMatchCounts);
+  out.iterations = static_cast<int>(counts & 0xFFFFu);
+  out.evaluations = static_cast<int>(counts >> 16);
+  out.converged = (read(reg::kMatchStatus) & reg::kMatchConverged) != 0;
+  // The host's part: the result's rank check and conversion (one solve's worth).
+  ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
+  return out;
 }
 
 FixedPointEngine::FixedPointEngine(const AcceleratorConfig& config)

@@ -174,7 +174,8 @@ std::array<std::uint32_t, 7> build_registers(const AcceleratorConfig& config) {
       (f.read_master ? reg::kFeatureReadMaster | b(f.data_bits, 1) | b(f.address_bits, 2) |
                            b(f.max_burst - 1, 3)
                      : 0u) |
-          (config.timing.registered_products ? reg::kFeatureRegisteredProducts : 0u)};
+          (config.timing.registered_products ? reg::kFeatureRegisteredProducts : 0u) |
+          (config.match_unit.enabled ? reg::kFeatureMatchUnit : 0u)};
 }
 
 std::string build_mismatch(const AcceleratorConfig& config, std::uint32_t id, std::uint32_t version,

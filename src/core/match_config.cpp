@@ -22,8 +22,16 @@ MatchConfig paper_profile() {
   return c;
 }
 
+MatchConfig full_grid_profile() {
+  MatchConfig c;
+  c.refiner.coarse_to_fine = false;
+  c.refiner.pseudo_inverse = false;
+  return c;
+}
+
 std::optional<MatchConfig> profile_by_name(std::string_view name) {
   if (name == "default") return default_profile();
+  if (name == "full-grid") return full_grid_profile();
   if (name == "paper") return paper_profile();
   return std::nullopt;
 }

@@ -121,8 +121,17 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   if (bnb && map.bounds->finest().factor() != bound_level.factor()) {
     throw std::invalid_argument("ScanMatcher::match: the bounds are not of the searched level");
   }
-  const CorrelativeSearchResult coarse = bnb ? bnb_.search(*map.bounds, buffer_, start, config_.window)
-                                             : engine_->search(start, config_.window);
+  // An engine that matches whole (the accelerator's match unit) runs the search and the full
+  // grid's Gauss-Newton in one call; a prior keeps the matcher on the host's refiner.
+  std::optional<WholeMatchResult> whole;
+  if (nlo && !bnb && !prior_) {
+    whole = engine_->whole_match(
+        {&map.levels.back(), &map.levels.front(), start, &config_, length_scale});
+  }
+  const CorrelativeSearchResult coarse =
+      whole  ? whole->coarse
+      : bnb  ? bnb_.search(*map.bounds, buffer_, start, config_.window)
+             : engine_->search(start, config_.window);
   if (coarse.raw_score == 0) {
     res.status = MatchStatus::kOutOfMap;
     res.message = "no point falls on an occupied cell anywhere in the search window";
@@ -134,7 +143,12 @@ MatchResult ScanMatcher::match(const MatchMap& map, const PointScan& scan, const
   res.pose = coarse.pose;
 
   std::optional<HessianDerivs> final_hd;  // H, K on the full grid at res.pose, when known
-  if (nlo) {
+  if (whole) {
+    res.pose = whole->pose;
+    res.iterations = whole->iterations;
+    res.evaluations = whole->evaluations;
+    final_hd = whole->at_pose;
+  } else if (nlo) {
     const auto& levels = map.levels;
     const std::size_t first = config_.refiner.coarse_to_fine ? levels.size() - 1 : 0;
     RefinerConfig pooled = config_.refiner;

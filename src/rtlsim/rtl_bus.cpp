@@ -213,6 +213,9 @@ std::vector<RtlBus::StreamBeat> RtlBus::beats_of(std::span<const std::uint8_t> b
 }
 
 std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
+  if (channel == accel::StreamChannel::kPooledMap) {
+    throw std::invalid_argument("RtlBus::stream: no RTL configuration has a pooled map memory");
+  }
   return config_.timing.dma_setup_cycles + stream_beats(channel, beats_of(bytes));
 }
 

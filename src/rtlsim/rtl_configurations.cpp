@@ -74,6 +74,8 @@ std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& conf
   // registered products in the pipelined datapath (accel::stage_clocks); nlocsm_accel checks
   // at elaboration that its pipeline latencies are these sums.
   if (t.stage_cycles != kRtlStageCycles || t.initiation_interval < 0) return std::nullopt;
+  // The match unit (configuration wide) has a model and no RTL yet.
+  if (config.match_unit.enabled) return std::nullopt;
   const int interval = accel::effective_interval(t);
   if (interval != 1 && interval < 6) return std::nullopt;
   // Without a read master the M_AXI_* parameters keep the top's defaults.

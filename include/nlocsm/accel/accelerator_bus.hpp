@@ -68,17 +68,53 @@ inline constexpr std::uint32_t kStatusFetching = 1u << 3;
 inline constexpr std::uint32_t kStatusFetchDone = 1u << 4;   ///< write 1 clears; also irq
 inline constexpr std::uint32_t kStatusFetchError = 1u << 5;  ///< an RRESP error; write 1 clears
 
+// The whole-match unit's registers (only with one, FEATURES bit 2; otherwise unmapped).
+inline constexpr std::uint32_t kPoolRowLen = 0x100;  ///< pooled map width in cells
+inline constexpr std::uint32_t kPoolRows = 0x104;
+/// A pooled cell is 2^POOL_SHIFT full cells a side (3 bits); the windows share their origin.
+inline constexpr std::uint32_t kPoolShift = 0x108;
+inline constexpr std::uint32_t kAngleSteps = 0x10C;  ///< angles -na .. na (8 bits)
+inline constexpr std::uint32_t kAngleStep = 0x110;   ///< angle format
+inline constexpr std::uint32_t kIterations = 0x114;  ///< H/K evaluations after the first (16 bits)
+inline constexpr std::uint32_t kMatchFlags = 0x118;  ///< bit 0 step control
+inline constexpr std::uint32_t kTolerance = 0x11C;   ///< coordinate format
+inline constexpr std::uint32_t kMaxStep = 0x120;     ///< coordinate format; 0: no cap
+inline constexpr std::uint32_t kLengthScale = 0x124; ///< coordinate format
+inline constexpr std::uint32_t kMatchPoseX = 0x128;  ///< R: the refined pose, as POSE_X
+inline constexpr std::uint32_t kMatchPoseY = 0x12C;
+inline constexpr std::uint32_t kMatchPoseTheta = 0x130;
+inline constexpr std::uint32_t kBestAngle = 0x134;    ///< R: the best candidate's angle index a
+/// R: bits 15:0 accepted steps, 31:16 H/K evaluations.
+inline constexpr std::uint32_t kMatchCounts = 0x138;
+/// R: bit 0 out of map (no candidate scored), bit 1 singular, bit 2 converged.
+inline constexpr std::uint32_t kMatchStatus = 0x13C;
+/// R: bytes: SEARCH_LANES, SEARCH_BANKS, FINE_LANES, SOLVE_ENTRY_BITS.
+inline constexpr std::uint32_t kParam4 = 0x140;
+inline constexpr std::uint32_t kParam5 = 0x144;     ///< R: SOLVE_RHS_BITS
+inline constexpr std::uint32_t kPoolBytes = 0x148;  ///< R: POOL_BYTES
+/// Where the pooled window lies: a point's pooled cell is (floor(S) >> POOL_SHIFT) + (POOL_X,
+/// POOL_Y), S in cells of the full map's window (16 bits each, signed). The pooled window may
+/// cover more than the full one.
+inline constexpr std::uint32_t kPoolX = 0x14C;
+inline constexpr std::uint32_t kPoolY = 0x150;
+inline constexpr std::uint32_t kFeatureMatchUnit = 1u << 2;
+inline constexpr std::uint32_t kMatchOutOfMap = 1u << 0;
+inline constexpr std::uint32_t kMatchSingular = 1u << 1;
+inline constexpr std::uint32_t kMatchConverged = 1u << 2;
+inline constexpr std::uint32_t kMatchStepControl = 1u << 0;
+
 inline constexpr std::uint32_t kCtrlStart = 1u << 0;
 inline constexpr std::uint32_t kCtrlModeHessian = 1u << 1;
 inline constexpr std::uint32_t kCtrlModeSearch = 2u << 1;
-inline constexpr std::uint32_t kCtrlModeMask = 3u << 1;  ///< 3 << 1 is refused
+inline constexpr std::uint32_t kCtrlModeMatch = 3u << 1;  ///< with a match unit; else refused
+inline constexpr std::uint32_t kCtrlModeMask = 3u << 1;
 inline constexpr std::uint32_t kStatusBusy = 1u << 0;
 inline constexpr std::uint32_t kStatusDone = 1u << 1;
 inline constexpr std::uint32_t kStatusError = 1u << 2;
 }  // namespace reg
 
 /// What a call computes (CTRL bits 2:1).
-enum class CallMode { kScore = 0, kHessian = 1, kSearch = 2 };
+enum class CallMode { kScore = 0, kHessian = 1, kSearch = 2, kMatch = 3 };
 
 /// Bytes per AXI4-Stream beat; the accelerator takes one beat per clock.
 inline constexpr std::size_t kStreamBeatBytes = 4;
@@ -88,6 +124,7 @@ inline constexpr int kSearchStepsMax = 31;
 enum class StreamChannel {
   kMap,   ///< cells, row-major from row 0 (bottom); resets the map write pointer
   kScan,  ///< points as two little-endian int32 words (x, y, coordinate format)
+  kPooledMap,  ///< TDEST 2, with a match unit: the pooled map's cells, as kMap's
 };
 
 namespace reg {

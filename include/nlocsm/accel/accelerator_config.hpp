@@ -140,8 +140,33 @@ struct FetchConfig {
   int memory_latency_cycles = 24;
 };
 
+/// The whole-match unit (configuration "wide", rtl: MATCH_UNIT = 1): the coarse search over the
+/// window and Gauss-Newton with its 3x3 solve and step control on chip, in one call (CTRL mode
+/// 3), from both map levels resident (docs/accelerator.md, "The whole match on chip").
+struct MatchUnitConfig {
+  bool enabled = false;
+  /// Search: points scored at once, each lane reading a row of up to search_banks neighbouring
+  /// pooled cells per clock (replicated, banked pooled-map memory).
+  int search_lanes = 8;
+  /// Banks of a pooled-map replica (cell address mod banks): a row of the window's 2n + 1
+  /// translations in one read, so n <= (search_banks - 1) / 2.
+  int search_banks = 8;
+  /// Gauss-Newton: points per clock (the full map in four banks by cell parity, two ports each:
+  /// two points per copy).
+  int fine_lanes = 2;
+  std::uint32_t pooled_bytes = 64 * 1024;  ///< the pooled map memory (each replica)
+  /// The fixed-point solve (FixedPointSolver): H normalised by powers of two to entries of
+  /// solve_entry_bits (sign included), K to solve_rhs_bits (docs/precision.md sets both).
+  int solve_entry_bits = 18;
+  int solve_rhs_bits = 25;
+
+  /// Largest SEARCH_STEPS the lanes take (a row of 2n + 1 cells in one read).
+  int max_search_steps() const { return (search_banks - 1) / 2; }
+};
+
 struct AcceleratorConfig {
   DatapathConfig datapath;
+  MatchUnitConfig match_unit;
   TimingConfig timing;
   MemoryConfig memory;
   PowerConfig power;

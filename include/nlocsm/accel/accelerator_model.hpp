@@ -7,11 +7,13 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "nlocsm/accel/accelerator_bus.hpp"
 #include "nlocsm/accel/accelerator_config.hpp"
 #include "nlocsm/accel/fixed_point_datapath.hpp"
+#include "nlocsm/accel/match_unit.hpp"
 #include "nlocsm/accel/pipeline_timing.hpp"
 #include "nlocsm/accel/read_master.hpp"
 
@@ -39,6 +41,8 @@ class AcceleratorModel final : public AcceleratorBus {
   /// Clocks one call takes: CORDIC, then the pipeline for `points` points per candidate
   /// ((2 steps + 1)^2 candidates in search mode, one otherwise).
   std::uint64_t call_cycles(CallMode mode, std::uint32_t points, int search_steps = 0) const;
+  /// With a match unit: the last match call's outcome (its clocks included).
+  const MatchOutcome& last_match() const { return match_; }
 
  private:
   void start(std::uint32_t ctrl);
@@ -51,6 +55,12 @@ class AcceleratorModel final : public AcceleratorBus {
     return channel == StreamChannel::kMap ? 0 : 1;
   }
   void fetch(std::uint32_t command);
+  bool match_write(std::uint32_t address, std::uint32_t value);
+  bool match_read(std::uint32_t address, std::uint32_t& value) const;
+  /// The match mode's own start conditions: the pooled memory holds what POOL_ROW_LEN and
+  /// POOL_ROWS describe, and SEARCH_STEPS fits the lanes' row.
+  bool match_inputs_consistent() const;
+  void run_match(const std::vector<PointRegister>& points);
   bool fetch_write(std::uint32_t address, std::uint32_t value);
   bool fetch_read(std::uint32_t address, std::uint32_t& value) const;
 
@@ -73,6 +83,15 @@ class AcceleratorModel final : public AcceleratorBus {
   std::array<std::uint64_t, 2> fetch_address_{};
   std::array<std::uint32_t, 2> fetch_length_{};
   SystemMemory system_memory_;
+  // The whole-match unit (config.match_unit.enabled): its memory, registers and last outcome.
+  std::unique_ptr<MatchUnit> match_unit_;
+  MapMemory pooled_;
+  bool pooled_overflow_ = false;
+  std::uint32_t pool_row_len_ = 0, pool_rows_ = 0, pool_shift_ = 0, angle_steps_ = 0;
+  std::uint32_t iterations_ = 0, match_flags_ = 0;
+  std::int64_t angle_step_ = 0, tolerance_ = 0, max_step_ = 0, length_scale_ = 0;
+  std::int64_t pool_x_ = 0, pool_y_ = 0;
+  MatchOutcome match_;
 };
 
 }  // namespace nlocsm::accel

@@ -5,6 +5,7 @@
 // clocks of every step. NLO-CSM runs end to end on it through ScanMatcher.
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -22,11 +23,12 @@ struct CycleLedger {
   std::uint64_t score_calls = 0, score_cycles = 0;      ///< accelerator work, coarse mode
   std::uint64_t score_poses = 0;                        ///< candidate poses scored
   std::uint64_t hessian_calls = 0, hessian_cycles = 0;  ///< accelerator work, fine mode
+  std::uint64_t match_calls = 0, match_cycles = 0;      ///< accelerator work, whole matches
   std::uint64_t bus_cycles = 0;                         ///< register accesses and interrupts
   std::uint64_t host_solve_cycles = 0;                  ///< 3x3 solve and pose update per iteration
   std::uint64_t total() const {
-    return map_transfer_cycles + scan_transfer_cycles + score_cycles + hessian_cycles + bus_cycles +
-           host_solve_cycles;
+    return map_transfer_cycles + scan_transfer_cycles + score_cycles + hessian_cycles +
+           match_cycles + bus_cycles + host_solve_cycles;
   }
 };
 
@@ -48,6 +50,13 @@ class AcceleratorDriver final : public MatchingEngine {
   /// (BestCandidate). Windows wider than kSearchStepsMax cells run the host loop of score().
   CorrelativeSearchResult search(const Pose2D& center, const SearchWindow& window) override;
   std::size_t point_capacity() const override { return config_.memory.scan_points; }
+  /// With a match unit (config.match_unit): the whole match in one call, both levels resident
+  /// (uploaded when the pose leaves the window's middle half); nullopt when the unit cannot run
+  /// this configuration (whole_match_refusal says why).
+  std::optional<WholeMatchResult> whole_match(const WholeMatchRequest& request) override;
+  /// Why the match unit cannot run `config` on these levels; empty when it can.
+  std::string whole_match_refusal(const MatchConfig& config, const GridLevel& search_level,
+                                  const GridLevel& fine_level) const;
   /// H and K exactly as the accelerator returns them: cells and radians (no host scaling).
   HessianDerivs hessian_derivs_in_cells(const Pose2D& pose, float target);
 
@@ -64,6 +73,11 @@ class AcceleratorDriver final : public MatchingEngine {
   /// leaves the window's middle half).
   void upload_map_around(const Pose2D& pose);
   void upload_scan_if_needed();
+  /// Both levels' windows for the match unit: the full one with an even row and its origin on a
+  /// pooled cell's corner, the pooled one as large as its memory holds, both around the pose.
+  void upload_match_maps(const Pose2D& pose, const GridLevel& pooled);
+  /// A register write the driver skips when the register already holds the value.
+  void write_cached(std::uint32_t address, std::uint32_t value);
   void check_build();
   /// A map or scan into local memory: streamed, or placed in system memory and fetched.
   std::uint64_t transfer(StreamChannel channel, std::span<const std::uint8_t> bytes);
@@ -88,6 +102,11 @@ class AcceleratorDriver final : public MatchingEngine {
   double resident_scan_cell_ = 0.0;
   std::size_t resident_scan_size_ = 0;
   CycleLedger ledger_;
+  // The match unit's pooled window: of pooled_level_, from its cell (pool_x_, pool_y_).
+  const GridLevel* pooled_level_ = nullptr;
+  const GridLevel* pooled_fine_level_ = nullptr;  // the fine level it was uploaded with
+  int pool_x_ = 0, pool_y_ = 0, pool_w_ = 0, pool_h_ = 0;
+  std::map<std::uint32_t, std::uint32_t> written_;  // register values written_cached wrote
 };
 
 /// The driver and the accelerator behind its bus in one engine: the C++ model
@@ -108,6 +127,9 @@ class FixedPointEngine final : public MatchingEngine {
     return driver_->search(center, window);
   }
   std::size_t point_capacity() const override { return driver_->point_capacity(); }
+  std::optional<WholeMatchResult> whole_match(const WholeMatchRequest& request) override {
+    return driver_->whole_match(request);
+  }
 
   AcceleratorDriver& driver() { return *driver_; }
   AcceleratorBus& bus() { return *bus_; }
