@@ -66,6 +66,8 @@ json ledger_json(const accel::CycleLedger& l) {
           {"score_cycles", l.score_cycles},
           {"hessian_calls", l.hessian_calls},
           {"hessian_cycles", l.hessian_cycles},
+          {"match_calls", l.match_calls},
+          {"match_cycles", l.match_cycles},
           {"bus_cycles", l.bus_cycles},
           {"host_solve_cycles", l.host_solve_cycles},
           {"total_cycles", l.total()}};
@@ -204,7 +206,9 @@ int run_timing_cmd(const AccelOptions& o) {
   // paper: the options' interval (6 clocks per point by default); pipelined: one point per clock;
   // both as the options set them (search mode unless --host-search). paper_host: the paper
   // configuration driven as the paper describes its host, one score call per candidate pose.
+  // The legacy configurations without the match unit; with --match-unit its runs follow.
   accel::AcceleratorConfig paper = o.config;
+  paper.match_unit.enabled = false;
   accel::AcceleratorConfig pipelined = paper;
   pipelined.timing.initiation_interval = 1;
   accel::AcceleratorConfig paper_host = paper;
@@ -253,6 +257,12 @@ int run_timing_cmd(const AccelOptions& o) {
     }
     pipelined_frame_fps = runs.back().fps;
   }
+  if (o.config.match_unit.enabled) {
+    // The whole match in one call, on both windows (the 8.98 ms one: n = 2, +-32 angle steps).
+    runs.push_back(accel::time_frame("cases window, match unit", o.config, 0.25, 0.12, 0.0175, make));
+    runs.push_back(
+        accel::time_frame("8.98 ms window, match unit", o.config, 0.40, 32 * 0.0175, 0.0175, make));
+  }
   j["paper_frame"] = {{"paper_fps", kPaperFps},
                       {"host_loop_fps", paper_frame_fps},
                       {"one_point_per_clock_fps", pipelined_frame_fps},
@@ -291,14 +301,16 @@ int run_timing_cmd(const AccelOptions& o) {
           t.name.c_str(), t.linear_window_m, t.angular_window_rad, t.coarse_poses,
           static_cast<unsigned long long>(l.total()), t.frame_ms, t.fps, t.energy_mj);
       std::printf(
-          "      map %llu (%llu B), scan %llu, coarse %llu, fine %llu (%llu calls), bus %llu, host "
-          "%llu\n",
+          "      map %llu (%llu B), scan %llu, coarse %llu, fine %llu (%llu calls), whole "
+          "match %llu (%llu calls), bus %llu, host %llu\n",
           static_cast<unsigned long long>(l.map_transfer_cycles),
           static_cast<unsigned long long>(l.map_bytes),
           static_cast<unsigned long long>(l.scan_transfer_cycles),
           static_cast<unsigned long long>(l.score_cycles),
           static_cast<unsigned long long>(l.hessian_cycles),
           static_cast<unsigned long long>(l.hessian_calls),
+          static_cast<unsigned long long>(l.match_cycles),
+          static_cast<unsigned long long>(l.match_calls),
           static_cast<unsigned long long>(l.bus_cycles),
           static_cast<unsigned long long>(l.host_solve_cycles));
     }

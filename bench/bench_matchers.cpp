@@ -8,6 +8,7 @@
 #include <random>
 #include <vector>
 
+#include "nlocsm/accel/fixed_point_engine.hpp"
 #include "nlocsm/branch_and_bound_search.hpp"
 #include "nlocsm/scan_matcher.hpp"
 #include "nlocsm/sim/scenes.hpp"
@@ -57,6 +58,113 @@ void run_matcher(benchmark::State& state, nlocsm::MatchConfig config) {
     k = (k + 1) % w.scans.size();
   }
   state.SetItemsProcessed(state.iterations());
+}
+
+// The frame of the paper's 8.98 ms (docs/accelerator.md): the corner scan (74 points) from the
+// corner's initial pose, +-0.40 m (20 cm pooled cells: n = 2) by +-0.56 rad in 0.0175 rad steps.
+struct PaperFrame {
+  nlocsm::sim::Scene scene = nlocsm::sim::corner_room();
+  nlocsm::PointScan scan;
+  PaperFrame() {
+    std::mt19937_64 rng(1);
+    scan = scene.world.simulate_scan(nlocsm::sim::corner_truth(), nlocsm::sim::LaserModel{}, &rng);
+  }
+  static nlocsm::MatchConfig config(nlocsm::MatchConfig c) {
+    c.window = {0.40, 32 * 0.0175, 0.0175};
+    return c;
+  }
+};
+
+const PaperFrame& paper_frame() {
+  static const PaperFrame f;
+  return f;
+}
+
+void run_paper_frame(benchmark::State& state, nlocsm::MatchConfig config) {
+  const PaperFrame& f = paper_frame();
+  nlocsm::ScanMatcher matcher(f.scene.grid, PaperFrame::config(config));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(matcher.match(f.scan, nlocsm::sim::corner_initial()).pose);
+  }
+}
+
+// The accelerator's match unit (configuration wide) on the same work, on its cycle-accurate
+// model: the clocks a match takes, reported as counters (the wall time is the model's, not the
+// accelerator's). map_clocks: the map's upload, once per window (counted apart); frame_clocks:
+// everything else a scan costs (its upload, the registers, the call, the interrupt, the host's
+// part); busy_clocks: the call alone; us_at_100MHz: busy_clocks at 100 MHz.
+nlocsm::accel::AcceleratorConfig wide_config() {
+  nlocsm::accel::AcceleratorConfig c;
+  c.match_unit.enabled = true;
+  c.timing.initiation_interval = 1;
+  c.timing.registered_products = true;
+  return c;
+}
+
+void report_clocks(benchmark::State& state, double busy, double frame, double map, double n) {
+  state.counters["busy_clocks"] = busy / n;
+  state.counters["frame_clocks"] = frame / n;
+  state.counters["map_clocks"] = map / n;
+  state.counters["us_at_100MHz"] = busy / n / 100.0;
+  state.counters["frame_us_at_100MHz"] = frame / n / 100.0;
+}
+
+template <typename Match>
+void run_model(benchmark::State& state, nlocsm::accel::FixedPointEngine& engine, Match match) {
+  double busy = 0, frame = 0, map = 0, n = 0;
+  for (auto _ : state) {
+    engine.driver().reset_ledger();
+    benchmark::DoNotOptimize(match());
+    const nlocsm::accel::CycleLedger& l = engine.driver().ledger();
+    busy += static_cast<double>(l.match_cycles + l.score_cycles + l.hessian_cycles);
+    frame += static_cast<double>(l.total() - l.map_transfer_cycles);
+    map += static_cast<double>(l.map_transfer_cycles);
+    ++n;
+  }
+  report_clocks(state, busy, frame, map, n);
+}
+
+void run_wide_cases(benchmark::State& state, nlocsm::MatchConfig config) {
+  const Workload& w = workload();
+  auto engine = std::make_unique<nlocsm::accel::FixedPointEngine>(wide_config());
+  nlocsm::accel::FixedPointEngine& e = *engine;
+  nlocsm::ScanMatcher matcher(w.scene.grid, config, std::move(engine));
+  std::size_t k = 0;
+  run_model(state, e, [&] {
+    const auto r = matcher.match(w.scans[k], w.initials[k]).pose;
+    k = (k + 1) % w.scans.size();
+    return r;
+  });
+}
+
+void run_wide_paper_frame(benchmark::State& state, nlocsm::MatchConfig config) {
+  const PaperFrame& f = paper_frame();
+  auto engine = std::make_unique<nlocsm::accel::FixedPointEngine>(wide_config());
+  nlocsm::accel::FixedPointEngine& e = *engine;
+  nlocsm::ScanMatcher matcher(f.scene.grid, PaperFrame::config(config), std::move(engine));
+  run_model(state, e, [&] { return matcher.match(f.scan, nlocsm::sim::corner_initial()).pose; });
+}
+
+void BM_NloCsm_FullGrid(benchmark::State& state) {
+  run_matcher(state, nlocsm::full_grid_profile());
+}
+void BM_NloCsm_Paper_PaperFrame(benchmark::State& state) {
+  run_paper_frame(state, nlocsm::paper_profile());
+}
+void BM_NloCsm_FullGrid_PaperFrame(benchmark::State& state) {
+  run_paper_frame(state, nlocsm::full_grid_profile());
+}
+void BM_MatchUnit_Paper(benchmark::State& state) {
+  run_wide_cases(state, nlocsm::paper_profile());
+}
+void BM_MatchUnit_FullGrid(benchmark::State& state) {
+  run_wide_cases(state, nlocsm::full_grid_profile());
+}
+void BM_MatchUnit_Paper_PaperFrame(benchmark::State& state) {
+  run_wide_paper_frame(state, nlocsm::paper_profile());
+}
+void BM_MatchUnit_FullGrid_PaperFrame(benchmark::State& state) {
+  run_wide_paper_frame(state, nlocsm::full_grid_profile());
 }
 
 // NLO-CSM, default profile, the cases' window (+-0.25 m, +-0.12 rad, 0.0175 rad steps).
@@ -197,6 +305,13 @@ void BM_HessianDerivs_90Points(benchmark::State& state) {
 
 BENCHMARK(BM_NloCsm_Default)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_NloCsm_Paper)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NloCsm_FullGrid)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NloCsm_Paper_PaperFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_NloCsm_FullGrid_PaperFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatchUnit_Paper)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatchUnit_FullGrid)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatchUnit_Paper_PaperFrame)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MatchUnit_FullGrid_PaperFrame)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConventionalCsm_FineSteps)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ConventionalCsm_AsWritten)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CoarseSearch_PooledGrid)->Unit(benchmark::kMicrosecond);

@@ -274,10 +274,10 @@ TEST(MatchUnit, ClocksAreTheSumOfTheParts) {
   EXPECT_EQ(t.lane_tree, 1);
   EXPECT_EQ(t.divide, 13);
   EXPECT_EQ(t.solve, 20);
-  // 90 points, 16 lanes, n = 1, 15 angles: 16 + 14 x max(6 x 3, 16, 9) + 18 + 9 + 9 + 1.
-  EXPECT_EQ(search_phase_cycles(cfg, 90, 1, 7), 305u);
-  // Fewer points than lanes: the CORDIC sets the pace of the angles.
-  EXPECT_EQ(search_phase_cycles(cfg, 10, 1, 7), 16u + 14 * 16 + 3 + 9 + 9 + 1);
+  // 90 points, 8 lanes, n = 1, 15 angles: 16 + 14 x max(12 x 3, 16, 9) + 36 + 9 + 9 + 1.
+  EXPECT_EQ(search_phase_cycles(cfg, 90, 1, 7), 575u);
+  // 10 points (2 x 3 clocks an angle): the CORDIC sets the pace of the angles.
+  EXPECT_EQ(search_phase_cycles(cfg, 10, 1, 7), 16u + 14 * 16 + 6 + 9 + 9 + 1);
   // 90 points in two lanes: 45 a lane through 26 clocks of latency, one tree level.
   EXPECT_EQ(evaluation_cycles(cfg, 90), 16u + 44 + 26 + 1);
 
@@ -319,7 +319,7 @@ TEST(MatchUnit, RegistersAndStartChecks) {
   cfg.match_unit.pooled_bytes = 16;
   AcceleratorModel m(cfg);
   EXPECT_NE(m.read_register(reg::kFeatures) & reg::kFeatureMatchUnit, 0u);
-  EXPECT_EQ(m.read_register(reg::kParam4), 16u | 8u << 8 | 2u << 16 | 18u << 24);
+  EXPECT_EQ(m.read_register(reg::kParam4), 8u | 8u << 8 | 2u << 16 | 18u << 24);
   EXPECT_EQ(m.read_register(reg::kParam5), 25u);
   EXPECT_EQ(m.read_register(reg::kPoolBytes), 16u);
   // Widths: POOL_SHIFT 3 bits, ANGLE_STEPS 8, ITERATIONS 16, MATCH_FLAGS 1.
@@ -387,7 +387,7 @@ TEST(MatchUnit, DriverRefusesADifferentBuild) {
   AcceleratorConfig hw = wide_config();
   AcceleratorModel model(hw);
   AcceleratorConfig drv = hw;
-  drv.match_unit.search_lanes = 8;
+  drv.match_unit.search_lanes = 4;
   try {
     AcceleratorDriver d(model, drv);
     FAIL() << "no error";

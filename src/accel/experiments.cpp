@@ -185,6 +185,12 @@ FrameTiming time_frame(const std::string& name, const AcceleratorConfig& config,
   t.angular_window_rad = angular_window_rad;
   t.ledger = fx->driver().ledger();
   t.coarse_poses = static_cast<int>(t.ledger.score_poses);
+  if (t.ledger.match_calls > 0) {
+    // The match unit searches the whole window in its one call.
+    t.coarse_poses += static_cast<int>(window_candidates(
+        search_half_steps(linear_window_m, scene.grid.resolution() * mc.pool_factor),
+        search_half_steps(angular_window_rad, angular_step_rad)));
+  }
   t.iterations = r.iterations;
   t.clock_hz = config.power.clock_hz;
   const double seconds = static_cast<double>(t.ledger.total()) / t.clock_hz;

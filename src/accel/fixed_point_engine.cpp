@@ -386,11 +386,14 @@ void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& p
   const double ic = fine.inv_cell_size();
   const double cx = std::isfinite(pose.x) ? (pose.x - fine.origin().x()) * ic : 0.0;
   const double cy = std::isfinite(pose.y) ? (pose.y - fine.origin().y()) * ic : 0.0;
+  const int x0 = place(cx, w, fine.width(), f), y0 = place(cy, h, fine.height(), f);
+  // Kept while the pose stays in its middle half, or where it would be placed again (a window
+  // that holds the whole level).
   const bool fine_kept = resident_level_ == &fine && pooled_fine_level_ == &fine &&
-                         window_w_ == w && window_h_ == h && keeps(cx, window_x_, w) &&
-                         keeps(cy, window_y_, h);
+                         window_w_ == w && window_h_ == h &&
+                         ((keeps(cx, window_x_, w) && keeps(cy, window_y_, h)) ||
+                          (x0 == window_x_ && y0 == window_y_));
   if (!fine_kept) {
-    const int x0 = place(cx, w, fine.width(), f), y0 = place(cy, h, fine.height(), f);
     const std::vector<std::uint8_t> bytes = cells(fine, x0, y0, w, h);
     write(reg::kMapRowLen, static_cast<std::uint32_t>(w));
     write(reg::kMapRows, static_cast<std::uint32_t>(h));
@@ -409,10 +412,11 @@ void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& p
   const int ph = std::min(static_cast<int>(pooled_capacity / static_cast<std::uint64_t>(pw)),
                           pooled.height());
   const double pcx = cx / f, pcy = cy / f;
+  const int px0 = place(pcx, pw, pooled.width(), 1), py0 = place(pcy, ph, pooled.height(), 1);
   const bool pooled_kept = pooled_level_ == &pooled && pool_w_ == pw && pool_h_ == ph &&
-                           keeps(pcx, pool_x_, pw) && keeps(pcy, pool_y_, ph);
+                           ((keeps(pcx, pool_x_, pw) && keeps(pcy, pool_y_, ph)) ||
+                            (px0 == pool_x_ && py0 == pool_y_));
   if (!pooled_kept) {
-    const int px0 = place(pcx, pw, pooled.width(), 1), py0 = place(pcy, ph, pooled.height(), 1);
     const std::vector<std::uint8_t> bytes = cells(pooled, px0, py0, pw, ph);
     write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(pw));
     write_cached(reg::kPoolRows, static_cast<std::uint32_t>(ph));
