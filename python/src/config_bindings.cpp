@@ -188,7 +188,7 @@ void bind_config(py::module_& m) {
   auto by_name = [](const std::string& name) {
     auto c = profile_by_name(name);
     if (!c) {
-      throw py::value_error("unknown profile '" + name + "' (expected 'default' or 'paper')");
+      throw py::value_error("unknown profile '" + name + "' (expected 'default', 'paper' or 'full-grid')");
     }
     return *c;
   };
@@ -220,13 +220,19 @@ void bind_config(py::module_& m) {
       .def_static("paper", &paper_profile,
                   "Algorithm 2 as the paper writes it: SR = 4, n = 90, 50 fixed undamped "
                   "iterations on the full grid with a plain 3x3 inverse (corrected gradient).")
+      .def_static("full_grid", &full_grid_profile,
+                  "The default profile with Gauss-Newton on the full grid only and a plain "
+                  "inverse: what the accelerator's match unit runs in one call.")
       .def_static("by_name", by_name, "name"_a,
-                  "The profile called `name`: 'default' or 'paper'. Raises ValueError otherwise.");
+                  "The profile called `name`: 'default', 'paper' or 'full-grid'. Raises "
+                  "ValueError otherwise.");
 
   m.def("default_profile", &default_profile, "Same as MatchConfig.default().");
   m.def("paper_profile", &paper_profile, "Same as MatchConfig.paper().");
+  m.def("full_grid_profile", &full_grid_profile, "Same as MatchConfig.full_grid().");
   m.def("profile_by_name", by_name, "name"_a,
-        "Same as MatchConfig.by_name(name): 'default' or 'paper'; ValueError otherwise.");
+        "Same as MatchConfig.by_name(name): 'default', 'paper' or 'full-grid'; ValueError "
+        "otherwise.");
 }
 
 }  // namespace nlocsm::python

@@ -61,8 +61,18 @@ def test_paper_profile():
 
 def test_unknown_profile_raises():
     for f in (nlocsm.MatchConfig.by_name, nlocsm.profile_by_name):
-        with pytest.raises(ValueError, match="unknown profile 'fast' \\(expected 'default' or 'paper'\\)"):
+        with pytest.raises(ValueError,
+                           match="unknown profile 'fast' \\(expected 'default', 'paper' or 'full-grid'\\)"):
             f("fast")
+
+
+def test_full_grid_profile():
+    g = nlocsm.MatchConfig.by_name("full-grid")
+    assert g == nlocsm.MatchConfig.full_grid() == nlocsm.full_grid_profile()
+    r = g.refiner
+    # The default with Gauss-Newton on the full grid only and a plain inverse.
+    assert (r.coarse_to_fine, r.pseudo_inverse, r.step_control) == (False, False, True)
+    assert g.cell_exponent == nlocsm.MatchConfig().cell_exponent
 
 
 def test_every_field_reads_back_what_was_written():
