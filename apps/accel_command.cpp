@@ -650,11 +650,12 @@ void add_accelerator_options(CLI::App& cmd, accel::AcceleratorConfig& c) {
       "--match-unit",
       [&c] {
         c.match_unit.enabled = true;
-        c.timing.initiation_interval = 1;
         c.timing.registered_products = true;
+        // Only the default interval becomes 1: an explicit other one is refused by validate().
+        if (c.timing.initiation_interval == 0) c.timing.initiation_interval = 1;
       },
       "Accelerator: the whole-match unit (configuration wide): search and Gauss-Newton with its "
-      "solve in one call; sets --initiation-interval 1 --registered-products");
+      "solve in one call; implies --initiation-interval 1 --registered-products");
   cmd.add_option("--search-lanes", c.match_unit.search_lanes,
                  "Match unit: points scored at once in the search (8)")
       ->check(CLI::Range(1, 64));

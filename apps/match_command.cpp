@@ -101,6 +101,17 @@ int run_match(const MatchOptions& o) {
   for (int t = 1; t < threads; ++t) helpers.push_back(std::make_unique<ScanMatcher>(*config));
   const MatchMap shared_map = matcher.map();
   const double clock_hz = o.accel_config.power.clock_hz;
+  if (fixed && o.accel_config.match_unit.enabled && !o.quiet) {
+    // Say once why the match unit will not run these matches whole (they then take the per-pose
+    // calls), rather than leave a user to find it in the clock counts.
+    const std::string why = fixed->driver().whole_match_refusal(
+        *config, shared_map.levels.back(), shared_map.levels.front());
+    if (!why.empty()) {
+      std::fprintf(stderr, "nlocsm match: the match unit cannot run these matches whole (they take the per-pose "
+                   "calls): %s\n",
+                   why.c_str());
+    }
+  }
 
   std::ifstream scans(dir / "scans.jsonl");
   if (!scans) throw std::runtime_error((dir / "scans.jsonl").string() + ": cannot open");
