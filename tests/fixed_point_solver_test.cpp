@@ -129,12 +129,29 @@ TEST(FixedPointSolver, SingularAndSaturatingSystems) {
   const MatchUnitConfig m;
   Accumulators zero;
   EXPECT_FALSE(solve_fixed_point(zero, d, m).solved);
-  // Rank 2: the third axis equals the first.
+  // Rank 2 (the third axis equals the first): each axis alone, K_i / H_ii.
   Accumulators rank2;
   rank2.h_diag = {1000, 500, 1000};
   rank2.h_off = {0, 1000, 0};
   rank2.k = {10, 10, 10};
-  EXPECT_FALSE(solve_fixed_point(rank2, d, m).solved);
+  const FixedStep r2 = solve_fixed_point(rank2, d, m);
+  ASSERT_TRUE(r2.solved);
+  EXPECT_TRUE(r2.diagonal);
+  EXPECT_EQ(r2.dx, 3);        // 10 / 1000 cells = 2.56 LSB -> 3
+  EXPECT_EQ(r2.dy, 5);        // 10 / 500 = 5.12 LSB -> 5
+  EXPECT_EQ(r2.dtheta, 1311);  // 10 / 1000 rad = 1310.72 LSB -> 1311
+  // Rounding made H indefinite: H_yy = 0 beside a nonzero H_xy (a case seen on synth-indoor).
+  // y has no curvature and stays; x and theta step alone.
+  Accumulators indefinite;
+  indefinite.h_diag = {146, 0, 92575};
+  indefinite.h_off = {-2, -3415, 24};
+  indefinite.k = {-292, -7, 4492};
+  const FixedStep in = solve_fixed_point(indefinite, d, m);
+  ASSERT_TRUE(in.solved);
+  EXPECT_TRUE(in.diagonal);
+  EXPECT_EQ(in.dx, -512);  // -292 / 146 = -2 cells
+  EXPECT_EQ(in.dy, 0);
+  EXPECT_EQ(in.dtheta, 6360);  // 4492 / 92575 rad = 6359.9 LSB
   // A tiny H and a large K: a step beyond the registers saturates, keeping its sign.
   Accumulators big;
   big.h_diag = {1, 1, 1};

@@ -87,13 +87,22 @@ FixedStep solve_fixed_point(const Accumulators& acc, const DatapathConfig& d,
   FixedStep step;
   const NormalisedSystem s = normalise_system(acc, m);
   const AdjugateSolution a = adjugate_solution(s);
-  if (a.det <= 0) return step;
+  std::array<std::int64_t, 3> num = a.numerator, den = {a.det, a.det, a.det};
+  if (a.det <= 0) {
+    // Each axis alone: an axis without curvature stays; none with any is singular.
+    if (s.h[0] <= 0 && s.h[1] <= 0 && s.h[2] <= 0) return step;
+    step.diagonal = true;
+    for (int i = 0; i < 3; ++i) {
+      num[i] = s.h[i] > 0 ? s.k[i] : 0;
+      den[i] = s.h[i] > 0 ? s.h[i] : 1;
+    }
+  }
   step.solved = true;
-  step.dx = scaled_quotient(a.numerator[0], a.det, d.coordinate_frac, s.exponent[0],
-                            d.coordinate(), &step.saturated);
-  step.dy = scaled_quotient(a.numerator[1], a.det, d.coordinate_frac, s.exponent[1],
-                            d.coordinate(), &step.saturated);
-  step.dtheta = scaled_quotient(a.numerator[2], a.det, d.angle_bits(), s.exponent[2], d.angle(),
+  step.dx = scaled_quotient(num[0], den[0], d.coordinate_frac, s.exponent[0], d.coordinate(),
+                            &step.saturated);
+  step.dy = scaled_quotient(num[1], den[1], d.coordinate_frac, s.exponent[1], d.coordinate(),
+                            &step.saturated);
+  step.dtheta = scaled_quotient(num[2], den[2], d.angle_bits(), s.exponent[2], d.angle(),
                                 &step.saturated);
   return step;
 }

@@ -9,8 +9,10 @@
 //   3. delta_n = adj(Hn) Kn / det: one division per axis, rounded half away from zero, straight
 //      into the pose registers' formats (delta_i = delta_n,i 2^-e_i: the exponent is a shift
 //      of the dividend), saturated symmetrically.
-// det <= 0 (no point on the map, a direction H does not observe, rounding of a nearly singular H)
-// is "not solved": the step is zero.
+// det <= 0 (a direction H does not observe, or the rounded H not positive definite: the MAC
+// rounds every product, so a tiny sum of squares can round to 0 beside a cross term that does
+// not) solves each axis alone, delta_i = Kn_i / Hn_ii, an axis with Hn_ii <= 0 staying; only an
+// H with no positive diagonal entry (no point on the map) is "not solved".
 
 #include <array>
 #include <cstdint>
@@ -40,6 +42,8 @@ struct FixedStep {
   std::int64_t dtheta = 0;      ///< angle format (radians)
   /// Whether a quotient saturated (a step beyond the pose registers' range).
   bool saturated = false;
+  /// det <= 0: each axis was solved alone.
+  bool diagonal = false;
 };
 
 NormalisedSystem normalise_system(const Accumulators& acc, const MatchUnitConfig& m);
