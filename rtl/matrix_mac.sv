@@ -164,16 +164,15 @@ module matrix_mac #(
   // Coarse mode: the sum of the current candidate, its offset (q, r), and the best so far. The
   // best starts as (0, (0, 0)): equivalent to taking the first candidate, since a candidate only
   // wins with a higher score or, at equal score, a smaller q^2 + r^2.
-  // The magnitude first: Yosys 0.23 / ABC maps v == -QW'(k) as false for every negative v, which
-  // would square negative offsets to 0. Each bit of the square is an OR over the magnitudes whose
-  // square sets it (0 beyond 2^SEARCH_W - 1, which the offsets never reach): a balanced tree,
-  // where a loop overwriting the result in turn is a chain of 2^SEARCH_W multiplexers.
-  function automatic logic [2*SEARCH_W:0] square(input logic signed [QW-1:0] v);
-    logic [QW-1:0] magnitude;
+  // n^2 for the first candidate's rank: each bit of the square an OR over the values whose square
+  // sets it, a balanced tree (a loop overwriting the result in turn is a chain of 2^SEARCH_W
+  // multiplexers). Only of the step count, which is never negative: Yosys 0.23 / ABC maps
+  // v == -QW'(k) as false for every negative v, which squared negative offsets to 0 when the
+  // offsets themselves were squared here.
+  function automatic logic [2*SEARCH_W-1:0] square(input logic [SEARCH_W-1:0] v);
     logic [(1 << SEARCH_W)-1:0] is_k, sets_bit;
-    magnitude = v[QW-1] ? ~v + 1'b1 : v;
-    for (int k = 0; k < (1 << SEARCH_W); k++) is_k[k] = magnitude == QW'(k);
-    for (int j = 0; j <= 2 * SEARCH_W; j++) begin
+    for (int k = 0; k < (1 << SEARCH_W); k++) is_k[k] = v == SEARCH_W'(k);
+    for (int j = 0; j < 2 * SEARCH_W; j++) begin
       for (int k = 0; k < (1 << SEARCH_W); k++) sets_bit[k] = 1'((k * k) >> j);
       square[j] = |(is_k & sets_bit);
     end
@@ -183,14 +182,23 @@ module matrix_mac #(
   logic [SCORE_W-1:0] candidate_sum, sum_next;
   logic signed [QW-1:0] q, r, n, q_next, r_next;
   // q^2 + r^2 of the current candidate, registered when the candidate starts, so that the
-  // squares stay off the comparison's path.
-  logic [2*SEARCH_W+1:0] rank, best_rank;
-  logic better;
+  // squares stay off the comparison's path. Kept by differences rather than squared from the
+  // offsets (a negation, a square and an adder behind the counters' step, 6 LUT levels): the
+  // first candidate (-n, -n) has 2 n^2; the next in a row (q + 1, r) has rank + 2q + 1; the
+  // first of the next row (-n, r + 1), after q = n, has n^2 + (r + 1)^2 = rank + 2r + 1.
+  localparam int RW = 2 * SEARCH_W + 2;
+  logic [RW-1:0] rank, best_rank, rank_first, rank_next;
+  logic signed [QW-1:0] stepped;  // the offset that steps: q in a row, r at its end
+  logic row_end, better;
   assign n = search ? $signed({1'b0, search_steps}) : '0;
   assign sum_next = candidate_sum + SCORE_W'(score_in);
   assign better = sum_next > score || (sum_next == score && rank < best_rank);
-  assign q_next = start || q == n ? -n : q + 1'b1;
-  assign r_next = start ? -n : q == n ? r + 1'b1 : r;
+  assign row_end = q == n;
+  assign q_next = start || row_end ? -n : q + 1'b1;
+  assign r_next = start ? -n : row_end ? r + 1'b1 : r;
+  assign rank_first = search ? {1'b0, square(search_steps), 1'b0} : '0;
+  assign stepped = row_end ? r : q;
+  assign rank_next = start ? rank_first : rank + {{(RW - QW - 1) {stepped[QW-1]}}, stepped, 1'b1};
   always_ff @(posedge clk) begin
     if (zero) begin
       score <= '0;
@@ -209,7 +217,7 @@ module matrix_mac #(
       candidate_sum <= '0;
       q <= q_next;
       r <= r_next;
-      rank <= {1'b0, square(q_next)} + {1'b0, square(r_next)};
+      rank <= rank_next;
     end else if (score_step) begin
       candidate_sum <= sum_next;
     end
