@@ -82,21 +82,31 @@ module register_file #(
     for (int k = 0; k < 4; k++) merge[8*k+:8] = strb[k] ? data[8*k+:8] : old[8*k+:8];
   endfunction
 
-  // Whether the memories hold what the size registers describe. The product of the sizes is
-  // registered: the AXI-Lite slave performs a write at most every other clock, so a start is
-  // never checked against a size written in the clock before.
+  // Whether the memories hold what the size registers and POINTS describe. What depends on those
+  // registers alone is registered: the AXI-Lite slave performs a write at most every other
+  // clock, so a start is never checked against a register written in the clock before. The
+  // stream sink's counts, which a beat may change in any clock, are compared as they are.
+  // sizes_fit: both sizes below 2^DIM_W, or one of them zero (the product of the low bits is
+  // then 0 as well, so that map_bytes must be 0).
+  // points_fit resets as POINTS does (to 1), so that a start in the first clock after reset gets
+  // what comparing POINTS itself gave. The product and sizes_fit are not reset (nor were the
+  // product and size flags before them): on the iCE40 a reset takes the product out of the
+  // SB_MAC16's output register.
   logic [2*DIM_W-1:0] cells;
-  logic sizes_small, size_zero;
+  logic sizes_fit, points_fit;
   always_ff @(posedge clk) begin
     cells <= map_row_len[DIM_W-1:0] * map_rows[DIM_W-1:0];
-    sizes_small <= map_row_len[31:DIM_W] == '0 && map_rows[31:DIM_W] == '0;
-    size_zero <= map_row_len == '0 || map_rows == '0;
+    sizes_fit <= (map_row_len[31:DIM_W] == '0 && map_rows[31:DIM_W] == '0) ||
+                 map_row_len == '0 || map_rows == '0;
+  end
+  always_ff @(posedge clk) begin
+    if (rst) points_fit <= 1'b1;
+    else points_fit <= points_reg[31:PW] == '0;
   end
   logic consistent;
-  assign consistent = !map_overflow && !scan_overflow &&
-                      (size_zero ? map_bytes == '0
-                                 : sizes_small && cells == {{(2 * DIM_W - MAP_AW - 1) {1'b0}}, map_bytes}) &&
-                      points_reg <= {{(32 - PW) {1'b0}}, scan_points};
+  assign consistent = !map_overflow && !scan_overflow && sizes_fit &&
+                      cells == {{(2 * DIM_W - MAP_AW - 1) {1'b0}}, map_bytes} &&
+                      points_fit && points_reg[PW-1:0] <= scan_points;
 
   logic mapped_write, parameter_write, start_write, status_write;
   assign mapped_write = wr_addr == CTRL || wr_addr == STATUS || wr_addr == MAP_ROW_LEN ||
