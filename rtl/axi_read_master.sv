@@ -52,8 +52,6 @@ module axi_read_master #(
   localparam int LANES = DATA_W / 32;          // sink words per bus beat
   localparam int LANE_W = LANES > 1 ? $clog2(LANES) : 1;
   localparam int CW = LEN_W + 1;               // beat and word counts
-  localparam int BURST_W = $clog2(MAX_BURST + 1);
-  localparam int PAGE_BEATS = 4096 / BYTES;
   localparam int OUT_W = $clog2(OUTSTANDING + 1);
 
   generate
@@ -90,13 +88,25 @@ module axi_read_master #(
   logic [ADDR_W-1:0] ar_addr_q;
   logic [CW-1:0] ar_left_q;
   logic [OUT_W-1:0] outstanding_q;
-  logic [BURST_W-1:0] burst;
-  logic [CW-1:0] to_page;
-  assign to_page = CW'(PAGE_BEATS) - CW'(ar_addr_q[11:BSH]);
+  // The next burst has min(MAX_BURST, ar_left_q, to_page) beats, to_page = 4096 / BYTES - beat
+  // being the rest of the address's 4 KiB page (beat: its bus beat in the page). The three are
+  // compared side by side rather than in a chain (6 LUT levels and 5 CARRY4 into ARLEN): both
+  // limits are powers of 2, so to_page - 1 is ~beat, to_page <= ar_left_q is ~beat < ar_left_q,
+  // and to_page <= MAX_BURST is beat's bits above the burst's all ones. A tie may go either way
+  // (the same length). burst_len is ARLEN: the beats - 1 (0 beats, never requested, give 255).
+  localparam int BEAT_W = 12 - BSH;
+  localparam int MAX_W = $clog2(MAX_BURST);
+  logic [BEAT_W-1:0] page_beat, page_rest;  // page_rest = to_page - 1
+  logic page_first, left_first;
+  logic [7:0] burst_len;
+  assign page_beat = ar_addr_q[11:BSH];
+  assign page_rest = ~page_beat;
+  assign page_first = &page_beat[BEAT_W-1:MAX_W] && CW'(page_rest) < ar_left_q;
+  assign left_first = ar_left_q[CW-1:MAX_W] == '0;
   always_comb begin
-    burst = BURST_W'(MAX_BURST);
-    if (ar_left_q < CW'(burst)) burst = BURST_W'(ar_left_q);
-    if (to_page < CW'(burst)) burst = BURST_W'(to_page);
+    if (page_first) burst_len = 8'(page_rest);
+    else if (left_first) burst_len = 8'(ar_left_q - 1'b1);
+    else burst_len = 8'(MAX_BURST - 1);
   end
   logic ar_hs, r_hs, r_end;
   assign ar_hs = m_axi_arvalid && m_axi_arready;
@@ -123,7 +133,7 @@ module axi_read_master #(
     else if (ar_hs) ar_addr_q <= ar_addr_q + ((ADDR_W'(m_axi_arlen) + 1'b1) << BSH);
     if (!m_axi_arvalid) begin
       m_axi_araddr <= ar_addr_q;
-      m_axi_arlen <= 8'(burst) - 8'd1;  // 256 beats: 8'(256) - 1 = 255
+      m_axi_arlen <= burst_len;
     end
   end
 
