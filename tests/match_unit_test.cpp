@@ -330,7 +330,7 @@ TEST(MatchUnit, RegistersAndStartChecks) {
   EXPECT_EQ(m.read_register(reg::kPoolShift), 7u);
   EXPECT_EQ(m.read_register(reg::kAngleSteps), 0xFFu);
   EXPECT_EQ(m.read_register(reg::kIterations), 0x2345u);
-  EXPECT_EQ(m.read_register(reg::kMatchFlags), 1u);
+  EXPECT_EQ(m.read_register(reg::kMatchFlags), 3u);
   m.write_register(reg::kPoolShift, 2);
   m.write_register(reg::kAngleSteps, 1);
   m.write_register(reg::kIterations, 3);
@@ -383,6 +383,67 @@ TEST(MatchUnit, RegistersAndStartChecks) {
   EXPECT_NE(start() & reg::kStatusError, 0u);
 }
 
+// With a match unit the legacy coarse modes are refused (the unit's search alone replaces them)
+// and H/K runs in the lanes, with their clocks.
+TEST(MatchUnit, ScoreAndSearchModesAreTheUnitsSearch) {
+  std::mt19937_64 rng(47);
+  const sim::Scene scene = sim::indoor_scene();
+  const AcceleratorConfig cfg = wide_config();
+  const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+  Problem p = scene_problem(scene, truth, near_candidate(truth, rng), rng, cfg.datapath);
+  AcceleratorModel m(cfg);
+  m.write_register(reg::kMapRowLen, static_cast<std::uint32_t>(p.fine.row_len));
+  m.write_register(reg::kMapRows, static_cast<std::uint32_t>(p.fine.rows));
+  m.stream(StreamChannel::kMap, p.fine.cells);
+  std::vector<std::uint8_t> scan(p.points.size() * 8);
+  for (std::size_t k = 0; k < p.points.size(); ++k) {
+    const std::int32_t xy[2] = {static_cast<std::int32_t>(p.points[k].x),
+                                static_cast<std::int32_t>(p.points[k].y)};
+    std::memcpy(scan.data() + 8 * k, xy, 8);
+  }
+  m.stream(StreamChannel::kScan, scan);
+  m.write_register(reg::kPoints, static_cast<std::uint32_t>(p.points.size()));
+  m.write_register(reg::kPoseX, static_cast<std::uint32_t>(p.request.x));
+  m.write_register(reg::kPoseY, static_cast<std::uint32_t>(p.request.y));
+  m.write_register(reg::kPoseTheta, static_cast<std::uint32_t>(p.request.theta));
+  m.write_register(reg::kTarget, static_cast<std::uint32_t>(p.request.target));
+  auto start = [&m](std::uint32_t mode) {
+    m.write_register(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+    m.write_register(reg::kCtrl, reg::kCtrlStart | mode);
+    return m.read_register(reg::kStatus) & reg::kStatusError;
+  };
+  EXPECT_NE(start(0), 0u);
+  EXPECT_NE(start(reg::kCtrlModeSearch), 0u);
+  const std::uint64_t before = m.cycles();
+  ASSERT_EQ(start(reg::kCtrlModeHessian), 0u);
+  const auto n = static_cast<std::int64_t>(p.points.size());
+  EXPECT_EQ(m.cycles() - before, evaluation_cycles(cfg, n));
+  MatchUnit unit(cfg);
+  const Accumulators want = unit.evaluate(
+      p.points, {p.request.x, p.request.y, unit.datapath().cordic().compute(p.request.theta)},
+      p.fine, p.request.target);
+  EXPECT_EQ(static_cast<std::int64_t>(m.read_register(reg::kResults)) |
+                (static_cast<std::int64_t>(m.read_register(reg::kResults + 4)) << 32),
+            want.h_diag[0]);
+  // Search only: the best candidate, no Gauss-Newton, the search's clocks and the finish.
+  m.write_register(reg::kPoolRowLen, static_cast<std::uint32_t>(p.pooled.row_len));
+  m.write_register(reg::kPoolRows, static_cast<std::uint32_t>(p.pooled.rows));
+  m.stream(StreamChannel::kPooledMap, p.pooled.cells);
+  m.write_register(reg::kPoolShift, 2);
+  m.write_register(reg::kSearchSteps, 1);
+  m.write_register(reg::kAngleSteps, 7);
+  m.write_register(reg::kAngleStep, static_cast<std::uint32_t>(p.request.angle_step));
+  m.write_register(reg::kIterations, 50);
+  m.write_register(reg::kMatchFlags, reg::kMatchSearchOnly);
+  const std::uint64_t t0 = m.cycles();
+  ASSERT_EQ(start(reg::kCtrlModeMatch), 0u);
+  EXPECT_EQ(m.cycles() - t0, search_phase_cycles(cfg, n, 1, 7) + 1);
+  EXPECT_EQ(m.last_match().evaluations, 0);
+  const MatchOutcome full = unit.run(p.fine, p.pooled, p.points, p.request);
+  EXPECT_EQ(m.last_match().raw_score, full.raw_score);
+  EXPECT_EQ(m.read_register(reg::kMatchPoseX), static_cast<std::uint32_t>(full.coarse_x));
+}
+
 TEST(MatchUnit, DriverRefusesADifferentBuild) {
   AcceleratorConfig hw = wide_config();
   AcceleratorModel model(hw);
@@ -432,6 +493,28 @@ TEST(MatchUnit, ScanMatcherRunsWholeMatches) {
       EXPECT_EQ(a.coarse_pose.theta, b.coarse_pose.theta);
     }
     EXPECT_EQ(chip.match(scene.world.simulate_scan({4, 7, 0}, sim::LaserModel{}, nullptr), {1000, -1000, 0}).status, MatchStatus::kOutOfMap);
+  }
+  // The default profile refines coarse to fine: the driver runs it call by call, the search
+  // as the unit's search alone and H/K in its lanes; the poses are the legacy pipelined
+  // configuration's (the same arithmetic, sums that do not saturate).
+  {
+    AcceleratorConfig legacy_cfg = wide_config();
+    legacy_cfg.match_unit.enabled = false;
+    ScanMatcher wide(scene.grid, default_profile(), std::make_unique<FixedPointEngine>(wide_config()));
+    ScanMatcher legacy(scene.grid, default_profile(), std::make_unique<FixedPointEngine>(legacy_cfg));
+    for (int t = 0; t < 6; ++t) {
+      const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+      const PointScan scan = scene.world.simulate_scan(truth, sim::LaserModel{}, &rng);
+      const Pose2D initial = near_candidate(truth, rng);
+      const MatchResult a = wide.match(scan, initial), b = legacy.match(scan, initial);
+      EXPECT_EQ(a.status, b.status) << t;
+      EXPECT_EQ(a.coarse_pose.x, b.coarse_pose.x) << t;
+      EXPECT_EQ(a.coarse_pose.theta, b.coarse_pose.theta) << t;
+      EXPECT_EQ(a.pose.x, b.pose.x) << t;
+      EXPECT_EQ(a.pose.y, b.pose.y) << t;
+      EXPECT_EQ(a.pose.theta, b.pose.theta) << t;
+      EXPECT_EQ(a.evaluations, b.evaluations) << t;
+    }
   }
   // The default profile refines coarse to fine: the driver runs it with the host's calls.
   auto engine = std::make_unique<FixedPointEngine>(wide_config());

@@ -290,7 +290,7 @@ bool AcceleratorModel::match_write(std::uint32_t address, std::uint32_t value) {
       iterations_ = value & 0xFFFFu;
       return true;
     case reg::kMatchFlags:
-      match_flags_ = value & reg::kMatchStepControl;
+      match_flags_ = value & (reg::kMatchStepControl | reg::kMatchSearchOnly);
       return true;
     case reg::kTolerance:
       tolerance_ = wrap(from_word(value), d.coordinate());
@@ -368,6 +368,7 @@ void AcceleratorModel::run_match(const std::vector<PointRegister>& points) {
   rq.angle_step = angle_step_;
   rq.max_iterations = static_cast<int>(iterations_);
   rq.step_control = (match_flags_ & reg::kMatchStepControl) != 0;
+  rq.search_only = (match_flags_ & reg::kMatchSearchOnly) != 0;
   rq.tolerance = tolerance_, rq.max_step = max_step_, rq.length_scale = length_scale_;
   match_ = match_unit_->run(map_, pooled_, points, rq);
   result_ = match_.at_pose;
@@ -379,6 +380,7 @@ void AcceleratorModel::run_match(const std::vector<PointRegister>& points) {
 
 std::uint64_t AcceleratorModel::call_cycles(CallMode mode, std::uint32_t points,
                                             int search_steps) const {
+  if (match_unit_ && mode == CallMode::kHessian) return evaluation_cycles(config_, points);
   const std::int64_t side = mode == CallMode::kSearch ? 2 * search_steps + 1 : 1;
   const EngineMode engine_mode =
       mode == CallMode::kHessian ? EngineMode::kHessian : EngineMode::kScore;
@@ -394,7 +396,11 @@ void AcceleratorModel::start(std::uint32_t ctrl) {
   status_ &= ~reg::kStatusDone;
   const auto mode = static_cast<CallMode>((ctrl & reg::kCtrlModeMask) >> 1);
   const bool match_mode = mode == CallMode::kMatch;
-  if (!inputs_consistent() || (match_mode && (!match_unit_ || !match_inputs_consistent()))) {
+  // With a match unit the coarse modes are its search (MATCH_FLAGS search only): its lanes
+  // replace the legacy datapath, whose H/K mode they run.
+  const bool coarse_mode = mode == CallMode::kScore || mode == CallMode::kSearch;
+  if (!inputs_consistent() || (match_mode && (!match_unit_ || !match_inputs_consistent())) ||
+      (match_unit_ && coarse_mode)) {
     // Refused: nothing runs, done and error at once.
     status_ |= reg::kStatusError | reg::kStatusDone;
     return;
@@ -408,6 +414,13 @@ void AcceleratorModel::start(std::uint32_t ctrl) {
     return;
   }
   const SinCos trig = datapath_.cordic().compute(pose_theta_);
+  if (match_unit_) {
+    // H/K in the unit's lanes: their sums and their clocks.
+    result_ = match_unit_->evaluate(points, {pose_x_, pose_y_, trig}, map_, target_);
+    cycles_ += evaluation_cycles(config_, points_);
+    status_ |= reg::kStatusDone;
+    return;
+  }
   if (mode == CallMode::kHessian) {
     result_ = datapath_.hessian_derivs(points, {pose_x_, pose_y_, trig}, map_, target_);
   } else {

@@ -195,12 +195,16 @@ void AcceleratorDriver::upload_scan_if_needed() {
 }
 
 void AcceleratorDriver::write_pose(const Pose2D& pose, double centre_offset) {
+  write_pose_at(pose, centre_offset, window_x_, window_y_);
+}
+
+void AcceleratorDriver::write_pose_at(const Pose2D& pose, double centre_offset, int x0, int y0) {
   const FixedFormat f = config_.datapath.coordinate();
   const double ic = level_->inv_cell_size();
   write(reg::kPoseX,
-        as_register(quantize((pose.x - level_->origin().x()) * ic - window_x_ - centre_offset, f)));
+        as_register(quantize((pose.x - level_->origin().x()) * ic - x0 - centre_offset, f)));
   write(reg::kPoseY,
-        as_register(quantize((pose.y - level_->origin().y()) * ic - window_y_ - centre_offset, f)));
+        as_register(quantize((pose.y - level_->origin().y()) * ic - y0 - centre_offset, f)));
   const double theta = normalize_angle(std::isfinite(pose.theta) ? pose.theta : 0.0);
   write(reg::kPoseTheta,
         as_register(std::llround(std::ldexp(theta, config_.datapath.angle_bits()))));
@@ -229,6 +233,10 @@ void AcceleratorDriver::start_and_wait(CallMode mode) {
 }
 
 std::uint64_t AcceleratorDriver::score(const Pose2D& pose) {
+  if (config_.match_unit.enabled) {
+    const CorrelativeSearchResult r = unit_search(pose, 0, 0, 0.0);
+    return r.raw_score;
+  }
   upload_map_around(pose);
   upload_scan_if_needed();
   write_pose(pose, 0.0);  // coarse mode reads the cell containing the point
@@ -247,6 +255,12 @@ CorrelativeSearchResult AcceleratorDriver::search(const Pose2D& center, const Se
     return MatchingEngine::search(center, w);
   }
   const int na = search_half_steps(w.angular_window_rad, w.angular_step_rad);
+  if (config_.match_unit.enabled) {
+    if (n > config_.match_unit.max_search_steps() || na > 255) {
+      return MatchingEngine::search(center, w);
+    }
+    return unit_search(center, n, na, w.angular_step_rad);
+  }
   upload_map_around(center);
   upload_scan_if_needed();
   write(reg::kSearchSteps, static_cast<std::uint32_t>(n));
@@ -428,6 +442,79 @@ void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& p
   }
   write_cached(reg::kPoolX, as_register(window_x_ / f - pool_x_));
   write_cached(reg::kPoolY, as_register(window_y_ / f - pool_y_));
+}
+
+CorrelativeSearchResult AcceleratorDriver::unit_search(const Pose2D& center, int n, int na,
+                                                      double angular_step) {
+  // The current level as the pooled map, as large a window around the pose as it holds.
+  const GridLevel& level = *level_;
+  const std::uint64_t capacity = config_.match_unit.pooled_bytes;
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(capacity)));
+  const int w = std::max(1, std::min(side, level.width()));
+  const int h = std::min(static_cast<int>(capacity / static_cast<std::uint64_t>(w)), level.height());
+  const double ic = level.inv_cell_size();
+  const double cx = std::isfinite(center.x) ? (center.x - level.origin().x()) * ic : 0.0;
+  const double cy = std::isfinite(center.y) ? (center.y - level.origin().y()) * ic : 0.0;
+  auto place = [](double c, int size, int total) {
+    return static_cast<int>(std::clamp(c - size / 2.0, 0.0, std::max(0.0, double(total - size))));
+  };
+  const int x0 = place(cx, w, level.width()), y0 = place(cy, h, level.height());
+  const bool kept = pooled_level_ == &level && pool_w_ == w && pool_h_ == h &&
+                    ((std::abs(cx - (pool_x_ + w / 2.0)) <= w / 4.0 &&
+                      std::abs(cy - (pool_y_ + h / 2.0)) <= h / 4.0) ||
+                     (x0 == pool_x_ && y0 == pool_y_));
+  if (!kept) {
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+    for (int j = 0; j < h; ++j) {
+      for (int i = 0; i < w; ++i) {
+        const int c = level.at(x0 + i, y0 + j);
+        bytes[static_cast<std::size_t>(j) * w + i] =
+            static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
+      }
+    }
+    write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(w));
+    write_cached(reg::kPoolRows, static_cast<std::uint32_t>(h));
+    ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kPooledMap, bytes);
+    ++ledger_.map_transfers;
+    ledger_.map_bytes += bytes.size();
+    pooled_level_ = &level;
+    pool_x_ = x0, pool_y_ = y0, pool_w_ = w, pool_h_ = h;
+  }
+  upload_scan_if_needed();
+  const DatapathConfig& d = config_.datapath;
+  // The pose relative to the pooled window; the unit adds half a cell (the coarse convention).
+  write_pose_at(center, 0.5, pool_x_, pool_y_);
+  write_cached(reg::kPoolShift, 0);
+  write_cached(reg::kPoolX, 0);
+  write_cached(reg::kPoolY, 0);
+  write_cached(reg::kSearchSteps, static_cast<std::uint32_t>(n));
+  write_cached(reg::kAngleSteps, static_cast<std::uint32_t>(na));
+  write_cached(reg::kAngleStep,
+               as_register(std::llround(std::ldexp(angular_step, d.angle_bits()))));
+  write_cached(reg::kMatchFlags, reg::kMatchSearchOnly);
+  const std::uint64_t before = device_cycles();
+  write(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeMatch);
+  const std::uint32_t status = acknowledge(reg::kStatusDone | reg::kStatusError);
+  ledger_.score_cycles += device_cycles() - before;
+  if (status & reg::kStatusError) {
+    throw std::runtime_error("accelerator refused a search call (STATUS.error)");
+  }
+  ++ledger_.score_calls;
+  ledger_.score_poses += window_candidates(n, na);
+  CorrelativeSearchResult best;
+  best.raw_score = read64(reg::kScoreLo);
+  const std::uint32_t offset = bus_.read_register(reg::kBestOffset);
+  const int a = static_cast<std::int32_t>(bus_.read_register(reg::kBestAngle));
+  ledger_.bus_cycles += 2 * config_.timing.bus_access_cycles;
+  const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
+  const int r = static_cast<std::int16_t>(offset >> 16);
+  const double cell = level.cell_size();
+  best.pose = {center.x + q * cell, center.y + r * cell,
+               normalize_angle(center.theta + a * angular_step)};
+  if (best.raw_score == 0) best.pose = center;
+  best.candidates = window_candidates(n, na);
+  best.evaluated = best.candidates;
+  return best;
 }
 
 std::optional<WholeMatchResult> AcceleratorDriver::whole_match(const WholeMatchRequest& rq) {

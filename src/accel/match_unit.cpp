@@ -175,6 +175,12 @@ MatchOutcome MatchUnit::run(const MapMemory& fine, const MapMemory& pooled,
   out.coarse_x = saturate(rq.x + out.best_q * pooled_cell, cf);
   out.coarse_y = saturate(rq.y + out.best_r * pooled_cell, cf);
   out.x = out.coarse_x, out.y = out.coarse_y, out.theta = out.coarse_theta;
+  if (rq.search_only) {
+    out.x = out.coarse_x, out.y = out.coarse_y, out.theta = out.coarse_theta;
+    out.out_of_map = out.raw_score == 0;
+    out.cycles += MatchUnitTiming::kFinish;
+    return out;
+  }
   if (out.raw_score == 0) {
     out.out_of_map = true;
     out.x = rq.x, out.y = rq.y, out.theta = rq.theta;

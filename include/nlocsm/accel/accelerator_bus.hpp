@@ -76,7 +76,9 @@ inline constexpr std::uint32_t kPoolShift = 0x108;
 inline constexpr std::uint32_t kAngleSteps = 0x10C;  ///< angles -na .. na (8 bits)
 inline constexpr std::uint32_t kAngleStep = 0x110;   ///< angle format
 inline constexpr std::uint32_t kIterations = 0x114;  ///< H/K evaluations after the first (16 bits)
-inline constexpr std::uint32_t kMatchFlags = 0x118;  ///< bit 0 step control
+/// bit 0 step control, bit 1 search only (no Gauss-Newton: the score and H/K calls of a
+/// configuration with a match unit).
+inline constexpr std::uint32_t kMatchFlags = 0x118;
 inline constexpr std::uint32_t kTolerance = 0x11C;   ///< coordinate format
 inline constexpr std::uint32_t kMaxStep = 0x120;     ///< coordinate format; 0: no cap
 inline constexpr std::uint32_t kLengthScale = 0x124; ///< coordinate format
@@ -102,6 +104,7 @@ inline constexpr std::uint32_t kMatchOutOfMap = 1u << 0;
 inline constexpr std::uint32_t kMatchSingular = 1u << 1;
 inline constexpr std::uint32_t kMatchConverged = 1u << 2;
 inline constexpr std::uint32_t kMatchStepControl = 1u << 0;
+inline constexpr std::uint32_t kMatchSearchOnly = 1u << 1;
 
 inline constexpr std::uint32_t kCtrlStart = 1u << 0;
 inline constexpr std::uint32_t kCtrlModeHessian = 1u << 1;

@@ -76,6 +76,11 @@ class AcceleratorDriver final : public MatchingEngine {
   /// Both levels' windows for the match unit: the full one with an even row and its origin on a
   /// pooled cell's corner, the pooled one as large as its memory holds, both around the pose.
   void upload_match_maps(const Pose2D& pose, const GridLevel& pooled);
+  /// With a match unit the coarse calls are its search alone, on the current level in the
+  /// pooled memory (POOL_SHIFT 0): one call for the window (na angles) or for one pose.
+  CorrelativeSearchResult unit_search(const Pose2D& center, int n, int na, double angular_step);
+  /// The pose registers relative to cell (x0, y0) of the current level.
+  void write_pose_at(const Pose2D& pose, double centre_offset, int x0, int y0);
   /// A register write the driver skips when the register already holds the value.
   void write_cached(std::uint32_t address, std::uint32_t value);
   void check_build();

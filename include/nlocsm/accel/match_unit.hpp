@@ -30,6 +30,7 @@ struct MatchRequest {
   std::int64_t angle_step = 0;  ///< angle format
   int max_iterations = 0;     ///< H/K evaluations after the first (rejected trials included)
   bool step_control = false;
+  bool search_only = false;   ///< the search alone: the best candidate, no Gauss-Newton
   std::int64_t tolerance = 0;    ///< coordinate format: a step shorter than this converges
   std::int64_t max_step = 0;     ///< coordinate format, the trust radius's start and cap; 0: none
   std::int64_t length_scale = 0; ///< coordinate format: rotation's weight in a step's length
