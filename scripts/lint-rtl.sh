@@ -35,4 +35,36 @@ while read -r name _ _ params; do
     status=1
   fi
 done <rtl/configurations.txt
+
+# Units that no configuration of the top instantiates yet, as their own tops: a name and
+# parameter overrides (the whole-match unit's solve at the default widths and at the wide set
+# its tests simulate).
+while read -r name top params; do
+  gflags=()
+  chparams=""
+  for p in $params; do
+    gflags+=("-G$p")
+    chparams+=" -set ${p%%=*} ${p#*=}"
+  done
+  if out=$(verilator --lint-only -Wall -Irtl --top-module "$top" "rtl/$top.sv" "${gflags[@]}" 2>&1) && [ -z "$out" ]; then
+    echo "lint-rtl: verilator -Wall, $name: clean"
+  else
+    echo "$out"
+    echo "lint-rtl: verilator -Wall, $name: FAILED" >&2
+    status=1
+  fi
+  ys="read_verilog -sv -Irtl $(ls rtl/*.sv | tr '\n' ' ');"
+  [ -n "$chparams" ] && ys+=" chparam$chparams $top;"
+  ys+=" hierarchy -check -top $top; proc;"
+  if out=$(yosys -q -p "$ys" 2>&1) && ! grep -qi "warning\|error" <<<"$out"; then
+    echo "lint-rtl: yosys read_verilog -sv + hierarchy -check, $name: clean"
+  else
+    echo "$out"
+    echo "lint-rtl: yosys, $name: FAILED" >&2
+    status=1
+  fi
+done <<'EOF_UNITS'
+match_solver match_solver
+match_solver-wide match_solver ENTRY_W=21 RHS_W=21 COORD_W=30 COORD_FRAC=14 ANGLE_W=25 ANGLE_FRAC=22
+EOF_UNITS
 exit $status

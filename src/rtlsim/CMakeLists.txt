@@ -165,6 +165,18 @@ foreach(unit coordinate_unit map_read_controller gradient_unit matrix_multiplier
   nlocsm_verilate(V${unit}_pipelined_registered ${unit} -GINITIATION_INTERVAL=1 -GREGISTERED_PRODUCTS=1)
 endforeach()
 
+# The whole-match unit's fixed-point solve (match_solver; no configuration of the top has it
+# yet) and its first two stages, at the default widths and at a wide set (solve_entry_bits 21,
+# solve_rhs_bits 21 and accel::precise_datapath()'s coordinate and angle formats).
+set(solver_wide -GENTRY_W=21 -GRHS_W=21)
+nlocsm_verilate(Vmatch_solver match_solver)
+nlocsm_verilate(Vmatch_solver_wide match_solver ${solver_wide} -GCOORD_W=30 -GCOORD_FRAC=14
+                -GANGLE_W=25 -GANGLE_FRAC=22)
+foreach(unit solver_normalise solver_adjugate)
+  nlocsm_verilate(V${unit} ${unit})
+  nlocsm_verilate(V${unit}_wide ${unit} ${solver_wide})
+endforeach()
+
 add_library(nlocsm_rtlsim
   axi_memory.cpp
   rtl_bus.cpp

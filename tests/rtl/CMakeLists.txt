@@ -17,6 +17,7 @@ endfunction()
 
 nlocsm_rtl_test(rtl_accelerator_test)
 nlocsm_rtl_test(rtl_units_test)
+nlocsm_rtl_test(rtl_match_solver_test)
 nlocsm_rtl_test(rtl_bus_protocol_test)
 nlocsm_rtl_test(rtl_engine_test)
 nlocsm_rtl_test(rtl_fetch_test)

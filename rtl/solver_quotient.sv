@@ -1,0 +1,111 @@
+// Step 3 of the fixed-point 3x3 solve for one pose axis (accel::scaled_quotient):
+// round(numerator 2^(FRAC - e) / det), half away from zero, saturated symmetrically to OUT_W
+// bits. With X = floor(|numerator| 2^(FRAC + 1 - e)) and T = floor(X / det), the result is
+// (T + 1) / 2 (floor), saturating when T >= 2^OUT_W - 1; T is found by restoring division, one
+// quotient bit per subtraction, STEPS bits (enough for OUT_W), the bits of X above them tested at
+// once (X >= det 2^STEPS: saturation).
+//   clock 0 (every clock, the numerator's clock): |numerator| and its sign; X by a shift of e
+//            (right: the exponent lowers the result); its top bits (the first remainder) and
+//            its low STEPS bits (the dividend bits) registered.
+//   `first` and the clocks after it (STEPS / 2 clocks in all): two quotient bits a clock; in
+//            `first`, also whether the first remainder is >= det.
+//   the final clock (the one after): the last quotient bit, the rounding, the sign and the
+//            saturation (step_next, sat_next: the caller registers them). !solved gives 0.
+// det and solved are held by the caller from `first` to the final clock.
+module solver_quotient #(
+    parameter int NUM_W = 62,  // numerator (signed)
+    parameter int DET_W = 55,  // determinant (signed; used when > 0)
+    parameter int EXP_W = 5,   // the axis' exponent e
+    parameter int FRAC = 8,    // fractional bits of the result
+    parameter int OUT_W = 24,  // the result (signed)
+    parameter int STEPS = 25,  // quotient bits (odd: two a clock, the last in the final clock)
+    parameter int REM_W = 54   // remainder: >= DET_W - 1 and >= NUM_W + FRAC - STEPS
+) (
+    input  logic                    clk,
+    input  logic signed [NUM_W-1:0] numerator,  // the clock before `first`
+    input  logic        [EXP_W-1:0] exponent,   // likewise
+    input  logic                    first,
+    input  logic signed [DET_W-1:0] det,
+    input  logic                    solved,
+    output logic signed [OUT_W-1:0] step_next,
+    output logic                    sat_next
+);
+  localparam int XW = STEPS + REM_W;  // X (NUM_W - 1 + FRAC + 1 bits at most)
+  localparam logic signed [OUT_W-1:0] LIMIT = {1'b0, {(OUT_W - 1) {1'b1}}};
+  generate
+    if (STEPS % 2 != 1 || STEPS < 3 || STEPS < OUT_W || OUT_W < 2) begin : g_bad_steps
+      ERROR_solver_quotient_steps_must_be_odd_and_cover_the_output u_error ();
+    end
+    if (REM_W < DET_W - 1 || XW < NUM_W + FRAC) begin : g_bad_remainder
+      ERROR_solver_quotient_remainder_too_narrow u_error ();
+    end
+  endgenerate
+
+  // Clock 0.
+  logic neg;
+  logic [NUM_W-1:0] magnitude;
+  logic [XW-1:0] x;
+  logic [REM_W-1:0] top_q;
+  logic [STEPS-1:0] low_q;
+  logic neg_first;
+  assign neg = numerator[NUM_W-1];
+  assign magnitude = (numerator ^ {NUM_W{neg}}) + NUM_W'(neg);
+  // |numerator| < 2^(NUM_W - 1): its top bit is 0.
+  assign x = XW'({magnitude[NUM_W-2:0], {(FRAC + 1) {1'b0}}}) >> exponent;
+  always_ff @(posedge clk) begin
+    top_q <= x[XW-1:STEPS];
+    low_q <= x[STEPS-1:0];
+    neg_first <= neg;
+  end
+  logic unused;
+  assign unused = magnitude[NUM_W-1] ^ det[DET_W-1];  // always 0; det > 0 is `solved`
+
+  // The division: one restoring step takes the remainder r < det and the next dividend bit.
+  logic [REM_W:0] divisor;
+  assign divisor = (REM_W + 1)'(det[DET_W-2:0]);
+  function automatic logic [REM_W:0] div_step(input logic [REM_W-1:0] r, input logic dividend_bit,
+                                              input logic [REM_W:0] dv);
+    logic [REM_W+1:0] diff;
+    diff = {1'b0, r, dividend_bit} - {1'b0, dv};
+    // {quotient bit, new remainder}: r < dv keeps the remainder below dv (REM_W bits).
+    div_step = diff[REM_W+1] ? {1'b0, r[REM_W-2:0], dividend_bit} : {1'b1, diff[REM_W-1:0]};
+  endfunction
+
+  logic [REM_W-1:0] rem_q, rem_in;
+  logic [STEPS-1:0] bits_q, bits_in;
+  logic [STEPS-2:0] quo_q;
+  logic ovf_q, neg_q;
+  logic [REM_W:0] s1, s2;
+  assign rem_in = first ? top_q : rem_q;
+  assign bits_in = first ? low_q : bits_q;
+  assign s1 = div_step(rem_in, bits_in[STEPS-1], divisor);
+  assign s2 = div_step(s1[REM_W-1:0], bits_in[STEPS-2], divisor);
+  always_ff @(posedge clk) begin
+    rem_q <= s2[REM_W-1:0];
+    bits_q <= bits_in << 2;
+    quo_q <= (STEPS - 1)'({quo_q, s1[REM_W], s2[REM_W]});
+    if (first) begin
+      ovf_q <= {1'b0, top_q} >= divisor;
+      neg_q <= neg_first;
+    end
+  end
+
+  // The final clock: T = {quo_q, last}; the result (T + 1) / 2 = quo_q + last, signed.
+  logic last, high, ones, sat, round_in;
+  logic [OUT_W-1:0] value;
+  assign last = {rem_q, bits_q[STEPS-1]} >= divisor;
+  generate
+    if (STEPS > OUT_W) begin : g_high
+      assign high = |quo_q[STEPS-2:OUT_W-1];
+    end else begin : g_no_high
+      assign high = 1'b0;
+    end
+  endgenerate
+  assign ones = &quo_q[OUT_W-2:0];
+  assign sat = ovf_q | high | (ones & last);
+  // -(q + last) = ~q + ~last: one adder for both signs.
+  assign round_in = last ^ neg_q;
+  assign value = ({1'b0, quo_q[OUT_W-2:0]} ^ {OUT_W{neg_q}}) + OUT_W'(round_in);
+  assign step_next = !solved ? '0 : sat ? (neg_q ? -LIMIT : LIMIT) : value;
+  assign sat_next = solved & sat;
+endmodule
