@@ -24,6 +24,10 @@
 #include "Vsolver_adjugate_wide.h"
 #include "Vsolver_normalise.h"
 #include "Vsolver_normalise_wide.h"
+#include "Vsolver_quotient_angle.h"
+#include "Vsolver_quotient_angle_wide.h"
+#include "Vsolver_quotient_coord.h"
+#include "Vsolver_quotient_coord_wide.h"
 #include "nlocsm/accel/fixed_point_solver.hpp"
 #include "nlocsm/accel/match_unit.hpp"
 #include "test_support.hpp"
@@ -49,6 +53,9 @@ Widths wide_widths() {
   w.m.solve_rhs_bits = 21;
   return w;
 }
+
+// The model's quotient arithmetic (|numerator| 2^29 needs 92 bits).
+__extension__ typedef unsigned __int128 Wide;
 
 std::int64_t sext(std::uint64_t raw, int bits) {
   const int unused = 64 - bits;
@@ -177,9 +184,28 @@ std::int64_t log_uniform(std::mt19937_64& rng, const FixedFormat& acc, bool non_
   return std::clamp(v, acc.min_raw(), acc.max_raw());
 }
 
+// A diagonal H and a K whose steps land within a few LSBs of the pose registers' limits (the
+// rounding and saturation edges of the quotients: T = 2^W - 2, 2^W - 1, 2^W).
+Accumulators near_the_limit(std::mt19937_64& rng, const FixedFormat& acc, const DatapathConfig& d) {
+  Accumulators a;
+  const FixedFormat out[3] = {d.coordinate(), d.coordinate(), d.angle()};
+  const int frac[3] = {d.coordinate_frac, d.coordinate_frac, d.angle_bits()};
+  for (int i = 0; i < 3; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    a.h_diag[u] = std::uniform_int_distribution<std::int64_t>(1, std::int64_t{1} << 30)(rng);
+    const double target = static_cast<double>(out[i].max_raw()) + 0.5 +
+                          std::uniform_real_distribution<double>(-2.0, 2.0)(rng);
+    double k = std::ldexp(target * static_cast<double>(a.h_diag[u]), -frac[i]);
+    if (std::uniform_int_distribution<int>(0, 1)(rng)) k = -k;
+    a.k[u] = std::clamp(static_cast<std::int64_t>(std::llround(k)), acc.min_raw(), acc.max_raw());
+  }
+  return a;
+}
+
 // One system of kind `kind` (0 .. kKinds - 1).
-constexpr int kKinds = 9;
-Accumulators random_system(std::mt19937_64& rng, const FixedFormat& acc, int kind) {
+constexpr int kKinds = 10;
+Accumulators random_system(std::mt19937_64& rng, const FixedFormat& acc, int kind,
+                           const DatapathConfig& d) {
   auto uniform = [&] { return std::uniform_int_distribution<std::int64_t>(acc.min_raw(), acc.max_raw())(rng); };
   Accumulators a;
   switch (kind) {
@@ -224,6 +250,9 @@ Accumulators random_system(std::mt19937_64& rng, const FixedFormat& acc, int kin
       }
       break;
     }
+    case 9:
+      a = near_the_limit(rng, acc, d);
+      break;
     default: {  // a tiny H and a large K (saturating steps), or the reverse
       a = jacobian_system(rng, acc, 3);
       const int s = std::uniform_int_distribution<int>(1, 40)(rng);
@@ -280,12 +309,13 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
   ASSERT_EQ(u.m->valid, 0);
   ASSERT_EQ(u.m->busy, 0);
   std::array<int, kKinds> kind_solved{}, kind_saturated{};
+  std::array<int, 3> at_edge{};  // quotients with T = 2^W - 2, 2^W - 1, 2^W
   int solved = 0, saturated = 0, unsolved = 0, ignored_starts = 0;
   FixedStep previous;  // what the step registers hold
   bool back_to_back = false;
   for (int t = 0; t < systems; ++t) {
     const int kind = t % kKinds;
-    const Accumulators a = random_system(rng, acc, kind);
+    const Accumulators a = random_system(rng, acc, kind, w.d);
     const FixedStep want = solve_fixed_point(a, w.d, w.m);
     if (!back_to_back) {
       const int idle = std::uniform_int_distribution<int>(0, 2)(rng);
@@ -332,6 +362,23 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     ASSERT_EQ(got.dy, want.dy) << describe();
     ASSERT_EQ(got.dtheta, want.dtheta) << describe();
     ASSERT_EQ(got.saturated, want.saturated) << describe();
+    // Which side of the saturation edge each quotient fell on (T = floor(2 |n| 2^shift / det)).
+    if (want.solved) {
+      const NormalisedSystem n = normalise_system(a, w.m);
+      const AdjugateSolution adj = adjugate_solution(n);
+      const int frac[3] = {w.d.coordinate_frac, w.d.coordinate_frac, w.d.angle_bits()};
+      const int bits[3] = {cw, cw, aw};
+      for (int i = 0; i < 3; ++i) {
+        const auto u = static_cast<std::size_t>(i);
+        const int shift = frac[i] - n.exponent[u];
+        const std::int64_t num = adj.numerator[u];
+        Wide mag = static_cast<Wide>(num < 0 ? -num : num), dv = static_cast<Wide>(adj.det);
+        if (shift >= 0) mag <<= shift;
+        else dv <<= -shift;
+        const Wide t2 = 2 * mag / dv, edge = (Wide{1} << bits[i]) - 1;
+        if (t2 + 1 >= edge && t2 <= edge + 1) ++at_edge[static_cast<std::size_t>(t2 + 1 - edge)];
+      }
+    }
     kind_solved[static_cast<std::size_t>(kind)] += want.solved;
     kind_saturated[static_cast<std::size_t>(kind)] += want.saturated;
     solved += want.solved;
@@ -353,6 +400,13 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
                 kind_saturated[static_cast<std::size_t>(q)]);
   }
   std::printf("\n");
+  std::printf("quotients at the saturation edge: T = 2^W - 2: %d, 2^W - 1: %d, 2^W: %d\n",
+              at_edge[0], at_edge[1], at_edge[2]);
+  // The wide set's normalised K (21 bits) rarely drives a step to its limit; solver_quotient's
+  // own test covers the edges there.
+  if (cw == 24) {
+    for (int c : at_edge) EXPECT_GT(c, 20);
+  }
   EXPECT_GT(unsolved, systems / 50);
   EXPECT_GT(saturated, systems / 50);
   EXPECT_GT(solved - saturated, systems / 3);
@@ -376,9 +430,13 @@ void run_normalise(const Widths& w, std::uint64_t seed, int systems) {
   while ((1 << ew) < emax + 1) ++ew;
   Unit<M> u(seed);
   std::vector<Accumulators> in;
-  int shifted = 0;
+  int shifted = 0, carried_out = 0, saturated = 0;
+  // Whether v 2^-s (s > 0) is the largest value of `bits` and the rounding carries it beyond.
+  auto carries_out = [](std::int64_t v, int s, int bits) {
+    return s > 0 && (v >> s) == (std::int64_t{1} << (bits - 1)) - 1 && ((v >> (s - 1)) & 1) != 0;
+  };
   for (int t = 0; t < systems + 1; ++t) {
-    in.push_back(random_system(rng, acc, t % kKinds));
+    in.push_back(random_system(rng, acc, t % kKinds, w.d));
     put_accumulators(u.m->h, u.m->k, in.back(), acc.bits);
     u.tick();
     if (t < 1) continue;
@@ -396,8 +454,24 @@ void run_normalise(const Widths& w, std::uint64_t seed, int systems) {
           << "exponent " << i << ", system " << t - 1 << ", seed " << seed;
       shifted += want.exponent[static_cast<std::size_t>(i)] > 0;
     }
+    const Accumulators& a = in[static_cast<std::size_t>(t - 1)];
+    const auto& e = want.exponent;
+    const std::int64_t raw[6] = {a.h_diag[0], a.h_diag[1], a.h_diag[2],
+                                 a.h_off[0], a.h_off[1], a.h_off[2]};
+    const int sh[6] = {2 * e[0], 2 * e[1], 2 * e[2], e[0] + e[1], e[0] + e[2], e[1] + e[2]};
+    const FixedFormat entry{eb, 0};
+    for (int i = 0; i < 6; ++i) {
+      carried_out += carries_out(raw[i], sh[i], eb);
+      saturated += want.h[static_cast<std::size_t>(i)] == entry.max_raw() ||
+                   want.h[static_cast<std::size_t>(i)] == entry.min_raw();
+    }
+    for (int i = 0; i < 3; ++i) carried_out += carries_out(a.k[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)], rb);
   }
+  std::printf("%d systems: %d shifted axes, %d entries at a format end, %d rounding carries out\n",
+              systems, shifted, saturated, carried_out);
   EXPECT_GT(shifted, systems);
+  EXPECT_GT(saturated, systems / 10);
+  EXPECT_GT(carried_out, 20);
 }
 
 TEST(RtlSolverNormalise, DefaultWidthsEqualTheModel) {
@@ -430,7 +504,7 @@ void run_adjugate(const Widths& w, std::uint64_t seed, int systems) {
   for (int t = 0; t < systems + 4; ++t) {
     NormalisedSystem s;
     if (t % 2 == 0) {
-      s = normalise_system(random_system(rng, acc, (t / 2) % kKinds), w.m);
+      s = normalise_system(random_system(rng, acc, (t / 2) % kKinds, w.d), w.m);
     } else {
       for (auto& x : s.h) x = pick(entry);
       for (auto& x : s.k) x = pick(rhs);
@@ -464,6 +538,95 @@ TEST(RtlSolverAdjugate, DefaultWidthsEqualTheModel) {
 }
 TEST(RtlSolverAdjugate, WideWidthsEqualTheModel) {
   run_adjugate<Vsolver_adjugate_wide>(wide_widths(), seed_for(46, "solver_adjugate wide"), 30000);
+}
+
+// solver_quotient for one axis against scaled_quotient: numerators over their whole range
+// (|n| < 2^(2 entry + rhs bits)), positive determinants of every bit width, every exponent, and
+// numerators aimed at T = floor(2 |n| 2^shift / det) = 0 .. 2, 2^W - 2, 2^W - 1 and 2^W (the
+// rounding and saturation edges). The numerator and exponent in one clock, det and solved from
+// the next (`first`) to the final clock; step_next and sat_next read in the final clock.
+template <class M>
+void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
+  std::mt19937_64 rng(seed);
+  const int eb = w.m.solve_entry_bits, rb = w.m.solve_rhs_bits;
+  const int nw = 2 * eb + rb + 1, dw = 3 * eb + 1;
+  const int emax = (w.d.accumulator().bits + 1 - eb) / 2;
+  const FixedFormat out = axis == 2 ? w.d.angle() : w.d.coordinate();
+  const int frac = axis == 2 ? w.d.angle_bits() : w.d.coordinate_frac;
+  const int divide = (std::max(w.d.coordinate().bits, w.d.angle().bits) + 2) / 2;
+  const Wide num_limit = Wide{1} << (nw - 1);
+  Unit<M> u(seed);
+  std::array<int, 4> hits{};  // T = 2^W - 2, 2^W - 1, 2^W, small
+  int saturated = 0;
+  for (int t = 0; t < cases; ++t) {
+    const int e = std::uniform_int_distribution<int>(0, emax)(rng);
+    const int db = std::uniform_int_distribution<int>(1, dw - 1)(rng);
+    const std::int64_t det = std::uniform_int_distribution<std::int64_t>(
+        std::int64_t{1} << (db - 1), static_cast<std::int64_t>((Wide{1} << db) - 1))(rng);
+    Wide mag;
+    const int aim = t % 4;
+    if (aim == 3) {  // anywhere
+      const int nb = std::uniform_int_distribution<int>(0, nw - 1)(rng);
+      const std::uint64_t lo = nb == 0 ? 0 : std::uint64_t{1} << (nb - 1);
+      mag = nb == 0 ? 0 : std::uniform_int_distribution<std::uint64_t>(lo, 2 * lo - 1)(rng);
+    } else {
+      const Wide target = aim == 2 ? std::uniform_int_distribution<int>(0, 2)(rng)
+                                   : (Wide{1} << out.bits) - 2 + std::uniform_int_distribution<int>(0, 2)(rng);
+      const int shift1 = frac - e + 1;  // |n| = T det 2^-(shift + 1)
+      const Wide x = target * static_cast<Wide>(det);
+      mag = shift1 >= 0 ? (x + (Wide{1} << shift1) - 1) >> shift1 : x << -shift1;
+      mag += static_cast<Wide>(std::uniform_int_distribution<int>(0, 1)(rng));
+      mag -= std::min<Wide>(mag, static_cast<Wide>(std::uniform_int_distribution<int>(0, 1)(rng)));
+    }
+    if (mag >= num_limit) mag = num_limit - 1;
+    const std::int64_t num = std::uniform_int_distribution<int>(0, 1)(rng) ? -static_cast<std::int64_t>(mag)
+                                                                        : static_cast<std::int64_t>(mag);
+    const bool solved = std::uniform_int_distribution<int>(0, 15)(rng) != 0;
+    bool want_sat = false;
+    std::int64_t want = scaled_quotient(num, det, frac, e, out, &want_sat);
+    if (!solved) want = 0, want_sat = false;
+    {
+      const int shift = frac - e;
+      Wide m2 = mag, dv = static_cast<Wide>(det);
+      if (shift >= 0) m2 <<= shift;
+      else dv <<= -shift;
+      const Wide t2 = 2 * m2 / dv, edge = (Wide{1} << out.bits) - 1;
+      if (t2 + 1 >= edge && t2 <= edge + 1) ++hits[static_cast<std::size_t>(t2 + 1 - edge)];
+      if (t2 <= 2) ++hits[3];
+    }
+    u.m->numerator = static_cast<std::uint64_t>(num) & ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
+    u.m->exponent = static_cast<std::uint8_t>(e);
+    u.m->first = 0;
+    u.m->det = static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng));
+    u.tick();  // |n| shifted and registered
+    u.m->first = 1;
+    u.m->det = static_cast<std::uint64_t>(det);
+    u.m->solved = solved;
+    u.m->numerator = static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng)) &
+                     ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
+    for (int c = 0; c < divide - 1; ++c) {
+      u.tick();
+      u.m->first = 0;
+    }
+    u.m->eval();  // the final clock
+    ASSERT_EQ(sext(u.m->step_next, out.bits), want)
+        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case " << t;
+    ASSERT_EQ(static_cast<bool>(u.m->sat_next), want_sat)
+        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case " << t;
+    saturated += want_sat;
+  }
+  std::printf("%d quotients, %d saturated; T = 2^W - 2: %d, 2^W - 1: %d, 2^W: %d, <= 2: %d\n", cases,
+              saturated, hits[0], hits[1], hits[2], hits[3]);
+  for (int c : hits) EXPECT_GT(c, cases / 40);
+}
+
+TEST(RtlSolverQuotient, DefaultWidthsEqualTheModel) {
+  run_quotient<Vsolver_quotient_coord>(default_widths(), 0, seed_for(47, "solver_quotient x"), 20000);
+  run_quotient<Vsolver_quotient_angle>(default_widths(), 2, seed_for(48, "solver_quotient theta"), 20000);
+}
+TEST(RtlSolverQuotient, WideWidthsEqualTheModel) {
+  run_quotient<Vsolver_quotient_coord_wide>(wide_widths(), 0, seed_for(49, "solver_quotient x wide"), 20000);
+  run_quotient<Vsolver_quotient_angle_wide>(wide_widths(), 2, seed_for(50, "solver_quotient theta wide"), 20000);
 }
 
 }  // namespace
