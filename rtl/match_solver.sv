@@ -66,13 +66,18 @@ module match_solver #(
   endgenerate
 
   // Control: stage[n] is high in clock n + 1 of a solve (stage[0] in the clock after start).
+  // busy: from the clock after an accepted start to the one before `valid`.
   logic [LATENCY-1:0] stage;
   logic accept;
-  assign busy = |stage[LATENCY-2:0];
   assign accept = start && !busy;
   always_ff @(posedge clk) begin
-    if (rst) stage <= '0;
-    else stage <= {stage[LATENCY-2:0], accept};
+    if (rst) begin
+      stage <= '0;
+      busy <= 1'b0;
+    end else begin
+      stage <= {stage[LATENCY-2:0], accept};
+      busy <= accept || (busy && !stage[LATENCY-2]);
+    end
   end
   assign valid = stage[LATENCY-1];
 
