@@ -165,12 +165,24 @@ std::int64_t edge_value(std::mt19937_64& rng, const FixedFormat& acc) {
   const int lo = std::uniform_int_distribution<int>(0, std::max(0, b - 1))(rng);
   std::int64_t v;
   switch (std::uniform_int_distribution<int>(0, 5)(rng)) {
-    case 0: v = p; break;
-    case 1: v = p - 1; break;                       // all ones: rounds up to the next power
-    case 2: v = p - (std::int64_t{1} << lo); break;  // ones from lo up
-    case 3: v = p + (std::int64_t{1} << lo); break;
-    case 4: v = acc.max_raw(); break;
-    default: v = p - (std::int64_t{1} << lo) - 1; break;
+    case 0:
+      v = p;
+      break;
+    case 1:
+      v = p - 1;
+      break;  // all ones: rounds up to the next power
+    case 2:
+      v = p - (std::int64_t{1} << lo);
+      break;  // ones from lo up
+    case 3:
+      v = p + (std::int64_t{1} << lo);
+      break;
+    case 4:
+      v = acc.max_raw();
+      break;
+    default:
+      v = p - (std::int64_t{1} << lo) - 1;
+      break;
   }
   if (std::uniform_int_distribution<int>(0, 2)(rng) == 0) v = -v;
   return std::clamp(v, acc.min_raw(), acc.max_raw());
@@ -179,7 +191,8 @@ std::int64_t edge_value(std::mt19937_64& rng, const FixedFormat& acc) {
 std::int64_t log_uniform(std::mt19937_64& rng, const FixedFormat& acc, bool non_negative) {
   const int b = std::uniform_int_distribution<int>(0, acc.bits - 1)(rng);
   const std::int64_t top = b == 0 ? 0 : (std::int64_t{1} << (b - 1));
-  std::int64_t v = top == 0 ? 0 : std::uniform_int_distribution<std::int64_t>(top, 2 * top - 1)(rng);
+  std::int64_t v =
+      top == 0 ? 0 : std::uniform_int_distribution<std::int64_t>(top, 2 * top - 1)(rng);
   if (!non_negative && std::uniform_int_distribution<int>(0, 1)(rng)) v = -v;
   return std::clamp(v, acc.min_raw(), acc.max_raw());
 }
@@ -206,7 +219,9 @@ Accumulators near_the_limit(std::mt19937_64& rng, const FixedFormat& acc, const 
 constexpr int kKinds = 10;
 Accumulators random_system(std::mt19937_64& rng, const FixedFormat& acc, int kind,
                            const DatapathConfig& d) {
-  auto uniform = [&] { return std::uniform_int_distribution<std::int64_t>(acc.min_raw(), acc.max_raw())(rng); };
+  auto uniform = [&] {
+    return std::uniform_int_distribution<std::int64_t>(acc.min_raw(), acc.max_raw())(rng);
+  };
   Accumulators a;
   switch (kind) {
     case 0:
@@ -297,7 +312,8 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
   auto scramble = [&] {
     Accumulators junk;
     for (auto* v : {&junk.h_diag, &junk.h_off, &junk.k}) {
-      for (auto& x : *v) x = std::uniform_int_distribution<std::int64_t>(acc.min_raw(), acc.max_raw())(rng);
+      for (auto& x : *v)
+        x = std::uniform_int_distribution<std::int64_t>(acc.min_raw(), acc.max_raw())(rng);
     }
     put_accumulators(u.m->h, u.m->k, junk, acc.bits);
   };
@@ -348,8 +364,8 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     const FixedStep got{static_cast<bool>(u.m->solved), sext(u.m->dx, cw), sext(u.m->dy, cw),
                         sext(u.m->dtheta, aw), static_cast<bool>(u.m->saturated)};
     auto describe = [&] {
-      std::string s = "seed " + std::to_string(seed) + ", system " + std::to_string(t) +
-                      ", kind " + std::to_string(kind) + ": H diag";
+      std::string s = "seed " + std::to_string(seed) + ", system " + std::to_string(t) + ", kind " +
+                      std::to_string(kind) + ": H diag";
       for (auto x : a.h_diag) s += " " + std::to_string(x);
       s += ", off";
       for (auto x : a.h_off) s += " " + std::to_string(x);
@@ -369,12 +385,14 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
       const int frac[3] = {w.d.coordinate_frac, w.d.coordinate_frac, w.d.angle_bits()};
       const int bits[3] = {cw, cw, aw};
       for (int i = 0; i < 3; ++i) {
-        const auto u = static_cast<std::size_t>(i);
-        const int shift = frac[i] - n.exponent[u];
-        const std::int64_t num = adj.numerator[u];
+        const auto q = static_cast<std::size_t>(i);
+        const int shift = frac[i] - n.exponent[q];
+        const std::int64_t num = adj.numerator[q];
         Wide mag = static_cast<Wide>(num < 0 ? -num : num), dv = static_cast<Wide>(adj.det);
-        if (shift >= 0) mag <<= shift;
-        else dv <<= -shift;
+        if (shift >= 0)
+          mag <<= shift;
+        else
+          dv <<= -shift;
         const Wide t2 = 2 * mag / dv, edge = (Wide{1} << bits[i]) - 1;
         if (t2 + 1 >= edge && t2 <= edge + 1) ++at_edge[static_cast<std::size_t>(t2 + 1 - edge)];
       }
@@ -392,8 +410,9 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
       ASSERT_EQ(u.m->valid, 0);
     }
   }
-  std::printf("%d systems (solved %d, not solved %d, saturated %d), %d ignored starts, latency %d\n",
-              systems, solved, unsolved, saturated, ignored_starts, latency);
+  std::printf(
+      "%d systems (solved %d, not solved %d, saturated %d), %d ignored starts, latency %d\n",
+      systems, solved, unsolved, saturated, ignored_starts, latency);
   std::printf("per kind (of %d each), solved / saturated:", systems / kKinds);
   for (int q = 0; q < kKinds; ++q) {
     std::printf(" %d / %d", kind_solved[static_cast<std::size_t>(q)],
@@ -457,7 +476,7 @@ void run_normalise(const Widths& w, std::uint64_t seed, int systems) {
     const Accumulators& a = in[static_cast<std::size_t>(t - 1)];
     const auto& e = want.exponent;
     const std::int64_t raw[6] = {a.h_diag[0], a.h_diag[1], a.h_diag[2],
-                                 a.h_off[0], a.h_off[1], a.h_off[2]};
+                                 a.h_off[0],  a.h_off[1],  a.h_off[2]};
     const int sh[6] = {2 * e[0], 2 * e[1], 2 * e[2], e[0] + e[1], e[0] + e[2], e[1] + e[2]};
     const FixedFormat entry{eb, 0};
     for (int i = 0; i < 6; ++i) {
@@ -465,7 +484,9 @@ void run_normalise(const Widths& w, std::uint64_t seed, int systems) {
       saturated += want.h[static_cast<std::size_t>(i)] == entry.max_raw() ||
                    want.h[static_cast<std::size_t>(i)] == entry.min_raw();
     }
-    for (int i = 0; i < 3; ++i) carried_out += carries_out(a.k[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)], rb);
+    for (int i = 0; i < 3; ++i)
+      carried_out +=
+          carries_out(a.k[static_cast<std::size_t>(i)], e[static_cast<std::size_t>(i)], rb);
   }
   std::printf("%d systems: %d shifted axes, %d entries at a format end, %d rounding carries out\n",
               systems, shifted, saturated, carried_out);
@@ -496,9 +517,12 @@ void run_adjugate(const Widths& w, std::uint64_t seed, int systems) {
   std::vector<NormalisedSystem> in;
   auto pick = [&](const FixedFormat& f) {
     switch (std::uniform_int_distribution<int>(0, 5)(rng)) {
-      case 0: return f.max_raw();
-      case 1: return f.min_raw();
-      default: return std::uniform_int_distribution<std::int64_t>(f.min_raw(), f.max_raw())(rng);
+      case 0:
+        return f.max_raw();
+      case 1:
+        return f.min_raw();
+      default:
+        return std::uniform_int_distribution<std::int64_t>(f.min_raw(), f.max_raw())(rng);
     }
   };
   for (int t = 0; t < systems + 4; ++t) {
@@ -570,8 +594,9 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
       const std::uint64_t lo = nb == 0 ? 0 : std::uint64_t{1} << (nb - 1);
       mag = nb == 0 ? 0 : std::uniform_int_distribution<std::uint64_t>(lo, 2 * lo - 1)(rng);
     } else {
-      const Wide target = aim == 2 ? std::uniform_int_distribution<int>(0, 2)(rng)
-                                   : (Wide{1} << out.bits) - 2 + std::uniform_int_distribution<int>(0, 2)(rng);
+      const Wide target =
+          aim == 2 ? std::uniform_int_distribution<int>(0, 2)(rng)
+                   : (Wide{1} << out.bits) - 2 + std::uniform_int_distribution<int>(0, 2)(rng);
       const int shift1 = frac - e + 1;  // |n| = T det 2^-(shift + 1)
       const Wide x = target * static_cast<Wide>(det);
       mag = shift1 >= 0 ? (x + (Wide{1} << shift1) - 1) >> shift1 : x << -shift1;
@@ -579,8 +604,9 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
       mag -= std::min<Wide>(mag, static_cast<Wide>(std::uniform_int_distribution<int>(0, 1)(rng)));
     }
     if (mag >= num_limit) mag = num_limit - 1;
-    const std::int64_t num = std::uniform_int_distribution<int>(0, 1)(rng) ? -static_cast<std::int64_t>(mag)
-                                                                        : static_cast<std::int64_t>(mag);
+    const std::int64_t num = std::uniform_int_distribution<int>(0, 1)(rng)
+                                 ? -static_cast<std::int64_t>(mag)
+                                 : static_cast<std::int64_t>(mag);
     const bool solved = std::uniform_int_distribution<int>(0, 15)(rng) != 0;
     bool want_sat = false;
     std::int64_t want = scaled_quotient(num, det, frac, e, out, &want_sat);
@@ -588,8 +614,10 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
     {
       const int shift = frac - e;
       Wide m2 = mag, dv = static_cast<Wide>(det);
-      if (shift >= 0) m2 <<= shift;
-      else dv <<= -shift;
+      if (shift >= 0)
+        m2 <<= shift;
+      else
+        dv <<= -shift;
       const Wide t2 = 2 * m2 / dv, edge = (Wide{1} << out.bits) - 1;
       if (t2 + 1 >= edge && t2 <= edge + 1) ++hits[static_cast<std::size_t>(t2 + 1 - edge)];
       if (t2 <= 2) ++hits[3];
@@ -602,31 +630,38 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
     u.m->first = 1;
     u.m->det = static_cast<std::uint64_t>(det);
     u.m->solved = solved;
-    u.m->numerator = static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng)) &
-                     ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
+    u.m->numerator =
+        static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng)) &
+        ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
     for (int c = 0; c < divide - 1; ++c) {
       u.tick();
       u.m->first = 0;
     }
     u.m->eval();  // the final clock
     ASSERT_EQ(sext(u.m->step_next, out.bits), want)
-        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case " << t;
+        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case "
+        << t;
     ASSERT_EQ(static_cast<bool>(u.m->sat_next), want_sat)
-        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case " << t;
+        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case "
+        << t;
     saturated += want_sat;
   }
-  std::printf("%d quotients, %d saturated; T = 2^W - 2: %d, 2^W - 1: %d, 2^W: %d, <= 2: %d\n", cases,
-              saturated, hits[0], hits[1], hits[2], hits[3]);
+  std::printf("%d quotients, %d saturated; T = 2^W - 2: %d, 2^W - 1: %d, 2^W: %d, <= 2: %d\n",
+              cases, saturated, hits[0], hits[1], hits[2], hits[3]);
   for (int c : hits) EXPECT_GT(c, cases / 40);
 }
 
 TEST(RtlSolverQuotient, DefaultWidthsEqualTheModel) {
-  run_quotient<Vsolver_quotient_coord>(default_widths(), 0, seed_for(47, "solver_quotient x"), 20000);
-  run_quotient<Vsolver_quotient_angle>(default_widths(), 2, seed_for(48, "solver_quotient theta"), 20000);
+  run_quotient<Vsolver_quotient_coord>(default_widths(), 0, seed_for(47, "solver_quotient x"),
+                                       20000);
+  run_quotient<Vsolver_quotient_angle>(default_widths(), 2, seed_for(48, "solver_quotient theta"),
+                                       20000);
 }
 TEST(RtlSolverQuotient, WideWidthsEqualTheModel) {
-  run_quotient<Vsolver_quotient_coord_wide>(wide_widths(), 0, seed_for(49, "solver_quotient x wide"), 20000);
-  run_quotient<Vsolver_quotient_angle_wide>(wide_widths(), 2, seed_for(50, "solver_quotient theta wide"), 20000);
+  run_quotient<Vsolver_quotient_coord_wide>(wide_widths(), 0,
+                                            seed_for(49, "solver_quotient x wide"), 20000);
+  run_quotient<Vsolver_quotient_angle_wide>(wide_widths(), 2,
+                                            seed_for(50, "solver_quotient theta wide"), 20000);
 }
 
 }  // namespace
