@@ -7,7 +7,7 @@
 //   clock 0 (every clock, the numerator's clock): |numerator| and its sign; X by a shift of e
 //            (right: the exponent lowers the result); its top bits (the first remainder) and
 //            its low STEPS bits (the dividend bits) registered.
-//   `first` and the clocks after it (STEPS / 2 clocks in all): two quotient bits a clock; in
+//   `first` and the clocks after it ((STEPS - 1) / 2 in all): two quotient bits a clock; in
 //            `first`, also whether the first remainder is >= det.
 //   the final clock (the one after): the last quotient bit, the rounding, the sign and the
 //            saturation (step_next, sat_next: the caller registers them). !solved gives 0.
