@@ -2,14 +2,17 @@
 // accel::solve_fixed_point and clock for clock accel::match_unit_timing (solve = 6 + divide + 1
 // clocks, divide = (max(COORD_W, ANGLE_W) + 2) / 2).
 //
+// det <= 0 (the rounded H not positive definite) steps each axis alone, K_i / H_ii, an axis with
+// H_ii <= 0 staying (`diagonal`); no positive diagonal entry: not solved, a zero step.
 // start (one clock, H and K on the inputs in that clock) -> `valid` (one clock) LATENCY clocks
-// later, with dx, dy, dtheta, solved and saturated, which hold until the next result. One solve at
-// a time: a start while busy is ignored (a new solve may start in the clock of `valid`, every
-// LATENCY clocks).
-//   clocks 1-2      solver_normalise: exponents and saturation flags; rounded, saturated shifts
+// later, with dx, dy, dtheta, solved, diagonal and saturated, which hold until the next result.
+// One solve at a time: a start while busy is ignored (a new solve may start in the clock of
+// `valid`, every LATENCY clocks).
+//   clocks 1-2      solver_normalise: exponents and fit flags; rounded, saturated shifts
 //   clocks 3-6      solver_adjugate: cofactor products; cofactors; det and adj K products; sums
-//   clock 7         solver_quotient: |numerator|, shifted by the exponent (the first remainder
-//                   and the dividend bits); det and det > 0 held
+//   clock 7         solver_quotient: |numerator| (or |k_i| when det <= 0), shifted by the
+//                   exponent (the first remainder and the dividend bits); the divisor (det,
+//                   h_ii or 1) held
 //   clocks 8..6+D   two quotient bits a clock per axis (three dividers), 2 (D - 1) bits
 //   clock 7+D       the last quotient bit, rounding, sign, saturation: the step registers
 // Every multiply is split into DSP48E1-sized partial products, each registered (solver_mul).
@@ -31,7 +34,8 @@ module match_solver #(
     input  logic [       3*ACC_W-1:0] k,      // k0, k1, k2
     output logic                      busy,
     output logic                      valid,  // the clock the step registers take a result
-    output logic                      solved,  // det > 0; otherwise the step is 0
+    output logic                      solved,    // det > 0 or a positive diagonal entry
+    output logic                      diagonal,  // det <= 0: each axis alone (K_i / H_ii)
     output logic                      saturated,
     output logic signed [COORD_W-1:0] dx,
     output logic signed [COORD_W-1:0] dy,
@@ -95,15 +99,23 @@ module match_solver #(
       .clk, .hn, .kn, .cofactor, .det, .numerator);
   logic unused;
   assign unused = ^cofactor;  // the unit tests read them; the quotients need det and adj K
-  delay_line #(.WIDTH(3 * EW), .DEPTH(4)) u_exponent (
-      .clk, .in(exponent2), .out(exponent6));
-  // Clock 7: det and whether it is > 0, held for the division.
-  logic signed [DW-1:0] det_q;
-  logic solved_q;
+  // The exponents, K and the H diagonal for clock 7 (K_i / H_ii: an axis alone when det <= 0).
+  logic [3*RHS_W-1:0] kn6;
+  logic [3*ENTRY_W-1:0] diag6;
+  delay_line #(.WIDTH(3 * EW + 3 * RHS_W + 3 * ENTRY_W), .DEPTH(4)) u_wait (
+      .clk, .in({exponent2, kn, hn[0+:3*ENTRY_W]}), .out({exponent6, kn6, diag6}));
+  // Clock 7: whether det > 0 (otherwise each axis alone, `diagonal`) and whether anything is
+  // solved (det > 0 or a positive diagonal entry), held for the division.
+  logic det_positive, solved_q, diagonal_q;
+  logic [2:0] diagonal_positive;
+  assign det_positive = !det[DW-1] && |det[DW-2:0];
+  for (genvar i = 0; i < 3; i++) begin : g_positive
+    assign diagonal_positive[i] = !diag6[i*ENTRY_W+ENTRY_W-1] && |diag6[i*ENTRY_W+:ENTRY_W-1];
+  end
   always_ff @(posedge clk) begin
     if (stage[5]) begin
-      det_q <= det;
-      solved_q <= !det[DW-1] && |det;
+      solved_q <= det_positive || |diagonal_positive;
+      diagonal_q <= !det_positive;
     end
   end
   // Clocks 7 .. 7 + DIVIDE.
@@ -111,26 +123,31 @@ module match_solver #(
   logic signed [ANGLE_W-1:0] dtheta_next;
   logic [2:0] sat_next;
   solver_quotient #(.NUM_W(NW), .DET_W(DW), .EXP_W(EW), .FRAC(COORD_FRAC), .OUT_W(COORD_W),
-                    .STEPS(STEPS), .REM_W(REM_W))
-      u_dx (.clk, .numerator(numerator[0+:NW]), .exponent(exponent6[0+:EW]), .first(stage[6]),
-            .det(det_q), .solved(solved_q), .step_next(dx_next), .sat_next(sat_next[0])),
-      u_dy (.clk, .numerator(numerator[NW+:NW]), .exponent(exponent6[EW+:EW]), .first(stage[6]),
-            .det(det_q), .solved(solved_q), .step_next(dy_next), .sat_next(sat_next[1]));
+                    .STEPS(STEPS), .REM_W(REM_W), .RHS_W(RHS_W), .ENTRY_W(ENTRY_W))
+      u_dx (.clk, .numerator(numerator[0+:NW]), .det, .det_positive, .rhs(kn6[0+:RHS_W]),
+            .diagonal(diag6[0+:ENTRY_W]), .exponent(exponent6[0+:EW]), .load(stage[5]),
+            .first(stage[6]), .solved(solved_q), .step_next(dx_next), .sat_next(sat_next[0])),
+      u_dy (.clk, .numerator(numerator[NW+:NW]), .det, .det_positive, .rhs(kn6[RHS_W+:RHS_W]),
+            .diagonal(diag6[ENTRY_W+:ENTRY_W]), .exponent(exponent6[EW+:EW]), .load(stage[5]),
+            .first(stage[6]), .solved(solved_q), .step_next(dy_next), .sat_next(sat_next[1]));
   solver_quotient #(.NUM_W(NW), .DET_W(DW), .EXP_W(EW), .FRAC(ANGLE_FRAC), .OUT_W(ANGLE_W),
-                    .STEPS(STEPS), .REM_W(REM_W))
-      u_dtheta (.clk, .numerator(numerator[2*NW+:NW]), .exponent(exponent6[2*EW+:EW]),
-                .first(stage[6]), .det(det_q), .solved(solved_q), .step_next(dtheta_next),
-                .sat_next(sat_next[2]));
+                    .STEPS(STEPS), .REM_W(REM_W), .RHS_W(RHS_W), .ENTRY_W(ENTRY_W))
+      u_dtheta (.clk, .numerator(numerator[2*NW+:NW]), .det, .det_positive,
+                .rhs(kn6[2*RHS_W+:RHS_W]), .diagonal(diag6[2*ENTRY_W+:ENTRY_W]),
+                .exponent(exponent6[2*EW+:EW]), .load(stage[5]), .first(stage[6]),
+                .solved(solved_q), .step_next(dtheta_next), .sat_next(sat_next[2]));
   // Clock 7 + DIVIDE: the step registers.
   always_ff @(posedge clk) begin
     if (rst) begin
       solved <= 1'b0;
+      diagonal <= 1'b0;
       saturated <= 1'b0;
       dx <= '0;
       dy <= '0;
       dtheta <= '0;
     end else if (stage[LATENCY-2]) begin
       solved <= solved_q;
+      diagonal <= solved_q && diagonal_q;
       saturated <= |sat_next;
       dx <= dx_next;
       dy <= dy_next;

@@ -1,17 +1,18 @@
-// Step 3 of the fixed-point 3x3 solve for one pose axis (accel::scaled_quotient):
-// round(numerator 2^(FRAC - e) / det), half away from zero, saturated symmetrically to OUT_W
-// bits. With X = floor(|numerator| 2^(FRAC + 1 - e)) and T = floor(X / det), the result is
-// (T + 1) / 2 (floor), saturating when T >= 2^OUT_W - 1; T is found by restoring division, one
-// quotient bit per subtraction, STEPS bits (enough for OUT_W), the bits of X above them tested at
-// once (X >= det 2^STEPS: saturation).
-//   clock 0 (every clock, the numerator's clock): |numerator| and its sign; X by a shift of e
-//            (right: the exponent lowers the result); its top bits (the first remainder) and
-//            its low STEPS bits (the dividend bits) registered.
+// Step 3 of the fixed-point 3x3 solve for one pose axis (accel::scaled_quotient as
+// accel::solve_fixed_point calls it): round(n 2^(FRAC - e) / d), half away from zero, saturated
+// symmetrically to OUT_W bits, with (n, d) = (numerator, det) when det > 0, otherwise the axis
+// alone: (k, h) for a diagonal entry h > 0, (0, 1) for h <= 0. With X = floor(|n| 2^(FRAC + 1 -
+// e)) and T = floor(X / d), the result is (T + 1) / 2 (floor), saturating when T >= 2^OUT_W - 1;
+// T is found by restoring division, one quotient bit per subtraction, STEPS bits (enough for
+// OUT_W), the bits of X above them tested at once (X >= d 2^STEPS: saturation).
+//   clock 0 (every clock, the numerator's clock): |numerator| and |k| shifted by the exponent
+//            (right: the exponent lowers the result), one of them chosen by det > 0; the top
+//            bits (the first remainder) and the low STEPS bits (the dividend bits) registered;
+//            with `load`, the divisor and the choice held for the division.
 //   `first` and the clocks after it ((STEPS - 1) / 2 in all): two quotient bits a clock; in
-//            `first`, also whether the first remainder is >= det.
+//            `first`, also whether the first remainder is >= the divisor.
 //   the final clock (the one after): the last quotient bit, the rounding, the sign and the
 //            saturation (step_next, sat_next: the caller registers them). !solved gives 0.
-// det and solved are held by the caller from `first` to the final clock.
 module solver_quotient #(
     parameter int NUM_W = 62,  // numerator (signed)
     parameter int DET_W = 55,  // determinant (signed; used when > 0)
@@ -19,16 +20,23 @@ module solver_quotient #(
     parameter int FRAC = 8,    // fractional bits of the result
     parameter int OUT_W = 24,  // the result (signed)
     parameter int STEPS = 25,  // quotient bits (odd: two a clock, the last in the final clock)
-    parameter int REM_W = 54   // remainder: >= DET_W - 1 and >= NUM_W + FRAC - STEPS
+    parameter int REM_W = 54,  // remainder: >= DET_W - 1 and >= NUM_W + FRAC - STEPS
+    parameter int RHS_W = 25,  // the normalised k_i (signed)
+    parameter int ENTRY_W = 18  // the normalised h_ii (signed)
 ) (
-    input  logic                    clk,
-    input  logic signed [NUM_W-1:0] numerator,  // the clock before `first`
-    input  logic        [EXP_W-1:0] exponent,   // likewise
-    input  logic                    first,
-    input  logic signed [DET_W-1:0] det,
-    input  logic                    solved,
-    output logic signed [OUT_W-1:0] step_next,
-    output logic                    sat_next
+    input  logic                      clk,
+    // Clock 0 (the clock before `first`).
+    input  logic signed [  NUM_W-1:0] numerator,
+    input  logic signed [  DET_W-1:0] det,
+    input  logic                      det_positive,  // det > 0
+    input  logic signed [  RHS_W-1:0] rhs,           // k_i
+    input  logic signed [ENTRY_W-1:0] diagonal,      // h_ii
+    input  logic        [  EXP_W-1:0] exponent,
+    input  logic                      load,          // clock 0 of a solve
+    input  logic                      first,
+    input  logic                      solved,        // held from `first` to the final clock
+    output logic signed [  OUT_W-1:0] step_next,
+    output logic                      sat_next
 );
   localparam int XW = STEPS + REM_W;  // X (NUM_W - 1 + FRAC + 1 bits at most)
   localparam logic signed [OUT_W-1:0] LIMIT = {1'b0, {(OUT_W - 1) {1'b1}}};
@@ -41,28 +49,56 @@ module solver_quotient #(
     end
   endgenerate
 
-  // Clock 0.
-  logic neg;
-  logic [NUM_W-1:0] magnitude;
-  logic [XW-1:0] x;
+  generate
+    if (RHS_W > NUM_W || ENTRY_W > DET_W) begin : g_bad_alone
+      ERROR_solver_quotient_axis_alone_wider_than_the_system u_error ();
+    end
+  endgenerate
+
+  // Clock 0: both dividends shifted (the choice comes late: det > 0 needs det's every bit).
+  logic neg_num, neg_rhs, diagonal_positive, neg;
+  logic [NUM_W-1:0] num_magnitude;
+  logic [RHS_W-1:0] rhs_magnitude;
+  logic [XW-1:0] x_num, x_rhs, x;
   logic [REM_W-1:0] top_q;
   logic [STEPS-1:0] low_q;
   logic neg_first;
-  assign neg = numerator[NUM_W-1];
-  assign magnitude = (numerator ^ {NUM_W{neg}}) + NUM_W'(neg);
-  // |numerator| < 2^(NUM_W - 1): its top bit is 0.
-  assign x = XW'({magnitude[NUM_W-2:0], {(FRAC + 1) {1'b0}}}) >> exponent;
+  assign neg_num = numerator[NUM_W-1];
+  assign neg_rhs = rhs[RHS_W-1];
+  assign num_magnitude = (numerator ^ {NUM_W{neg_num}}) + NUM_W'(neg_num);
+  assign rhs_magnitude = (rhs ^ {RHS_W{neg_rhs}}) + RHS_W'(neg_rhs);
+  // |numerator| < 2^(NUM_W - 1) and |k| <= 2^(RHS_W - 1) (the top bit of |k| only for its
+  // minimum).
+  assign x_num = XW'({num_magnitude[NUM_W-2:0], {(FRAC + 1) {1'b0}}}) >> exponent;
+  assign x_rhs = XW'({rhs_magnitude, {(FRAC + 1) {1'b0}}}) >> exponent;
+  assign diagonal_positive = !diagonal[ENTRY_W-1] && |diagonal[ENTRY_W-2:0];
+  always_comb begin
+    x = x_num;
+    neg = neg_num;
+    if (!det_positive) begin
+      x = diagonal_positive ? x_rhs : '0;
+      neg = diagonal_positive && neg_rhs;
+    end
+  end
   always_ff @(posedge clk) begin
     top_q <= x[XW-1:STEPS];
     low_q <= x[STEPS-1:0];
     neg_first <= neg;
   end
+  // The divisor: det, h_ii or 1 (det and h_ii > 0: their sign bits are 0).
+  logic [DET_W-2:0] divisor_q;
+  always_ff @(posedge clk) begin
+    if (load) begin
+      divisor_q <= det_positive ? det[DET_W-2:0]
+                 : diagonal_positive ? (DET_W - 1)'(diagonal[ENTRY_W-2:0]) : (DET_W - 1)'(1);
+    end
+  end
   logic unused;
-  assign unused = magnitude[NUM_W-1] ^ det[DET_W-1];  // always 0; det > 0 is `solved`
+  assign unused = num_magnitude[NUM_W-1] ^ det[DET_W-1];  // always 0; det > 0 is det_positive
 
-  // The division: one restoring step takes the remainder r < det and the next dividend bit.
+  // The division: one restoring step takes the remainder r < divisor and the next dividend bit.
   logic [REM_W:0] divisor;
-  assign divisor = (REM_W + 1)'(det[DET_W-2:0]);
+  assign divisor = (REM_W + 1)'(divisor_q);
   function automatic logic [REM_W:0] div_step(input logic [REM_W-1:0] r, input logic dividend_bit,
                                               input logic [REM_W:0] dv);
     logic [REM_W+1:0] diff;

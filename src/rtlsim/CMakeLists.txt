@@ -178,7 +178,7 @@ foreach(unit solver_normalise solver_adjugate)
 endforeach()
 # One axis' divider with the widths match_solver gives it (x and theta of each set).
 set(quotient -GNUM_W=62 -GDET_W=55 -GEXP_W=5 -GSTEPS=25 -GREM_W=54)
-set(quotient_wide -GNUM_W=64 -GDET_W=64 -GEXP_W=4 -GSTEPS=31 -GREM_W=63)
+set(quotient_wide -GNUM_W=64 -GDET_W=64 -GEXP_W=4 -GSTEPS=31 -GREM_W=63 -GRHS_W=21 -GENTRY_W=21)
 nlocsm_verilate(Vsolver_quotient_coord solver_quotient ${quotient} -GFRAC=8 -GOUT_W=24)
 nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
 nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)

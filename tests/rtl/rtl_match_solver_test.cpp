@@ -326,7 +326,7 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
   ASSERT_EQ(u.m->busy, 0);
   std::array<int, kKinds> kind_solved{}, kind_saturated{};
   std::array<int, 3> at_edge{};  // quotients with T = 2^W - 2, 2^W - 1, 2^W
-  int solved = 0, saturated = 0, unsolved = 0, ignored_starts = 0;
+  int solved = 0, saturated = 0, unsolved = 0, diagonal = 0, ignored_starts = 0;
   FixedStep previous;  // what the step registers hold
   bool back_to_back = false;
   for (int t = 0; t < systems; ++t) {
@@ -361,8 +361,12 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
       u.tick();
     }
     ASSERT_EQ(clocks, latency) << "system " << t << ", seed " << seed;
-    const FixedStep got{static_cast<bool>(u.m->solved), sext(u.m->dx, cw), sext(u.m->dy, cw),
-                        sext(u.m->dtheta, aw), static_cast<bool>(u.m->saturated)};
+    const FixedStep got{static_cast<bool>(u.m->solved),
+                        sext(u.m->dx, cw),
+                        sext(u.m->dy, cw),
+                        sext(u.m->dtheta, aw),
+                        static_cast<bool>(u.m->saturated),
+                        static_cast<bool>(u.m->diagonal)};
     auto describe = [&] {
       std::string s = "seed " + std::to_string(seed) + ", system " + std::to_string(t) + ", kind " +
                       std::to_string(kind) + ": H diag";
@@ -378,6 +382,7 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     ASSERT_EQ(got.dy, want.dy) << describe();
     ASSERT_EQ(got.dtheta, want.dtheta) << describe();
     ASSERT_EQ(got.saturated, want.saturated) << describe();
+    ASSERT_EQ(got.diagonal, want.diagonal) << describe();
     // Which side of the saturation edge each quotient fell on (T = floor(2 |n| 2^shift / det)).
     if (want.solved) {
       const NormalisedSystem n = normalise_system(a, w.m);
@@ -387,8 +392,11 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
       for (int i = 0; i < 3; ++i) {
         const auto q = static_cast<std::size_t>(i);
         const int shift = frac[i] - n.exponent[q];
-        const std::int64_t num = adj.numerator[q];
-        Wide mag = static_cast<Wide>(num < 0 ? -num : num), dv = static_cast<Wide>(adj.det);
+        // solve_fixed_point's dividend and divisor: the system's, or the axis alone.
+        const bool alone = adj.det <= 0;
+        const std::int64_t num = !alone ? adj.numerator[q] : n.h[q] > 0 ? n.k[q] : 0;
+        const std::int64_t den = !alone ? adj.det : n.h[q] > 0 ? n.h[q] : 1;
+        Wide mag = static_cast<Wide>(num < 0 ? -num : num), dv = static_cast<Wide>(den);
         if (shift >= 0)
           mag <<= shift;
         else
@@ -401,6 +409,7 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     kind_saturated[static_cast<std::size_t>(kind)] += want.saturated;
     solved += want.solved;
     unsolved += !want.solved;
+    diagonal += want.diagonal;
     saturated += want.saturated;
     previous = want;
     // Half of the next starts come in this clock (valid high, busy low).
@@ -411,8 +420,9 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     }
   }
   std::printf(
-      "%d systems (solved %d, not solved %d, saturated %d), %d ignored starts, latency %d\n",
-      systems, solved, unsolved, saturated, ignored_starts, latency);
+      "%d systems (solved %d, of them %d each axis alone; not solved %d; saturated %d), "
+      "%d ignored starts, latency %d\n",
+      systems, solved, diagonal, unsolved, saturated, ignored_starts, latency);
   std::printf("per kind (of %d each), solved / saturated:", systems / kKinds);
   for (int q = 0; q < kKinds; ++q) {
     std::printf(" %d / %d", kind_solved[static_cast<std::size_t>(q)],
@@ -426,7 +436,8 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
   if (cw == 24) {
     for (int c : at_edge) EXPECT_GT(c, 20);
   }
-  EXPECT_GT(unsolved, systems / 50);
+  EXPECT_GT(unsolved, systems / 100);
+  EXPECT_GT(diagonal, systems / 20);
   EXPECT_GT(saturated, systems / 50);
   EXPECT_GT(solved - saturated, systems / 3);
 }
@@ -564,11 +575,13 @@ TEST(RtlSolverAdjugate, WideWidthsEqualTheModel) {
   run_adjugate<Vsolver_adjugate_wide>(wide_widths(), seed_for(46, "solver_adjugate wide"), 30000);
 }
 
-// solver_quotient for one axis against scaled_quotient: numerators over their whole range
-// (|n| < 2^(2 entry + rhs bits)), positive determinants of every bit width, every exponent, and
-// numerators aimed at T = floor(2 |n| 2^shift / det) = 0 .. 2, 2^W - 2, 2^W - 1 and 2^W (the
-// rounding and saturation edges). The numerator and exponent in one clock, det and solved from
-// the next (`first`) to the final clock; step_next and sat_next read in the final clock.
+// solver_quotient for one axis against scaled_quotient as solve_fixed_point calls it: with
+// det > 0 (three quarters of the cases) numerators over their whole range (|n| < 2^(2 entry +
+// rhs bits)) and positive determinants of every bit width; with det <= 0 the axis alone, k / h
+// for a diagonal entry h > 0 and 0 for h <= 0. Every exponent; dividends aimed at
+// T = floor(2 |n| 2^shift / d) = 0 .. 2 and 2^W - 2 .. 2^W (the rounding and saturation edges).
+// The dividend, det and exponent in one clock (`load`), `first` in the next, solved held;
+// step_next and sat_next read in the final clock.
 template <class M>
 void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
   std::mt19937_64 rng(seed);
@@ -576,44 +589,72 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
   const int nw = 2 * eb + rb + 1, dw = 3 * eb + 1;
   const int emax = (w.d.accumulator().bits + 1 - eb) / 2;
   const FixedFormat out = axis == 2 ? w.d.angle() : w.d.coordinate();
+  const FixedFormat entry{eb, 0}, rhs{rb, 0};
   const int frac = axis == 2 ? w.d.angle_bits() : w.d.coordinate_frac;
   const int divide = (std::max(w.d.coordinate().bits, w.d.angle().bits) + 2) / 2;
-  const Wide num_limit = Wide{1} << (nw - 1);
+  auto mask = [](int bits) { return bits == 64 ? ~0ull : ((1ull << bits) - 1); };
+  auto any = [&](int bits) {
+    return static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng)) &
+           mask(bits);
+  };
   Unit<M> u(seed);
-  std::array<int, 4> hits{};  // T = 2^W - 2, 2^W - 1, 2^W, small
-  int saturated = 0;
+  std::array<int, 4> hits{};  // T = 2^W - 2, 2^W - 1, 2^W, <= 2
+  int saturated = 0, alone = 0;
   for (int t = 0; t < cases; ++t) {
     const int e = std::uniform_int_distribution<int>(0, emax)(rng);
-    const int db = std::uniform_int_distribution<int>(1, dw - 1)(rng);
-    const std::int64_t det = std::uniform_int_distribution<std::int64_t>(
-        std::int64_t{1} << (db - 1), static_cast<std::int64_t>((Wide{1} << db) - 1))(rng);
+    const bool det_positive = t % 4 != 3;
+    std::int64_t det, h = 0, den;
+    Wide limit;  // |dividend| <= limit
+    if (det_positive) {
+      const int db = std::uniform_int_distribution<int>(1, dw - 1)(rng);
+      det = std::uniform_int_distribution<std::int64_t>(
+          std::int64_t{1} << (db - 1), static_cast<std::int64_t>((Wide{1} << db) - 1))(rng);
+      den = det;
+      limit = (Wide{1} << (nw - 1)) - 1;
+    } else {
+      det = std::uniform_int_distribution<int>(0, 1)(rng) ? 0
+                                                          : -static_cast<std::int64_t>(any(dw - 1));
+      const int hb = std::uniform_int_distribution<int>(1, eb - 1)(rng);
+      h = std::uniform_int_distribution<std::int64_t>(std::int64_t{1} << (hb - 1),
+                                                      (std::int64_t{1} << hb) - 1)(rng);
+      if (std::uniform_int_distribution<int>(0, 7)(rng) == 0) {
+        h = std::uniform_int_distribution<std::int64_t>(entry.min_raw(), 0)(rng);
+      }
+      den = h;
+      limit = Wide{1} << (rb - 1);
+    }
     Wide mag;
-    const int aim = t % 4;
-    if (aim == 3) {  // anywhere
-      const int nb = std::uniform_int_distribution<int>(0, nw - 1)(rng);
+    const int aim = (t / 4) % 4;
+    if (aim == 3 || den <= 0) {  // anywhere
+      const int nb = std::uniform_int_distribution<int>(0, det_positive ? nw - 1 : rb)(rng);
       const std::uint64_t lo = nb == 0 ? 0 : std::uint64_t{1} << (nb - 1);
       mag = nb == 0 ? 0 : std::uniform_int_distribution<std::uint64_t>(lo, 2 * lo - 1)(rng);
     } else {
       const Wide target =
-          aim == 2 ? std::uniform_int_distribution<int>(0, 2)(rng)
-                   : (Wide{1} << out.bits) - 2 + std::uniform_int_distribution<int>(0, 2)(rng);
-      const int shift1 = frac - e + 1;  // |n| = T det 2^-(shift + 1)
-      const Wide x = target * static_cast<Wide>(det);
+          aim == 2 ? static_cast<Wide>(std::uniform_int_distribution<int>(0, 2)(rng))
+                   : (Wide{1} << out.bits) - 2 +
+                         static_cast<Wide>(std::uniform_int_distribution<int>(0, 2)(rng));
+      const int shift1 = frac - e + 1;  // |n| = T d 2^-(shift + 1)
+      const Wide x = target * static_cast<Wide>(den);
       mag = shift1 >= 0 ? (x + (Wide{1} << shift1) - 1) >> shift1 : x << -shift1;
       mag += static_cast<Wide>(std::uniform_int_distribution<int>(0, 1)(rng));
       mag -= std::min<Wide>(mag, static_cast<Wide>(std::uniform_int_distribution<int>(0, 1)(rng)));
     }
-    if (mag >= num_limit) mag = num_limit - 1;
-    const std::int64_t num = std::uniform_int_distribution<int>(0, 1)(rng)
-                                 ? -static_cast<std::int64_t>(mag)
-                                 : static_cast<std::int64_t>(mag);
+    if (mag > limit) mag = limit;
+    const bool negative = std::uniform_int_distribution<int>(0, 1)(rng);
+    std::int64_t dividend =
+        negative ? -static_cast<std::int64_t>(mag) : static_cast<std::int64_t>(mag);
+    if (!det_positive && !negative && mag == limit) dividend = rhs.max_raw();  // k's range
     const bool solved = std::uniform_int_distribution<int>(0, 15)(rng) != 0;
+    // What solve_fixed_point divides.
+    const std::int64_t n = det_positive ? dividend : h > 0 ? dividend : 0;
+    const std::int64_t d = det_positive ? det : h > 0 ? h : 1;
     bool want_sat = false;
-    std::int64_t want = scaled_quotient(num, det, frac, e, out, &want_sat);
+    std::int64_t want = scaled_quotient(n, d, frac, e, out, &want_sat);
     if (!solved) want = 0, want_sat = false;
     {
       const int shift = frac - e;
-      Wide m2 = mag, dv = static_cast<Wide>(det);
+      Wide m2 = static_cast<Wide>(n < 0 ? -n : n), dv = static_cast<Wide>(d);
       if (shift >= 0)
         m2 <<= shift;
       else
@@ -622,32 +663,41 @@ void run_quotient(const Widths& w, int axis, std::uint64_t seed, int cases) {
       if (t2 + 1 >= edge && t2 <= edge + 1) ++hits[static_cast<std::size_t>(t2 + 1 - edge)];
       if (t2 <= 2) ++hits[3];
     }
-    u.m->numerator = static_cast<std::uint64_t>(num) & ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
+    alone += !det_positive;
+    u.m->numerator = det_positive ? static_cast<std::uint64_t>(dividend) & mask(nw) : any(nw);
+    u.m->rhs = static_cast<std::uint32_t>(
+        det_positive ? any(rb) : static_cast<std::uint64_t>(dividend) & mask(rb));
+    u.m->diagonal = static_cast<std::uint32_t>(
+        det_positive ? any(eb) : static_cast<std::uint64_t>(h) & mask(eb));
+    u.m->det = static_cast<std::uint64_t>(det) & mask(dw);
+    u.m->det_positive = det_positive;
     u.m->exponent = static_cast<std::uint8_t>(e);
+    u.m->load = 1;
     u.m->first = 0;
-    u.m->det = static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng));
-    u.tick();  // |n| shifted and registered
+    u.tick();  // the dividend shifted and registered, the divisor held
+    u.m->load = 0;
     u.m->first = 1;
-    u.m->det = static_cast<std::uint64_t>(det);
     u.m->solved = solved;
-    u.m->numerator =
-        static_cast<std::uint64_t>(std::uniform_int_distribution<std::int64_t>()(rng)) &
-        ((nw == 64) ? ~0ull : ((1ull << nw) - 1));
+    u.m->numerator = any(nw);
+    u.m->rhs = static_cast<std::uint32_t>(any(rb));
+    u.m->diagonal = static_cast<std::uint32_t>(any(eb));
+    u.m->det = any(dw);
+    u.m->det_positive = std::uniform_int_distribution<int>(0, 1)(rng);
     for (int c = 0; c < divide - 1; ++c) {
       u.tick();
       u.m->first = 0;
     }
     u.m->eval();  // the final clock
     ASSERT_EQ(sext(u.m->step_next, out.bits), want)
-        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case "
-        << t;
+        << "n " << n << ", d " << d << ", e " << e << ", seed " << seed << ", case " << t;
     ASSERT_EQ(static_cast<bool>(u.m->sat_next), want_sat)
-        << "numerator " << num << ", det " << det << ", e " << e << ", seed " << seed << ", case "
-        << t;
+        << "n " << n << ", d " << d << ", e " << e << ", seed " << seed << ", case " << t;
     saturated += want_sat;
   }
-  std::printf("%d quotients, %d saturated; T = 2^W - 2: %d, 2^W - 1: %d, 2^W: %d, <= 2: %d\n",
-              cases, saturated, hits[0], hits[1], hits[2], hits[3]);
+  std::printf(
+      "%d quotients (%d of an axis alone), %d saturated; T = 2^W - 2: %d, 2^W - 1: %d, "
+      "2^W: %d, <= 2: %d\n",
+      cases, alone, saturated, hits[0], hits[1], hits[2], hits[3]);
   for (int c : hits) EXPECT_GT(c, cases / 40);
 }
 
