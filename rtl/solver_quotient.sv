@@ -6,11 +6,11 @@
 // T is found by restoring division, one quotient bit per subtraction, STEPS bits (enough for
 // OUT_W), the bits of X above them tested at once (X >= d 2^STEPS: saturation).
 //   clock 0 (every clock, the numerator's clock): |numerator| and |k| shifted by the exponent
-//            (right: the exponent lowers the result), one of them chosen by det > 0; the top
-//            bits (the first remainder) and the low STEPS bits (the dividend bits) registered;
-//            with `load`, the divisor and the choice held for the division.
+//            (right: the exponent lowers the result), each one's top bits (the first
+//            remainder) and low STEPS bits (the dividend bits) registered; with `load`, the
+//            divisor and whether the axis is alone held for the division.
 //   `first` and the clocks after it ((STEPS - 1) / 2 in all): two quotient bits a clock; in
-//            `first`, also whether the first remainder is >= the divisor.
+//            `first`, the dividend chosen and whether the first remainder is >= the divisor.
 //   the final clock (the one after): the last quotient bit, the rounding, the sign and the
 //            saturation (step_next, sat_next: the caller registers them). !solved gives 0.
 module solver_quotient #(
@@ -55,14 +55,16 @@ module solver_quotient #(
     end
   endgenerate
 
-  // Clock 0: both dividends shifted (the choice comes late: det > 0 needs det's every bit).
-  logic neg_num, neg_rhs, diagonal_positive, neg;
+  // Clock 0: both dividends shifted and registered; which one divides is chosen in `first`
+  // (det > 0 needs every bit of det: a late signal here). With `load`: the divisor (det, or h_ii
+  // when det <= 0) and the choice, held for the division; h_ii <= 0 gives a zero step.
+  logic neg_num, neg_rhs, diagonal_positive;
   logic [NUM_W-1:0] num_magnitude;
   logic [RHS_W-1:0] rhs_magnitude;
-  logic [XW-1:0] x_num, x_rhs, x;
-  logic [REM_W-1:0] top_q;
-  logic [STEPS-1:0] low_q;
-  logic neg_first;
+  logic [XW-1:0] x_num, x_rhs;
+  logic [REM_W-1:0] top_num_q, top_rhs_q;
+  logic [STEPS-1:0] low_num_q, low_rhs_q;
+  logic neg_num_q, neg_rhs_q;
   assign neg_num = numerator[NUM_W-1];
   assign neg_rhs = rhs[RHS_W-1];
   assign num_magnitude = (numerator ^ {NUM_W{neg_num}}) + NUM_W'(neg_num);
@@ -71,30 +73,32 @@ module solver_quotient #(
   // minimum).
   assign x_num = XW'({num_magnitude[NUM_W-2:0], {(FRAC + 1) {1'b0}}}) >> exponent;
   assign x_rhs = XW'({rhs_magnitude, {(FRAC + 1) {1'b0}}}) >> exponent;
-  assign diagonal_positive = !diagonal[ENTRY_W-1] && |diagonal[ENTRY_W-2:0];
-  always_comb begin
-    x = x_num;
-    neg = neg_num;
-    if (!det_positive) begin
-      x = diagonal_positive ? x_rhs : '0;
-      neg = diagonal_positive && neg_rhs;
-    end
-  end
   always_ff @(posedge clk) begin
-    top_q <= x[XW-1:STEPS];
-    low_q <= x[STEPS-1:0];
-    neg_first <= neg;
+    top_num_q <= x_num[XW-1:STEPS];
+    low_num_q <= x_num[STEPS-1:0];
+    neg_num_q <= neg_num;
+    top_rhs_q <= x_rhs[XW-1:STEPS];
+    low_rhs_q <= x_rhs[STEPS-1:0];
+    neg_rhs_q <= neg_rhs;
   end
-  // The divisor: det, h_ii or 1 (det and h_ii > 0: their sign bits are 0).
-  logic [DET_W-2:0] divisor_q;
+  assign diagonal_positive = !diagonal[ENTRY_W-1] && |diagonal[ENTRY_W-2:0];
+  logic [DET_W-2:0] divisor_q;  // det and h_ii > 0: their sign bits are 0
+  logic alone_q, zero_q;
   always_ff @(posedge clk) begin
     if (load) begin
-      divisor_q <= det_positive ? det[DET_W-2:0]
-                 : diagonal_positive ? (DET_W - 1)'(diagonal[ENTRY_W-2:0]) : (DET_W - 1)'(1);
+      divisor_q <= det_positive ? det[DET_W-2:0] : (DET_W - 1)'(diagonal[ENTRY_W-2:0]);
+      alone_q <= !det_positive;
+      zero_q <= !det_positive && !diagonal_positive;
     end
   end
   logic unused;
   assign unused = num_magnitude[NUM_W-1] ^ det[DET_W-1];  // always 0; det > 0 is det_positive
+  logic [REM_W-1:0] top;
+  logic [STEPS-1:0] low;
+  logic neg_first;
+  assign top = alone_q ? top_rhs_q : top_num_q;
+  assign low = alone_q ? low_rhs_q : low_num_q;
+  assign neg_first = alone_q ? neg_rhs_q : neg_num_q;
 
   // The division: one restoring step takes the remainder r < divisor and the next dividend bit.
   logic [REM_W:0] divisor;
@@ -112,8 +116,8 @@ module solver_quotient #(
   logic [STEPS-2:0] quo_q;
   logic ovf_q, neg_q;
   logic [REM_W:0] s1, s2;
-  assign rem_in = first ? top_q : rem_q;
-  assign bits_in = first ? low_q : bits_q;
+  assign rem_in = first ? top : rem_q;
+  assign bits_in = first ? low : bits_q;
   assign s1 = div_step(rem_in, bits_in[STEPS-1], divisor);
   assign s2 = div_step(s1[REM_W-1:0], bits_in[STEPS-2], divisor);
   always_ff @(posedge clk) begin
@@ -121,7 +125,7 @@ module solver_quotient #(
     bits_q <= bits_in << 2;
     quo_q <= (STEPS - 1)'({quo_q, s1[REM_W], s2[REM_W]});
     if (first) begin
-      ovf_q <= {1'b0, top_q} >= divisor;
+      ovf_q <= {1'b0, top} >= divisor;
       neg_q <= neg_first;
     end
   end
@@ -142,6 +146,6 @@ module solver_quotient #(
   // -(q + last) = ~q + ~last: one adder for both signs.
   assign round_in = last ^ neg_q;
   assign value = ({1'b0, quo_q[OUT_W-2:0]} ^ {OUT_W{neg_q}}) + OUT_W'(round_in);
-  assign step_next = !solved ? '0 : sat ? (neg_q ? -LIMIT : LIMIT) : value;
-  assign sat_next = solved & sat;
+  assign step_next = !solved || zero_q ? '0 : sat ? (neg_q ? -LIMIT : LIMIT) : value;
+  assign sat_next = solved && !zero_q && sat;
 endmodule
