@@ -95,8 +95,9 @@ module match_solver #(
   logic [6*CW-1:0] cofactor;
   logic signed [DW-1:0] det;
   logic [3*NW-1:0] numerator;
+  logic [(DW+4)/6-1:0] det_nonzero;
   solver_adjugate #(.ENTRY_W(ENTRY_W), .RHS_W(RHS_W)) u_adjugate (
-      .clk, .hn, .kn, .cofactor, .det, .numerator);
+      .clk, .hn, .kn, .cofactor, .det, .det_nonzero, .numerator);
   logic unused;
   assign unused = ^cofactor;  // the unit tests read them; the quotients need det and adj K
   // The exponents, K and the H diagonal for clock 7 (K_i / H_ii: an axis alone when det <= 0).
@@ -108,7 +109,7 @@ module match_solver #(
   // solved (det > 0 or a positive diagonal entry), held for the division.
   logic det_positive, solved_q, diagonal_q;
   logic [2:0] diagonal_positive;
-  assign det_positive = !det[DW-1] && |det[DW-2:0];
+  assign det_positive = !det[DW-1] && |det_nonzero;
   for (genvar i = 0; i < 3; i++) begin : g_positive
     assign diagonal_positive[i] = !diag6[i*ENTRY_W+ENTRY_W-1] && |diag6[i*ENTRY_W+:ENTRY_W-1];
   end

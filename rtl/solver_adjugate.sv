@@ -19,6 +19,9 @@ module solver_adjugate #(
     input  logic [  3*RHS_W-1:0] kn,
     output logic [     6*CW-1:0] cofactor,  // c00, c11, c22, c01, c02, c12
     output logic signed [DW-1:0] det,
+    // With det: the OR of each 6 bits of det's magnitude bits (det > 0 = !sign and any of them,
+    // two LUT levels in the clock after).
+    output logic [(DW+4)/6-1:0] det_nonzero,
     output logic [     3*NW-1:0] numerator
 );
   localparam int E = ENTRY_W;
@@ -68,8 +71,18 @@ module solver_adjugate #(
   end
 
   // Clock 4.
+  localparam int NG = (DW + 4) / 6;  // groups of the DW - 1 magnitude bits
+  logic signed [DW-1:0] det_d;
+  logic [6*NG-1:0] magnitude_bits;
+  logic [NG-1:0] nonzero_d;
+  assign det_d = DW'(d0) + DW'(d1) + DW'(d2);
+  assign magnitude_bits = (6 * NG)'(det_d[DW-2:0]);
+  for (genvar g = 0; g < NG; g++) begin : g_nonzero
+    assign nonzero_d[g] = |magnitude_bits[6*g+:6];
+  end
   always_ff @(posedge clk) begin
-    det <= DW'(d0) + DW'(d1) + DW'(d2);
+    det <= det_d;
+    det_nonzero <= nonzero_d;
     for (int i = 0; i < 3; i++) begin
       numerator[i*NW+:NW] <= NW'($signed(q[(3*i)*KPW+:KPW])) + NW'($signed(q[(3*i+1)*KPW+:KPW]))
           + NW'($signed(q[(3*i+2)*KPW+:KPW]));

@@ -6,11 +6,11 @@
 // T is found by restoring division, one quotient bit per subtraction, STEPS bits (enough for
 // OUT_W), the bits of X above them tested at once (X >= d 2^STEPS: saturation).
 //   clock 0 (every clock, the numerator's clock): |numerator| and |k| shifted by the exponent
-//            (right: the exponent lowers the result), each one's top bits (the first
-//            remainder) and low STEPS bits (the dividend bits) registered; with `load`, the
-//            divisor and whether the axis is alone held for the division.
+//            (right: the exponent lowers the result), one chosen by det > 0; its top bits (the
+//            first remainder) and low STEPS bits (the dividend bits) registered; with `load`,
+//            the divisor held for the division.
 //   `first` and the clocks after it ((STEPS - 1) / 2 in all): two quotient bits a clock; in
-//            `first`, the dividend chosen and whether the first remainder is >= the divisor.
+//            `first`, also whether the first remainder is >= the divisor.
 //   the final clock (the one after): the last quotient bit, the rounding, the sign and the
 //            saturation (step_next, sat_next: the caller registers them). !solved gives 0.
 module solver_quotient #(
@@ -55,16 +55,16 @@ module solver_quotient #(
     end
   endgenerate
 
-  // Clock 0: both dividends shifted and registered; which one divides is chosen in `first`
-  // (det > 0 needs every bit of det: a late signal here). With `load`: the divisor (det, or h_ii
-  // when det <= 0) and the choice, held for the division; h_ii <= 0 gives a zero step.
-  logic neg_num, neg_rhs, diagonal_positive;
+  // Clock 0: both dividends shifted, one chosen by det > 0 (det_positive comes from registered
+  // partial results: two LUT levels). With `load`: the divisor (det, or h_ii when det <= 0) and
+  // whether the step is zero (det <= 0 and h_ii <= 0), held for the division.
+  logic neg_num, neg_rhs, diagonal_positive, neg;
   logic [NUM_W-1:0] num_magnitude;
   logic [RHS_W-1:0] rhs_magnitude;
-  logic [XW-1:0] x_num, x_rhs;
-  logic [REM_W-1:0] top_num_q, top_rhs_q;
-  logic [STEPS-1:0] low_num_q, low_rhs_q;
-  logic neg_num_q, neg_rhs_q;
+  logic [XW-1:0] x_num, x_rhs, x;
+  logic [REM_W-1:0] top;
+  logic [STEPS-1:0] low;
+  logic neg_first;
   assign neg_num = numerator[NUM_W-1];
   assign neg_rhs = rhs[RHS_W-1];
   assign num_magnitude = (numerator ^ {NUM_W{neg_num}}) + NUM_W'(neg_num);
@@ -73,32 +73,24 @@ module solver_quotient #(
   // minimum).
   assign x_num = XW'({num_magnitude[NUM_W-2:0], {(FRAC + 1) {1'b0}}}) >> exponent;
   assign x_rhs = XW'({rhs_magnitude, {(FRAC + 1) {1'b0}}}) >> exponent;
+  assign x = det_positive ? x_num : x_rhs;
+  assign neg = det_positive ? neg_num : neg_rhs;
   always_ff @(posedge clk) begin
-    top_num_q <= x_num[XW-1:STEPS];
-    low_num_q <= x_num[STEPS-1:0];
-    neg_num_q <= neg_num;
-    top_rhs_q <= x_rhs[XW-1:STEPS];
-    low_rhs_q <= x_rhs[STEPS-1:0];
-    neg_rhs_q <= neg_rhs;
+    top <= x[XW-1:STEPS];
+    low <= x[STEPS-1:0];
+    neg_first <= neg;
   end
   assign diagonal_positive = !diagonal[ENTRY_W-1] && |diagonal[ENTRY_W-2:0];
   logic [DET_W-2:0] divisor_q;  // det and h_ii > 0: their sign bits are 0
-  logic alone_q, zero_q;
+  logic zero_q;
   always_ff @(posedge clk) begin
     if (load) begin
       divisor_q <= det_positive ? det[DET_W-2:0] : (DET_W - 1)'(diagonal[ENTRY_W-2:0]);
-      alone_q <= !det_positive;
       zero_q <= !det_positive && !diagonal_positive;
     end
   end
   logic unused;
   assign unused = num_magnitude[NUM_W-1] ^ det[DET_W-1];  // always 0; det > 0 is det_positive
-  logic [REM_W-1:0] top;
-  logic [STEPS-1:0] low;
-  logic neg_first;
-  assign top = alone_q ? top_rhs_q : top_num_q;
-  assign low = alone_q ? low_rhs_q : low_num_q;
-  assign neg_first = alone_q ? neg_rhs_q : neg_num_q;
 
   // The division: one restoring step takes the remainder r < divisor and the next dividend bit.
   logic [REM_W:0] divisor;

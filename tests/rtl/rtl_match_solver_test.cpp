@@ -560,6 +560,10 @@ void run_adjugate(const Widths& w, std::uint64_t seed, int systems) {
     if (t >= 3) {
       const AdjugateSolution c = adjugate_solution(in[static_cast<std::size_t>(t - 3)]);
       ASSERT_EQ(get(u.m->det, 0, dw), c.det) << "system " << t - 3 << ", seed " << seed;
+      const std::uint64_t magnitude_bits =
+          static_cast<std::uint64_t>(c.det) & ((1ull << (dw - 1)) - 1);
+      ASSERT_EQ(u.m->det_nonzero != 0, magnitude_bits != 0)
+          << "system " << t - 3 << ", seed " << seed;
       for (int i = 0; i < 3; ++i) {
         ASSERT_EQ(get(u.m->numerator, i * nw, nw), c.numerator[static_cast<std::size_t>(i)])
             << "numerator " << i << ", system " << t - 3 << ", seed " << seed;
