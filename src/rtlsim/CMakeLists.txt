@@ -165,24 +165,27 @@ foreach(unit coordinate_unit map_read_controller gradient_unit matrix_multiplier
   nlocsm_verilate(V${unit}_pipelined_registered ${unit} -GINITIATION_INTERVAL=1 -GREGISTERED_PRODUCTS=1)
 endforeach()
 
-# The whole-match unit's fixed-point solve (match_solver; no configuration of the top has it
-# yet) and its first two stages, at the default widths and at a wide set (solve_entry_bits 21,
-# solve_rhs_bits 21 and accel::precise_datapath()'s coordinate and angle formats).
-set(solver_wide -GENTRY_W=21 -GRHS_W=21)
-nlocsm_verilate(Vmatch_solver match_solver)
-nlocsm_verilate(Vmatch_solver_wide match_solver ${solver_wide} -GCOORD_W=30 -GCOORD_FRAC=14
-                -GANGLE_W=25 -GANGLE_FRAC=22)
-foreach(unit solver_normalise solver_adjugate)
-  nlocsm_verilate(V${unit} ${unit})
-  nlocsm_verilate(V${unit}_wide ${unit} ${solver_wide})
-endforeach()
-# One axis' divider with the widths match_solver gives it (x and theta of each set).
-set(quotient -GNUM_W=62 -GDET_W=55 -GEXP_W=5 -GSTEPS=25 -GREM_W=54)
-set(quotient_wide -GNUM_W=64 -GDET_W=64 -GEXP_W=4 -GSTEPS=31 -GREM_W=63 -GRHS_W=21 -GENTRY_W=21)
-nlocsm_verilate(Vsolver_quotient_coord solver_quotient ${quotient} -GFRAC=8 -GOUT_W=24)
-nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
-nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)
-nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22 -GOUT_W=25)
+# NLOCSM_MATCH_UNIT_MODELS (off in the sanitizer preset: its tests run in the release build).
+if(NLOCSM_MATCH_UNIT_MODELS)
+  # The whole-match unit's fixed-point solve (match_solver; no configuration of the top has it
+  # yet) and its first two stages, at the default widths and at a wide set (solve_entry_bits 21,
+  # solve_rhs_bits 21 and accel::precise_datapath()'s coordinate and angle formats).
+  set(solver_wide -GENTRY_W=21 -GRHS_W=21)
+  nlocsm_verilate(Vmatch_solver match_solver)
+  nlocsm_verilate(Vmatch_solver_wide match_solver ${solver_wide} -GCOORD_W=30 -GCOORD_FRAC=14
+                  -GANGLE_W=25 -GANGLE_FRAC=22)
+  foreach(unit solver_normalise solver_adjugate)
+    nlocsm_verilate(V${unit} ${unit})
+    nlocsm_verilate(V${unit}_wide ${unit} ${solver_wide})
+  endforeach()
+  # One axis' divider with the widths match_solver gives it (x and theta of each set).
+  set(quotient -GNUM_W=62 -GDET_W=55 -GEXP_W=5 -GSTEPS=25 -GREM_W=54)
+  set(quotient_wide -GNUM_W=64 -GDET_W=64 -GEXP_W=4 -GSTEPS=31 -GREM_W=63 -GRHS_W=21 -GENTRY_W=21)
+  nlocsm_verilate(Vsolver_quotient_coord solver_quotient ${quotient} -GFRAC=8 -GOUT_W=24)
+  nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
+  nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)
+  nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22 -GOUT_W=25)
+endif()
 
 add_library(nlocsm_rtlsim
   axi_memory.cpp
