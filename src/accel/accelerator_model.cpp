@@ -255,7 +255,7 @@ void AcceleratorModel::fetch(std::uint32_t command) {
 
 bool AcceleratorModel::inputs_consistent() const {
   const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
-  // The match unit's map memory banks cells by the parity of column and row: even rows only.
+  // The match unit's map memory puts a point's 2 x 2 cells in four banks: even rows only.
   const bool banked_rows = !match_unit_ || map_row_len_ % 2 == 0;
   return !overflow_[index(StreamChannel::kMap)] && !overflow_[index(StreamChannel::kScan)] &&
          cells == map_.cells.size() && points_ <= scan_.size() && banked_rows;

@@ -151,7 +151,7 @@ struct MatchUnitConfig {
   /// Banks of a pooled-map replica (cell address mod banks): a row of the window's 2n + 1
   /// translations in one read, so n <= (search_banks - 1) / 2.
   int search_banks = 8;
-  /// Gauss-Newton: points per clock (the full map in four banks by cell parity, two ports each:
+  /// Gauss-Newton: points per clock (the full map in four banks, (x + 2y) mod 4, two ports each:
   /// two points per copy).
   int fine_lanes = 2;
   std::uint32_t pooled_bytes = 64 * 1024;  ///< the pooled map memory (each replica)
