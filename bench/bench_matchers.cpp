@@ -48,51 +48,7 @@ const Workload& workload() {
   return w;
 }
 
-void run_matcher(benchmark::State& state, nlocsm::MatchConfig config) {
-  const Workload& w = workload();
-  nlocsm::ScanMatcher matcher(w.scene.grid, config);
-  std::size_t k = 0;
-  for (auto _ : state) {
-    const auto res = matcher.match(w.scans[k], w.initials[k]);
-    benchmark::DoNotOptimize(res.pose);
-    k = (k + 1) % w.scans.size();
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-// The frame of the paper's 8.98 ms (docs/accelerator.md): the corner scan (74 points) from the
-// corner's initial pose, +-0.40 m (20 cm pooled cells: n = 2) by +-0.56 rad in 0.0175 rad steps.
-struct PaperFrame {
-  nlocsm::sim::Scene scene = nlocsm::sim::corner_room();
-  nlocsm::PointScan scan;
-  PaperFrame() {
-    std::mt19937_64 rng(1);
-    scan = scene.world.simulate_scan(nlocsm::sim::corner_truth(), nlocsm::sim::LaserModel{}, &rng);
-  }
-  static nlocsm::MatchConfig config(nlocsm::MatchConfig c) {
-    c.window = {0.40, 32 * 0.0175, 0.0175};
-    return c;
-  }
-};
-
-const PaperFrame& paper_frame() {
-  static const PaperFrame f;
-  return f;
-}
-
-void run_paper_frame(benchmark::State& state, nlocsm::MatchConfig config) {
-  const PaperFrame& f = paper_frame();
-  nlocsm::ScanMatcher matcher(f.scene.grid, PaperFrame::config(config));
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(matcher.match(f.scan, nlocsm::sim::corner_initial()).pose);
-  }
-}
-
-// The accelerator's match unit (configuration wide) on the same work, on its cycle-accurate
-// model: the clocks a match takes, reported as counters (the wall time is the model's, not the
-// accelerator's). map_clocks: the map's upload, once per window (counted apart); frame_clocks:
-// everything else a scan costs (its upload, the registers, the call, the interrupt, the host's
-// part); busy_clocks: the call alone; us_at_100MHz: busy_clocks at 100 MHz.
+// The accelerator's match unit (configuration wide) on its cycle-accurate model.
 nlocsm::accel::AcceleratorConfig wide_config() {
   nlocsm::accel::AcceleratorConfig c;
   c.match_unit.enabled = true;
@@ -101,7 +57,38 @@ nlocsm::accel::AcceleratorConfig wide_config() {
   return c;
 }
 
-void report_clocks(benchmark::State& state, double busy, double frame, double map, double n) {
+struct Frame {
+  const nlocsm::PointScan& scan;
+  Pose2D initial;
+};
+
+// One matcher on `grid` matching next()'s scan each iteration: on the CPU (the float engine), or
+// on the match unit's model, whose clocks are reported as counters (its wall time is the
+// model's, not the accelerator's): map_clocks, the map's upload (once per window, counted
+// apart); frame_clocks, everything else a scan costs (its upload, the registers, the call, the
+// interrupt, the host's part); busy_clocks, the calls alone; us_at_100MHz, busy_clocks at
+// 100 MHz.
+template <typename Next>
+void run(benchmark::State& state, const nlocsm::ProbabilityGrid& grid,
+         const nlocsm::MatchConfig& config, bool on_match_unit, Next next) {
+  std::unique_ptr<nlocsm::accel::FixedPointEngine> engine;
+  if (on_match_unit) engine = std::make_unique<nlocsm::accel::FixedPointEngine>(wide_config());
+  nlocsm::accel::FixedPointEngine* unit = engine.get();
+  nlocsm::ScanMatcher matcher(grid, config, std::move(engine));
+  double busy = 0, frame = 0, map = 0;
+  for (auto _ : state) {
+    if (unit) unit->driver().reset_ledger();
+    const Frame f = next();
+    benchmark::DoNotOptimize(matcher.match(f.scan, f.initial).pose);
+    if (!unit) continue;
+    const nlocsm::accel::CycleLedger& l = unit->driver().ledger();
+    busy += static_cast<double>(l.match_cycles + l.score_cycles + l.hessian_cycles);
+    frame += static_cast<double>(l.total() - l.map_transfer_cycles);
+    map += static_cast<double>(l.map_transfer_cycles);
+  }
+  state.SetItemsProcessed(state.iterations());
+  if (!unit) return;
+  const auto n = static_cast<double>(state.iterations());
   state.counters["busy_clocks"] = busy / n;
   state.counters["frame_clocks"] = frame / n;
   state.counters["map_clocks"] = map / n;
@@ -109,40 +96,30 @@ void report_clocks(benchmark::State& state, double busy, double frame, double ma
   state.counters["frame_us_at_100MHz"] = frame / n / 100.0;
 }
 
-template <typename Match>
-void run_model(benchmark::State& state, nlocsm::accel::FixedPointEngine& engine, Match match) {
-  double busy = 0, frame = 0, map = 0, n = 0;
-  for (auto _ : state) {
-    engine.driver().reset_ledger();
-    benchmark::DoNotOptimize(match());
-    const nlocsm::accel::CycleLedger& l = engine.driver().ledger();
-    busy += static_cast<double>(l.match_cycles + l.score_cycles + l.hessian_cycles);
-    frame += static_cast<double>(l.total() - l.map_transfer_cycles);
-    map += static_cast<double>(l.map_transfer_cycles);
-    ++n;
-  }
-  report_clocks(state, busy, frame, map, n);
-}
-
-void run_wide_cases(benchmark::State& state, nlocsm::MatchConfig config) {
+// The workload's scans in turn.
+void run_matcher(benchmark::State& state, const nlocsm::MatchConfig& config,
+                 bool on_match_unit = false) {
   const Workload& w = workload();
-  auto engine = std::make_unique<nlocsm::accel::FixedPointEngine>(wide_config());
-  nlocsm::accel::FixedPointEngine& e = *engine;
-  nlocsm::ScanMatcher matcher(w.scene.grid, config, std::move(engine));
   std::size_t k = 0;
-  run_model(state, e, [&] {
-    const auto r = matcher.match(w.scans[k], w.initials[k]).pose;
+  run(state, w.scene.grid, config, on_match_unit, [&] {
+    const Frame f{w.scans[k], w.initials[k]};
     k = (k + 1) % w.scans.size();
-    return r;
+    return f;
   });
 }
 
-void run_wide_paper_frame(benchmark::State& state, nlocsm::MatchConfig config) {
-  const PaperFrame& f = paper_frame();
-  auto engine = std::make_unique<nlocsm::accel::FixedPointEngine>(wide_config());
-  nlocsm::accel::FixedPointEngine& e = *engine;
-  nlocsm::ScanMatcher matcher(f.scene.grid, PaperFrame::config(config), std::move(engine));
-  run_model(state, e, [&] { return matcher.match(f.scan, nlocsm::sim::corner_initial()).pose; });
+// The frame of the paper's 8.98 ms (docs/accelerator.md): the corner scan (74 points) from the
+// corner's initial pose, +-0.40 m (20 cm pooled cells: n = 2) by +-0.56 rad in 0.0175 rad steps.
+void run_paper_frame(benchmark::State& state, nlocsm::MatchConfig config,
+                     bool on_match_unit = false) {
+  static const nlocsm::sim::Scene scene = nlocsm::sim::corner_room();
+  static const nlocsm::PointScan scan = [] {
+    std::mt19937_64 rng(1);
+    return scene.world.simulate_scan(nlocsm::sim::corner_truth(), nlocsm::sim::LaserModel{}, &rng);
+  }();
+  config.window = {0.40, 32 * 0.0175, 0.0175};
+  run(state, scene.grid, config, on_match_unit,
+      [] { return Frame{scan, nlocsm::sim::corner_initial()}; });
 }
 
 void BM_NloCsm_FullGrid(benchmark::State& state) {
@@ -155,16 +132,16 @@ void BM_NloCsm_FullGrid_PaperFrame(benchmark::State& state) {
   run_paper_frame(state, nlocsm::full_grid_profile());
 }
 void BM_MatchUnit_Paper(benchmark::State& state) {
-  run_wide_cases(state, nlocsm::paper_profile());
+  run_matcher(state, nlocsm::paper_profile(), true);
 }
 void BM_MatchUnit_FullGrid(benchmark::State& state) {
-  run_wide_cases(state, nlocsm::full_grid_profile());
+  run_matcher(state, nlocsm::full_grid_profile(), true);
 }
 void BM_MatchUnit_Paper_PaperFrame(benchmark::State& state) {
-  run_wide_paper_frame(state, nlocsm::paper_profile());
+  run_paper_frame(state, nlocsm::paper_profile(), true);
 }
 void BM_MatchUnit_FullGrid_PaperFrame(benchmark::State& state) {
-  run_wide_paper_frame(state, nlocsm::full_grid_profile());
+  run_paper_frame(state, nlocsm::full_grid_profile(), true);
 }
 
 // NLO-CSM, default profile, the cases' window (+-0.25 m, +-0.12 rad, 0.0175 rad steps).

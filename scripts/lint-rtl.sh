@@ -7,42 +7,13 @@ cd "$(dirname "$0")/.."
 command -v verilator >/dev/null || { echo "lint-rtl: verilator not found (scripts/install-deps.sh)" >&2; exit 1; }
 command -v yosys >/dev/null || { echo "lint-rtl: yosys not found (scripts/install-deps.sh)" >&2; exit 1; }
 
-# Every configuration of rtl/configurations.txt: name, sim, synth, parameters.
+# lint_top NAME TOP [NAME=VALUE ...]: both tools on rtl/TOP.sv with those parameter overrides.
 status=0
-while read -r name _ _ params; do
-  case "$name" in ''|'#'*) continue ;; esac
-  gflags=()
-  chparams=""
-  for p in $params; do
-    gflags+=("-G$p")
-    chparams+=" -set ${p%%=*} ${p#*=}"
-  done
-  if out=$(verilator --lint-only -Wall -Irtl --top-module nlocsm_accel rtl/nlocsm_accel.sv "${gflags[@]}" 2>&1) && [ -z "$out" ]; then
-    echo "lint-rtl: verilator -Wall, $name: clean"
-  else
-    echo "$out"
-    echo "lint-rtl: verilator -Wall, $name: FAILED" >&2
-    status=1
-  fi
-  ys="read_verilog -sv -Irtl $(ls rtl/*.sv | tr '\n' ' ');"
-  [ -n "$chparams" ] && ys+=" chparam$chparams nlocsm_accel;"
-  ys+=" hierarchy -check -top nlocsm_accel; proc;"
-  if out=$(yosys -q -p "$ys" 2>&1) && ! grep -qi "warning\|error" <<<"$out"; then
-    echo "lint-rtl: yosys read_verilog -sv + hierarchy -check, $name: clean"
-  else
-    echo "$out"
-    echo "lint-rtl: yosys, $name: FAILED" >&2
-    status=1
-  fi
-done <rtl/configurations.txt
-
-# Units that no configuration of the top instantiates yet, as their own tops: a name and
-# parameter overrides (the whole-match unit's solve at the default widths and at the wide set
-# its tests simulate).
-while read -r name top params; do
-  gflags=()
-  chparams=""
-  for p in $params; do
+lint_top() {
+  local name=$1 top=$2 p out ys chparams=""
+  shift 2
+  local gflags=()
+  for p in "$@"; do
     gflags+=("-G$p")
     chparams+=" -set ${p%%=*} ${p#*=}"
   done
@@ -63,6 +34,21 @@ while read -r name top params; do
     echo "lint-rtl: yosys, $name: FAILED" >&2
     status=1
   fi
+}
+
+# Every configuration of rtl/configurations.txt: name, sim, synth, parameters.
+while read -r name _ _ params; do
+  case "$name" in ''|'#'*) continue ;; esac
+  # shellcheck disable=SC2086  # the parameters are words
+  lint_top "$name" nlocsm_accel $params
+done <rtl/configurations.txt
+
+# Units that no configuration of the top instantiates yet, as their own tops: a name and
+# parameter overrides (the whole-match unit's solve at the default widths and at the wide set
+# its tests simulate).
+while read -r name top params; do
+  # shellcheck disable=SC2086
+  lint_top "$name" "$top" $params
 done <<'EOF_UNITS'
 match_solver match_solver
 match_solver-wide match_solver ENTRY_W=21 RHS_W=21 COORD_W=30 COORD_FRAC=14 ANGLE_W=25 ANGLE_FRAC=22

@@ -11,7 +11,11 @@ PYTHON=/usr/bin/python3
 
 usage() {
   cat <<EOF
-usage: scripts/synth.sh [--config NAME] [--param NAME=VALUE ...] [--json] [--out DIR]
+usage: scripts/synth.sh [--config NAME | --top MODULE] [--param NAME=VALUE ...] [--json] [--out DIR]
+
+--top MODULE synthesises one module of rtl/ on its own (e.g. match_solver, which no
+configuration instantiates yet), its ports standing for registers outside it; --param then
+overrides that module's parameters.
 
 Synthesises $TOP with Yosys (synth_xilinx -family xc7 -noiopad: an IP block inside the
 Zynq, its AXI ports go to the interconnect, not to pins) and reports:
@@ -59,6 +63,7 @@ cd "$(dirname "$0")/.."
 # shellcheck source=scripts/rtl_params.sh
 . scripts/rtl_params.sh
 config=paper
+unit=""
 out=""
 json=0
 extra=()
@@ -66,6 +71,8 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --config) config="${2:?--config needs a name}"; shift 2 ;;
     --config=*) config="${1#*=}"; shift ;;
+    --top) unit="${2:?--top needs a module}"; shift 2 ;;
+    --top=*) unit="${1#*=}"; shift ;;
     --param) extra+=("${2:?--param needs NAME=VALUE}"); shift 2 ;;
     --param=*) extra+=("${1#*=}"); shift ;;
     --json) json=1; shift ;;
@@ -76,8 +83,15 @@ while [ $# -gt 0 ]; do
   esac
 done
 
-rtl_configuration synth.sh "$config"
-params+=("${extra[@]+"${extra[@]}"}")
+if [ -n "$unit" ]; then
+  [ -f "rtl/$unit.sv" ] || { echo "synth.sh: no rtl/$unit.sv" >&2; exit 2; }
+  TOP=$unit
+  config=$unit
+  params=("${extra[@]+"${extra[@]}"}")
+else
+  rtl_configuration synth.sh "$config"
+  params+=("${extra[@]+"${extra[@]}"}")
+fi
 
 rtl_params synth.sh "$TOP" "${params[@]+"${params[@]}"}"
 

@@ -444,6 +444,34 @@ TEST(MatchUnit, ScoreAndSearchModesAreTheUnitsSearch) {
   EXPECT_EQ(m.read_register(reg::kMatchPoseX), static_cast<std::uint32_t>(full.coarse_x));
 }
 
+// The driver skips parameter writes whose register already holds the value; a call between two
+// matches that writes one of them (TARGET, from an H/K call on a pooled level) must not leave
+// the second match with a stale one.
+TEST(MatchUnit, DriverRewritesWhatOtherCallsChanged) {
+  std::mt19937_64 rng(48);
+  const sim::Scene scene = sim::indoor_scene();
+  const GridPyramid pyramid(scene.grid, 4, 1.0);
+  const Pose2D truth = testing::random_free_pose(scene.grid, 0.3, rng);
+  PointBuffer points;
+  points.assign(prepare_scan(scene.world.simulate_scan(truth, sim::LaserModel{}, &rng), 100.0, 90)
+                    .points);
+  const MatchConfig config = paper_profile();
+  const WholeMatchRequest rq{&pyramid.coarsest(), &pyramid.finest(), near_candidate(truth, rng),
+                             &config, 2.0};
+  FixedPointEngine engine(wide_config());
+  engine.set_scan(points);
+  const std::optional<WholeMatchResult> first = engine.whole_match(rq);
+  ASSERT_TRUE(first.has_value());
+  engine.set_map(pyramid.finest());
+  engine.hessian_derivs(truth, 0.5f);
+  const std::optional<WholeMatchResult> second = engine.whole_match(rq);
+  ASSERT_TRUE(second.has_value());
+  EXPECT_EQ(second->pose.x, first->pose.x);
+  EXPECT_EQ(second->pose.y, first->pose.y);
+  EXPECT_EQ(second->pose.theta, first->pose.theta);
+  EXPECT_EQ(second->at_pose.cost, first->at_pose.cost);
+}
+
 TEST(MatchUnit, DriverRefusesADifferentBuild) {
   AcceleratorConfig hw = wide_config();
   AcceleratorModel model(hw);

@@ -19,6 +19,38 @@ std::uint32_t as_register(std::int64_t raw) {
   return static_cast<std::uint32_t>(static_cast<std::int32_t>(raw));
 }
 
+// A window of a level's cells as the map memories hold them: c / 256, the host rescaling the
+// grid's c / 255 (255 saturates at 255/256); cells outside the level are 0.
+std::vector<std::uint8_t> memory_cells(const GridLevel& level, int x0, int y0, int w, int h) {
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
+  for (int j = 0; j < h; ++j) {
+    for (int i = 0; i < w; ++i) {
+      const int c = level.at(x0 + i, y0 + j);
+      bytes[static_cast<std::size_t>(j) * w + i] =
+          static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
+    }
+  }
+  return bytes;
+}
+
+// The start of a window of `size` cells of a level `total` cells long, centred near cell c,
+// inside the level where it fits, rounded down to a multiple of `align`.
+int window_start(double c, int size, int total, int align = 1) {
+  const double start = std::clamp(c - size / 2.0, 0.0, std::max(0.0, double(total - size)));
+  return static_cast<int>(start) / align * align;
+}
+
+// Whether c lies in the middle half of the window from `start`: a resident window is kept
+// while the pose stays there (one upload per window, not per pose).
+bool in_middle_half(double c, int start, int size) {
+  return std::abs(c - (start + size / 2.0)) <= size / 4.0;
+}
+
+// A pose coordinate in cells of a level (0 for a non-finite one).
+double cells_of(double v, double origin, double inv_cell) {
+  return std::isfinite(v) ? (v - origin) * inv_cell : 0.0;
+}
+
 }  // namespace
 
 AcceleratorDriver::AcceleratorDriver(AcceleratorBus& bus, const AcceleratorConfig& config)
@@ -97,6 +129,26 @@ std::uint32_t AcceleratorDriver::acknowledge(std::uint32_t clear) {
 void AcceleratorDriver::write(std::uint32_t address, std::uint32_t value) {
   bus_.write_register(address, value);
   ledger_.bus_cycles += config_.timing.bus_access_cycles;
+  // Every write is what the register holds now, for write_cached.
+  const std::size_t k = address / 4 % kRegisterWords;
+  written_[k] = value;
+  written_valid_.set(k);
+}
+
+std::uint32_t AcceleratorDriver::read32(std::uint32_t address) {
+  ledger_.bus_cycles += config_.timing.bus_access_cycles;
+  return bus_.read_register(address);
+}
+
+std::pair<int, int> AcceleratorDriver::read_best_offset() {
+  const std::uint32_t offset = read32(reg::kBestOffset);
+  return {static_cast<std::int16_t>(offset & 0xFFFFu), static_cast<std::int16_t>(offset >> 16)};
+}
+
+void AcceleratorDriver::count_map_transfer(std::uint64_t cycles, std::size_t bytes) {
+  ledger_.map_transfer_cycles += cycles;
+  ++ledger_.map_transfers;
+  ledger_.map_bytes += bytes;
 }
 
 std::uint64_t AcceleratorDriver::read64(std::uint32_t address) {
@@ -121,19 +173,12 @@ void AcceleratorDriver::upload_map_around(const Pose2D& pose) {
     w = std::min(w, std::max(side, 1));
     h = std::min<int>(h, static_cast<int>(capacity / static_cast<std::uint64_t>(w)));
     const double ic = level.inv_cell_size();
-    const double cx = std::isfinite(pose.x) ? (pose.x - level.origin().x()) * ic : 0.0;
-    const double cy = std::isfinite(pose.y) ? (pose.y - level.origin().y()) * ic : 0.0;
-    auto place = [](double c, int size, int total) {
-      const double start = std::clamp(c - size / 2.0, 0.0, static_cast<double>(total - size));
-      return static_cast<int>(start);
-    };
-    x0 = place(cx, w, level.width());
-    y0 = place(cy, h, level.height());
+    const double cx = cells_of(pose.x, level.origin().x(), ic);
+    const double cy = cells_of(pose.y, level.origin().y(), ic);
+    x0 = window_start(cx, w, level.width());
+    y0 = window_start(cy, h, level.height());
     if (resident_level_ == &level && window_w_ == w && window_h_ == h) {
-      // Keep the resident window while the pose stays in its middle half: one upload per level
-      // per scan, not per pose of the search.
-      const bool inside = std::abs(cx - (window_x_ + w / 2.0)) <= w / 4.0 &&
-                          std::abs(cy - (window_y_ + h / 2.0)) <= h / 4.0;
+      const bool inside = in_middle_half(cx, window_x_, w) && in_middle_half(cy, window_y_, h);
       if (inside || (x0 == window_x_ && y0 == window_y_)) return;
     }
   } else if (resident_level_ == &level) {
@@ -149,20 +194,10 @@ void AcceleratorDriver::upload_map_around(const Pose2D& pose) {
     }
   }
   pooled_fine_level_ = nullptr;  // the match unit's windows no longer line up
-  // Local memory holds c / 256: the host rescales the grid's c / 255 (255 saturates at 255/256).
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-  for (int j = 0; j < h; ++j) {
-    for (int i = 0; i < w; ++i) {
-      const int c = level.at(x0 + i, y0 + j);
-      bytes[static_cast<std::size_t>(j) * w + i] =
-          static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
-    }
-  }
+  const std::vector<std::uint8_t> bytes = memory_cells(level, x0, y0, w, h);
   write(reg::kMapRowLen, static_cast<std::uint32_t>(w));
   write(reg::kMapRows, static_cast<std::uint32_t>(h));
-  ledger_.map_transfer_cycles += transfer(StreamChannel::kMap, bytes);
-  ++ledger_.map_transfers;
-  ledger_.map_bytes += bytes.size();
+  count_map_transfer(transfer(StreamChannel::kMap, bytes), bytes.size());
   resident_level_ = &level;
   window_x_ = x0, window_y_ = y0, window_w_ = w, window_h_ = h;
 }
@@ -276,10 +311,7 @@ CorrelativeSearchResult AcceleratorDriver::search(const Pose2D& center, const Se
     ++ledger_.score_calls;
     ledger_.score_poses += static_cast<std::uint64_t>(2 * n + 1) * (2 * n + 1);
     const std::uint64_t raw = read64(reg::kScoreLo);
-    const std::uint32_t offset = bus_.read_register(reg::kBestOffset);
-    ledger_.bus_cycles += config_.timing.bus_access_cycles;
-    const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
-    const int r = static_cast<std::int16_t>(offset >> 16);
+    const auto [q, r] = read_best_offset();
     if (choice.offer(raw, static_cast<long>(q * q + r * r + a * a))) {
       const double cell = level_->cell_size();
       best.pose = {center.x + q * cell, center.y + r * cell, theta};
@@ -299,8 +331,12 @@ HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, flo
   write(reg::kTarget, as_register(quantize(target, d.value())));
   start_and_wait(CallMode::kHessian);
   ++ledger_.hessian_calls;
+  return read_results_in_cells();
+}
+
+HessianDerivs AcceleratorDriver::read_results_in_cells() {
   double v[10];
-  const FixedFormat acc = d.accumulator();
+  const FixedFormat acc = config_.datapath.accumulator();
   for (int q = 0; q < 10; ++q) {
     v[q] = to_double(static_cast<std::int64_t>(read64(reg::kResults + 8 * q)), acc);
   }
@@ -311,8 +347,7 @@ HessianDerivs AcceleratorDriver::hessian_derivs_in_cells(const Pose2D& pose, flo
   return hd;
 }
 
-HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target) {
-  HessianDerivs hd = hessian_derivs_in_cells(pose, target);
+HessianDerivs AcceleratorDriver::in_world_units(HessianDerivs hd) const {
   // Cells to metres: J_world = diag(1/cell, 1/cell, 1) J_cell.
   const double ic = level_->inv_cell_size();
   const Eigen::Vector3d d(ic, ic, 1.0);
@@ -323,15 +358,19 @@ HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target
   const DatapathConfig& dp = config_.datapath;
   hd.h_noise = std::sqrt(static_cast<double>(points_->size())) *
                std::ldexp(1.0, -std::min(dp.jacobian_frac, dp.accumulator_frac)) * ic * ic;
+  return hd;
+}
+
+HessianDerivs AcceleratorDriver::hessian_derivs(const Pose2D& pose, float target) {
+  const HessianDerivs hd = in_world_units(hessian_derivs_in_cells(pose, target));
   ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
   return hd;
 }
 
 void AcceleratorDriver::write_cached(std::uint32_t address, std::uint32_t value) {
-  const auto it = written_.find(address);
-  if (it != written_.end() && it->second == value) return;
+  const std::size_t k = address / 4 % kRegisterWords;
+  if (written_valid_.test(k) && written_[k] == value) return;
   write(address, value);
-  written_[address] = value;
 }
 
 std::string AcceleratorDriver::whole_match_refusal(const MatchConfig& c,
@@ -370,25 +409,6 @@ void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& p
   const GridLevel& fine = *level_;
   const int f = pooled.factor();
   auto round_up = [](int v, int m) { return (v + m - 1) / m * m; };
-  auto cells = [](const GridLevel& level, int i0, int j0, int cw, int ch) {
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(cw) * static_cast<std::size_t>(ch));
-    for (int j = 0; j < ch; ++j) {
-      for (int i = 0; i < cw; ++i) {
-        const int c = level.at(i0 + i, j0 + j);
-        bytes[static_cast<std::size_t>(j) * cw + i] =
-            static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
-      }
-    }
-    return bytes;
-  };
-  // A window of `total` cells' level, `size` cells, centred near c, starting on a multiple of
-  // `align`; kept while c stays in its middle half.
-  auto place = [](double c, int size, int total, int align) {
-    const double start = std::clamp(c - size / 2.0, 0.0, std::max(0.0, double(total - size)));
-    return static_cast<int>(start) / align * align;
-  };
-  auto keeps = [](double c, int start, int size) { return std::abs(c - (start + size / 2.0)) <= size / 4.0; };
-
   // The full level: an even row, the origin on a pooled cell's corner.
   const std::uint64_t capacity = config_.memory.map_bytes;
   const int step = std::max(2, f);
@@ -398,88 +418,56 @@ void AcceleratorDriver::upload_match_maps(const Pose2D& pose, const GridLevel& p
   const int h = std::min(static_cast<int>(capacity / static_cast<std::uint64_t>(w)),
                          round_up(fine.height(), 2));
   const double ic = fine.inv_cell_size();
-  const double cx = std::isfinite(pose.x) ? (pose.x - fine.origin().x()) * ic : 0.0;
-  const double cy = std::isfinite(pose.y) ? (pose.y - fine.origin().y()) * ic : 0.0;
-  const int x0 = place(cx, w, fine.width(), f), y0 = place(cy, h, fine.height(), f);
+  const double cx = cells_of(pose.x, fine.origin().x(), ic);
+  const double cy = cells_of(pose.y, fine.origin().y(), ic);
+  const int x0 = window_start(cx, w, fine.width(), f), y0 = window_start(cy, h, fine.height(), f);
   // Kept while the pose stays in its middle half, or where it would be placed again (a window
   // that holds the whole level).
   const bool fine_kept = resident_level_ == &fine && pooled_fine_level_ == &fine &&
                          window_w_ == w && window_h_ == h &&
-                         ((keeps(cx, window_x_, w) && keeps(cy, window_y_, h)) ||
+                         ((in_middle_half(cx, window_x_, w) && in_middle_half(cy, window_y_, h)) ||
                           (x0 == window_x_ && y0 == window_y_));
   if (!fine_kept) {
-    const std::vector<std::uint8_t> bytes = cells(fine, x0, y0, w, h);
+    const std::vector<std::uint8_t> bytes = memory_cells(fine, x0, y0, w, h);
     write(reg::kMapRowLen, static_cast<std::uint32_t>(w));
     write(reg::kMapRows, static_cast<std::uint32_t>(h));
-    ledger_.map_transfer_cycles += transfer(StreamChannel::kMap, bytes);
-    ++ledger_.map_transfers;
-    ledger_.map_bytes += bytes.size();
+    count_map_transfer(transfer(StreamChannel::kMap, bytes), bytes.size());
     resident_level_ = &fine;
     window_x_ = x0, window_y_ = y0, window_w_ = w, window_h_ = h;
     pooled_fine_level_ = &fine;
   }
   // The pooled level: as much around the pose as its memory holds (more than the full window:
   // the search's far points still score).
-  const std::uint64_t pooled_capacity = config_.match_unit.pooled_bytes;
-  const int pside = static_cast<int>(std::sqrt(static_cast<double>(pooled_capacity)));
-  const int pw = std::max(1, std::min(pside, pooled.width()));
-  const int ph = std::min(static_cast<int>(pooled_capacity / static_cast<std::uint64_t>(pw)),
-                          pooled.height());
-  const double pcx = cx / f, pcy = cy / f;
-  const int px0 = place(pcx, pw, pooled.width(), 1), py0 = place(pcy, ph, pooled.height(), 1);
-  const bool pooled_kept = pooled_level_ == &pooled && pool_w_ == pw && pool_h_ == ph &&
-                           ((keeps(pcx, pool_x_, pw) && keeps(pcy, pool_y_, ph)) ||
-                            (px0 == pool_x_ && py0 == pool_y_));
-  if (!pooled_kept) {
-    const std::vector<std::uint8_t> bytes = cells(pooled, px0, py0, pw, ph);
-    write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(pw));
-    write_cached(reg::kPoolRows, static_cast<std::uint32_t>(ph));
-    ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kPooledMap, bytes);
-    ++ledger_.map_transfers;
-    ledger_.map_bytes += bytes.size();
-    pooled_level_ = &pooled;
-    pool_x_ = px0, pool_y_ = py0, pool_w_ = pw, pool_h_ = ph;
-  }
+  upload_pooled_around(pooled, cx / f, cy / f);
   write_cached(reg::kPoolX, as_register(window_x_ / f - pool_x_));
   write_cached(reg::kPoolY, as_register(window_y_ / f - pool_y_));
+}
+
+void AcceleratorDriver::upload_pooled_around(const GridLevel& level, double cx, double cy) {
+  const std::uint64_t capacity = config_.match_unit.pooled_bytes;
+  const int side = static_cast<int>(std::sqrt(static_cast<double>(capacity)));
+  const int w = std::max(1, std::min(side, level.width()));
+  const int h = std::min(static_cast<int>(capacity / static_cast<std::uint64_t>(w)), level.height());
+  const int x0 = window_start(cx, w, level.width()), y0 = window_start(cy, h, level.height());
+  const bool kept = pooled_level_ == &level && pool_w_ == w && pool_h_ == h &&
+                    ((in_middle_half(cx, pool_x_, w) && in_middle_half(cy, pool_y_, h)) ||
+                     (x0 == pool_x_ && y0 == pool_y_));
+  if (kept) return;
+  const std::vector<std::uint8_t> bytes = memory_cells(level, x0, y0, w, h);
+  write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(w));
+  write_cached(reg::kPoolRows, static_cast<std::uint32_t>(h));
+  count_map_transfer(bus_.stream(StreamChannel::kPooledMap, bytes), bytes.size());
+  pooled_level_ = &level;
+  pool_x_ = x0, pool_y_ = y0, pool_w_ = w, pool_h_ = h;
 }
 
 CorrelativeSearchResult AcceleratorDriver::unit_search(const Pose2D& center, int n, int na,
                                                       double angular_step) {
   // The current level as the pooled map, as large a window around the pose as it holds.
   const GridLevel& level = *level_;
-  const std::uint64_t capacity = config_.match_unit.pooled_bytes;
-  const int side = static_cast<int>(std::sqrt(static_cast<double>(capacity)));
-  const int w = std::max(1, std::min(side, level.width()));
-  const int h = std::min(static_cast<int>(capacity / static_cast<std::uint64_t>(w)), level.height());
   const double ic = level.inv_cell_size();
-  const double cx = std::isfinite(center.x) ? (center.x - level.origin().x()) * ic : 0.0;
-  const double cy = std::isfinite(center.y) ? (center.y - level.origin().y()) * ic : 0.0;
-  auto place = [](double c, int size, int total) {
-    return static_cast<int>(std::clamp(c - size / 2.0, 0.0, std::max(0.0, double(total - size))));
-  };
-  const int x0 = place(cx, w, level.width()), y0 = place(cy, h, level.height());
-  const bool kept = pooled_level_ == &level && pool_w_ == w && pool_h_ == h &&
-                    ((std::abs(cx - (pool_x_ + w / 2.0)) <= w / 4.0 &&
-                      std::abs(cy - (pool_y_ + h / 2.0)) <= h / 4.0) ||
-                     (x0 == pool_x_ && y0 == pool_y_));
-  if (!kept) {
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
-    for (int j = 0; j < h; ++j) {
-      for (int i = 0; i < w; ++i) {
-        const int c = level.at(x0 + i, y0 + j);
-        bytes[static_cast<std::size_t>(j) * w + i] =
-            static_cast<std::uint8_t>(std::min(255, (c * 256 + 127) / 255));
-      }
-    }
-    write_cached(reg::kPoolRowLen, static_cast<std::uint32_t>(w));
-    write_cached(reg::kPoolRows, static_cast<std::uint32_t>(h));
-    ledger_.map_transfer_cycles += bus_.stream(StreamChannel::kPooledMap, bytes);
-    ++ledger_.map_transfers;
-    ledger_.map_bytes += bytes.size();
-    pooled_level_ = &level;
-    pool_x_ = x0, pool_y_ = y0, pool_w_ = w, pool_h_ = h;
-  }
+  upload_pooled_around(level, cells_of(center.x, level.origin().x(), ic),
+                       cells_of(center.y, level.origin().y(), ic));
   upload_scan_if_needed();
   const DatapathConfig& d = config_.datapath;
   // The pose relative to the pooled window; the unit adds half a cell (the coarse convention).
@@ -503,11 +491,8 @@ CorrelativeSearchResult AcceleratorDriver::unit_search(const Pose2D& center, int
   ledger_.score_poses += window_candidates(n, na);
   CorrelativeSearchResult best;
   best.raw_score = read64(reg::kScoreLo);
-  const std::uint32_t offset = bus_.read_register(reg::kBestOffset);
-  const int a = static_cast<std::int32_t>(bus_.read_register(reg::kBestAngle));
-  ledger_.bus_cycles += 2 * config_.timing.bus_access_cycles;
-  const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
-  const int r = static_cast<std::int16_t>(offset >> 16);
+  const auto [q, r] = read_best_offset();
+  const int a = static_cast<std::int32_t>(read32(reg::kBestAngle));
   const double cell = level.cell_size();
   best.pose = {center.x + q * cell, center.y + r * cell,
                normalize_angle(center.theta + a * angular_step)};
@@ -547,45 +532,26 @@ std::optional<WholeMatchResult> AcceleratorDriver::whole_match(const WholeMatchR
   write_cached(reg::kLengthScale, as_register(quantize(rq.length_scale / cell, cf)));
   start_and_wait(CallMode::kMatch);
   ++ledger_.match_calls;
-  auto read = [this](std::uint32_t address) {
-    ledger_.bus_cycles += config_.timing.bus_access_cycles;
-    return bus_.read_register(address);
-  };
   WholeMatchResult out;
   out.coarse.raw_score = read64(reg::kScoreLo);
-  const std::uint32_t offset = read(reg::kBestOffset);
-  const int q = static_cast<std::int16_t>(offset & 0xFFFFu);
-  const int r = static_cast<std::int16_t>(offset >> 16);
-  const int a = static_cast<std::int32_t>(read(reg::kBestAngle));
+  const auto [q, r] = read_best_offset();
+  const int a = static_cast<std::int32_t>(read32(reg::kBestAngle));
   const double pooled_cell = pooled.cell_size();
   out.coarse.pose = {rq.start.x + q * pooled_cell, rq.start.y + r * pooled_cell,
                      normalize_angle(rq.start.theta + a * c.window.angular_step_rad)};
   out.coarse.candidates = window_candidates(n, na);
   out.coarse.evaluated = out.coarse.candidates;
-  const auto px = static_cast<std::int32_t>(read(reg::kMatchPoseX));
-  const auto py = static_cast<std::int32_t>(read(reg::kMatchPoseY));
-  const auto pt = static_cast<std::int32_t>(read(reg::kMatchPoseTheta));
+  const auto px = static_cast<std::int32_t>(read32(reg::kMatchPoseX));
+  const auto py = static_cast<std::int32_t>(read32(reg::kMatchPoseY));
+  const auto pt = static_cast<std::int32_t>(read32(reg::kMatchPoseTheta));
   out.pose = {level_->origin().x() + (to_double(px, cf) + 0.5 + window_x_) * cell,
               level_->origin().y() + (to_double(py, cf) + 0.5 + window_y_) * cell,
               normalize_angle(std::ldexp(static_cast<double>(pt), -d.angle_bits()))};
-  double v[10];
-  for (int k = 0; k < 10; ++k) {
-    v[k] = to_double(static_cast<std::int64_t>(read64(reg::kResults + 8 * k)), d.accumulator());
-  }
-  HessianDerivs& hd = out.at_pose;
-  const double ic = level_->inv_cell_size();
-  const Eigen::Vector3d s(ic, ic, 1.0);
-  hd.H << v[0], v[3], v[4], v[3], v[1], v[5], v[4], v[5], v[2];
-  hd.H = s.asDiagonal() * hd.H * s.asDiagonal();
-  hd.K << v[6], v[7], v[8];
-  hd.K = s.asDiagonal() * hd.K;
-  hd.cost = v[9];
-  hd.h_noise = std::sqrt(static_cast<double>(points_->size())) *
-               std::ldexp(1.0, -std::min(d.jacobian_frac, d.accumulator_frac)) * ic * ic;
-  const std::uint32_t counts = read(reg::kMatchCounts);
+  out.at_pose = in_world_units(read_results_in_cells());
+  const std::uint32_t counts = read32(reg::kMatchCounts);
   out.iterations = static_cast<int>(counts & 0xFFFFu);
   out.evaluations = static_cast<int>(counts >> 16);
-  out.converged = (read(reg::kMatchStatus) & reg::kMatchConverged) != 0;
+  out.converged = (read32(reg::kMatchStatus) & reg::kMatchConverged) != 0;
   // The host's part: the result's rank check and conversion (one solve's worth).
   ledger_.host_solve_cycles += config_.timing.host_solve_cycles;
   return out;

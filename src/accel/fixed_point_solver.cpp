@@ -82,28 +82,40 @@ std::int64_t scaled_quotient(std::int64_t numerator, std::int64_t det, int frac,
   return numerator < 0 ? -value : value;
 }
 
+AxisDivisions axis_divisions(const NormalisedSystem& s, const AdjugateSolution& a) {
+  AxisDivisions d;
+  if (a.det > 0) {
+    d.solvable = true;
+    d.numerator = a.numerator;
+    d.divisor = {a.det, a.det, a.det};
+    return d;
+  }
+  // Each axis alone: an axis without curvature stays; none with any is singular.
+  for (int i = 0; i < 3; ++i) {
+    const bool curved = s.h[i] > 0;
+    d.solvable = d.solvable || curved;
+    d.numerator[i] = curved ? s.k[i] : 0;
+    d.divisor[i] = curved ? s.h[i] : 1;
+  }
+  d.diagonal = d.solvable;
+  return d;
+}
+
 FixedStep solve_fixed_point(const Accumulators& acc, const DatapathConfig& d,
                             const MatchUnitConfig& m) {
   FixedStep step;
   const NormalisedSystem s = normalise_system(acc, m);
-  const AdjugateSolution a = adjugate_solution(s);
-  std::array<std::int64_t, 3> num = a.numerator, den = {a.det, a.det, a.det};
-  if (a.det <= 0) {
-    // Each axis alone: an axis without curvature stays; none with any is singular.
-    if (s.h[0] <= 0 && s.h[1] <= 0 && s.h[2] <= 0) return step;
-    step.diagonal = true;
-    for (int i = 0; i < 3; ++i) {
-      num[i] = s.h[i] > 0 ? s.k[i] : 0;
-      den[i] = s.h[i] > 0 ? s.h[i] : 1;
-    }
-  }
+  const AxisDivisions q = axis_divisions(s, adjugate_solution(s));
+  if (!q.solvable) return step;
   step.solved = true;
-  step.dx = scaled_quotient(num[0], den[0], d.coordinate_frac, s.exponent[0], d.coordinate(),
-                            &step.saturated);
-  step.dy = scaled_quotient(num[1], den[1], d.coordinate_frac, s.exponent[1], d.coordinate(),
-                            &step.saturated);
-  step.dtheta = scaled_quotient(num[2], den[2], d.angle_bits(), s.exponent[2], d.angle(),
-                                &step.saturated);
+  step.diagonal = q.diagonal;
+  const int frac[3] = {d.coordinate_frac, d.coordinate_frac, d.angle_bits()};
+  const FixedFormat out[3] = {d.coordinate(), d.coordinate(), d.angle()};
+  std::int64_t* axis[3] = {&step.dx, &step.dy, &step.dtheta};
+  for (int i = 0; i < 3; ++i) {
+    *axis[i] = scaled_quotient(q.numerator[i], q.divisor[i], frac[i], s.exponent[i], out[i],
+                               &step.saturated);
+  }
   return step;
 }
 

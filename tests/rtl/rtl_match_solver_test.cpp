@@ -31,6 +31,7 @@
 #include "nlocsm/accel/fixed_point_solver.hpp"
 #include "nlocsm/accel/match_unit.hpp"
 #include "test_support.hpp"
+#include "verilated_unit.hpp"
 
 namespace nlocsm::accel {
 namespace {
@@ -57,10 +58,7 @@ Widths wide_widths() {
 // The model's quotient arithmetic (|numerator| 2^29 needs 92 bits).
 __extension__ typedef unsigned __int128 Wide;
 
-std::int64_t sext(std::uint64_t raw, int bits) {
-  const int unused = 64 - bits;
-  return static_cast<std::int64_t>(raw << unused) >> unused;
-}
+using rtlsim::testing::sext;
 
 // A field of a Verilated port: plain integers up to 64 bits, VlWide (32-bit words) beyond.
 template <class P>
@@ -93,21 +91,7 @@ std::int64_t get(const P& port, int lsb, int width) {
 }
 
 template <class M>
-struct Unit {
-  VerilatedContext context;
-  std::unique_ptr<M> m;
-  explicit Unit(std::uint64_t seed) {
-    context.randReset(2);
-    context.randSeed(static_cast<int>(seed % 100000));
-    m = std::make_unique<M>(&context, "unit");
-  }
-  void tick() {
-    m->clk = 0;
-    m->eval();
-    m->clk = 1;
-    m->eval();
-  }
-};
+using Unit = rtlsim::testing::VerilatedUnit<M>;
 
 std::uint64_t seed_for(std::uint64_t fallback, const char* what) {
   const std::uint64_t s = testing::test_seed(fallback);
@@ -386,16 +370,13 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
     // Which side of the saturation edge each quotient fell on (T = floor(2 |n| 2^shift / det)).
     if (want.solved) {
       const NormalisedSystem n = normalise_system(a, w.m);
-      const AdjugateSolution adj = adjugate_solution(n);
+      const AxisDivisions div = axis_divisions(n, adjugate_solution(n));
       const int frac[3] = {w.d.coordinate_frac, w.d.coordinate_frac, w.d.angle_bits()};
       const int bits[3] = {cw, cw, aw};
       for (int i = 0; i < 3; ++i) {
         const auto q = static_cast<std::size_t>(i);
         const int shift = frac[i] - n.exponent[q];
-        // solve_fixed_point's dividend and divisor: the system's, or the axis alone.
-        const bool alone = adj.det <= 0;
-        const std::int64_t num = !alone ? adj.numerator[q] : n.h[q] > 0 ? n.k[q] : 0;
-        const std::int64_t den = !alone ? adj.det : n.h[q] > 0 ? n.h[q] : 1;
+        const std::int64_t num = div.numerator[q], den = div.divisor[q];
         Wide mag = static_cast<Wide>(num < 0 ? -num : num), dv = static_cast<Wide>(den);
         if (shift >= 0)
           mag <<= shift;

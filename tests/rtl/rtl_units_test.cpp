@@ -37,35 +37,19 @@
 #include "Vmatrix_multiplier_shared_registered.h"
 #include "nlocsm/accel/fixed_point_datapath.hpp"
 #include "nlocsm/accel/pipeline_timing.hpp"
+#include "verilated_unit.hpp"
 
 namespace nlocsm::accel {
 namespace {
 
-// Verilated ports carry raw bits.
-std::int64_t sext(std::uint64_t raw, int bits) {
-  const int unused = 64 - bits;
-  return static_cast<std::int64_t>(raw << unused) >> unused;
-}
-std::uint64_t bits_of(std::int64_t v, int bits) {
-  return static_cast<std::uint64_t>(v) & (bits == 64 ? ~0ull : ((1ull << bits) - 1));
-}
+using rtlsim::testing::bits_of;
+using rtlsim::testing::sext;
 
 // A unit whose registers start random (`--x-initial unique`): nothing may rely on zeros.
 template <class M>
-struct Unit {
-  VerilatedContext context;
-  std::unique_ptr<M> m;
-  Unit() {
-    context.randReset(2);
-    context.randSeed(12);
-    m = std::make_unique<M>(&context, "unit");
-  }
-  void tick() {
-    m->clk = 0;
-    m->eval();
-    m->clk = 1;
-    m->eval();
-  }
+struct Unit : rtlsim::testing::VerilatedUnit<M> {
+  using rtlsim::testing::VerilatedUnit<M>::m;
+  using rtlsim::testing::VerilatedUnit<M>::tick;
   // One slot of the shared datapath: phases 0..5, outputs written at the last.
   void slot() {
     for (int ph = 0; ph < 6; ++ph) {

@@ -4,10 +4,12 @@
 // score or H/K computation, waits for the interrupt and reads the results back, counting the
 // clocks of every step. NLO-CSM runs end to end on it through ScanMatcher.
 
+#include <array>
+#include <bitset>
 #include <cstdint>
-#include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "nlocsm/accel/accelerator_bus.hpp"
 #include "nlocsm/accel/accelerator_config.hpp"
@@ -76,6 +78,9 @@ class AcceleratorDriver final : public MatchingEngine {
   /// Both levels' windows for the match unit: the full one with an even row and its origin on a
   /// pooled cell's corner, the pooled one as large as its memory holds, both around the pose.
   void upload_match_maps(const Pose2D& pose, const GridLevel& pooled);
+  /// `level` in the pooled memory, as large a window as it holds around cell (cx, cy); kept
+  /// while (cx, cy) stays in its middle half.
+  void upload_pooled_around(const GridLevel& level, double cx, double cy);
   /// With a match unit the coarse calls are its search alone, on the current level in the
   /// pooled memory (POOL_SHIFT 0): one call for the window (na angles) or for one pose.
   CorrelativeSearchResult unit_search(const Pose2D& center, int n, int na, double angular_step);
@@ -88,6 +93,14 @@ class AcceleratorDriver final : public MatchingEngine {
   std::uint64_t transfer(StreamChannel channel, std::span<const std::uint8_t> bytes);
   void write_pose(const Pose2D& pose, double centre_offset);
   std::uint64_t read64(std::uint32_t address);
+  std::uint32_t read32(std::uint32_t address);
+  /// BEST_OFFSET as (q, r).
+  std::pair<int, int> read_best_offset();
+  /// RESULTS as the accelerator holds them (cells and radians).
+  HessianDerivs read_results_in_cells();
+  /// H and K scaled to metres for the current level, with the noise floor of their rounding.
+  HessianDerivs in_world_units(HessianDerivs in_cells) const;
+  void count_map_transfer(std::uint64_t cycles, std::size_t bytes);
   std::uint64_t device_cycles();
   void write(std::uint32_t address, std::uint32_t value);
   void start_and_wait(CallMode mode);
@@ -111,7 +124,10 @@ class AcceleratorDriver final : public MatchingEngine {
   const GridLevel* pooled_level_ = nullptr;
   const GridLevel* pooled_fine_level_ = nullptr;  // the fine level it was uploaded with
   int pool_x_ = 0, pool_y_ = 0, pool_w_ = 0, pool_h_ = 0;
-  std::map<std::uint32_t, std::uint32_t> written_;  // register values written_cached wrote
+  // The value last written to each register word (every write()), for write_cached.
+  static constexpr std::size_t kRegisterWords = 1024;  // the 4 KiB register window
+  std::array<std::uint32_t, kRegisterWords> written_{};
+  std::bitset<kRegisterWords> written_valid_;
 };
 
 /// The driver and the accelerator behind its bus in one engine: the C++ model

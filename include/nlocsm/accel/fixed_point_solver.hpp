@@ -48,6 +48,15 @@ struct FixedStep {
 
 NormalisedSystem normalise_system(const Accumulators& acc, const MatchUnitConfig& m);
 AdjugateSolution adjugate_solution(const NormalisedSystem& s);
+/// Step 3's operands: per axis the numerator and det, or, when det <= 0, K_i and H_ii (0 and 1
+/// for an axis with H_ii <= 0). `solvable` false: no diagonal entry is positive.
+struct AxisDivisions {
+  bool solvable = false;
+  bool diagonal = false;
+  std::array<std::int64_t, 3> numerator{};
+  std::array<std::int64_t, 3> divisor{};
+};
+AxisDivisions axis_divisions(const NormalisedSystem& s, const AdjugateSolution& a);
 /// Step 3 for one axis: round(numerator 2^(frac - exponent) / det) in `out` (det > 0).
 std::int64_t scaled_quotient(std::int64_t numerator, std::int64_t det, int frac, int exponent,
                              const FixedFormat& out, bool* saturated);
