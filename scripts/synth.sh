@@ -11,7 +11,7 @@ PYTHON=/usr/bin/python3
 
 usage() {
   cat <<EOF
-usage: scripts/synth.sh [--config NAME] [--param NAME=VALUE ...] [--json] [--out DIR]
+usage: scripts/synth.sh [--config NAME | --top MODULE] [--param NAME=VALUE ...] [--json] [--out DIR]
 
 Synthesises $TOP with Yosys (synth_xilinx -family xc7 -noiopad: an IP block inside the
 Zynq, its AXI ports go to the interconnect, not to pins) and reports:
@@ -38,7 +38,10 @@ Zynq, its AXI ports go to the interconnect, not to pins) and reports:
 
 Configurations (--config, default paper):
 $(rtl_configurations | sed '/^$/d; s/^/  /')
---param NAME=VALUE overrides any parameter of $TOP (repeatable, last one wins).
+--top MODULE synthesises another module of rtl/ on its own instead of $TOP (e.g. match_search,
+           the whole-match unit's search), at its parameters' defaults and the --param
+           overrides; the configurations are $TOP's and do not apply (report: out/synth/MODULE).
+--param NAME=VALUE overrides any parameter of the top (repeatable, last one wins).
 --json     print one JSON object (keys lut, ff, dsp, bram_kb, logic_levels, config, ramb36,
            ramb18, carry4, units, yosys_version, seconds, ...) instead of the summary.
 --out DIR  logs, Yosys script, netlist JSON and report (default out/synth/CONFIG).
@@ -59,13 +62,16 @@ cd "$(dirname "$0")/.."
 # shellcheck source=scripts/rtl_params.sh
 . scripts/rtl_params.sh
 config=paper
+config_given=0
 out=""
 json=0
 extra=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --config) config="${2:?--config needs a name}"; shift 2 ;;
-    --config=*) config="${1#*=}"; shift ;;
+    --config) config="${2:?--config needs a name}"; config_given=1; shift 2 ;;
+    --config=*) config="${1#*=}"; config_given=1; shift ;;
+    --top) TOP="${2:?--top needs a module}"; shift 2 ;;
+    --top=*) TOP="${1#*=}"; shift ;;
     --param) extra+=("${2:?--param needs NAME=VALUE}"); shift 2 ;;
     --param=*) extra+=("${1#*=}"); shift ;;
     --json) json=1; shift ;;
@@ -76,7 +82,18 @@ while [ $# -gt 0 ]; do
   esac
 done
 
-rtl_configuration synth.sh "$config"
+if [ "$TOP" = nlocsm_accel ]; then
+  rtl_configuration synth.sh "$config"
+else
+  # Another module on its own: its defaults, no configuration.
+  if [ "$config_given" = 1 ]; then
+    echo "synth.sh: --config names a configuration of nlocsm_accel, not of $TOP" >&2
+    exit 2
+  fi
+  [ -f "rtl/$TOP.sv" ] || { echo "synth.sh: no module rtl/$TOP.sv" >&2; exit 2; }
+  config=$TOP
+  params=()
+fi
 params+=("${extra[@]+"${extra[@]}"}")
 
 rtl_params synth.sh "$TOP" "${params[@]+"${params[@]}"}"

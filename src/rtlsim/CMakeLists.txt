@@ -165,6 +165,13 @@ foreach(unit coordinate_unit map_read_controller gradient_unit matrix_multiplier
   nlocsm_verilate(V${unit}_pipelined_registered ${unit} -GINITIATION_INTERVAL=1 -GREGISTERED_PRODUCTS=1)
 endforeach()
 
+# The whole-match unit's search phase (match_search) at the defaults (8 lanes, 8 banks) and at
+# other lane and bank counts (tests/rtl/rtl_match_search_test.cpp).
+nlocsm_verilate(Vmatch_search match_search)
+nlocsm_verilate(Vmatch_search_lanes3 match_search -GSEARCH_LANES=3)
+nlocsm_verilate(Vmatch_search_lanes16 match_search -GSEARCH_LANES=16)
+nlocsm_verilate(Vmatch_search_banks4 match_search -GSEARCH_BANKS=4)
+
 add_library(nlocsm_rtlsim
   axi_memory.cpp
   rtl_bus.cpp
