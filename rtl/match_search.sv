@@ -300,8 +300,8 @@ module match_search #(
   assign compare_go = done_pipe[8];
 
   // ---------------------------------------------------------------------------------------
-  // The angles: the CORDIC's (angle 0 with the start, then each at cordic_go) and the
-  // comparison's.
+  // The angles: the CORDIC's (angle 0 with the start, from the pose's angle while idle, then
+  // each at cordic_go from the sequence) and the comparison's.
   logic signed [A_W-1:0] cordic_a, compare_a;
   logic [2*ANGLE_STEPS_W:0] cordic_a2, compare_a2;
   logic signed [ANGLE_W-1:0] cordic_theta, cordic_theta_q, compare_theta, compare_theta_q;
@@ -318,7 +318,7 @@ module match_search #(
   logic signed [SINCOS_BITS-1:0] sin_theta, cos_theta;
   logic cordic_finishing;
   cordic #(.SINCOS_BITS(SINCOS_BITS), .ITERATIONS(CORDIC_ITERATIONS), .ANGLE_FRAC(ANGLE_FRAC)) u_cordic (
-      .clk, .rst, .start(accept || cordic_go), .angle(accept ? pose_theta : cordic_theta_q),
+      .clk, .rst, .start(accept || cordic_go), .angle(busy ? cordic_theta_q : pose_theta),
       .sin_out(sin_theta), .cos_out(cos_theta), .finishing(cordic_finishing));
   logic unused_finishing;
   assign unused_finishing = cordic_finishing;

@@ -290,6 +290,50 @@ Scenario random_scenario(std::mt19937_64& rng, const AcceleratorConfig& config, 
   return s;
 }
 
+// Whether the model's choice had rivals of another angle with its score and rank (the search's
+// rule then takes the smaller a, which the RTL, taking angles in the order 0, -1, +1, ..., must
+// get from its key): the search loop of MatchUnit::run again, every candidate kept.
+bool ties_across_angles(const Scenario& s, const AcceleratorConfig& config) {
+  FixedPointDatapath dp(config.datapath);
+  const FixedFormat cf = config.datapath.coordinate(), af = config.datapath.angle();
+  const std::int64_t half = std::int64_t{1} << (cf.frac - 1);
+  const int n = s.rq.search_steps, side = 2 * n + 1;
+  struct Candidate {
+    std::uint64_t score;
+    long rank;
+    int a;
+  };
+  std::vector<Candidate> all;
+  for (int a = -s.rq.angle_steps; a <= s.rq.angle_steps; ++a) {
+    PoseRegisters pose{saturate(s.rq.x + half, cf), saturate(s.rq.y + half, cf), {}};
+    pose.trig = dp.cordic().compute(saturate(s.rq.theta + a * s.rq.angle_step, af));
+    std::vector<std::uint64_t> scores(static_cast<std::size_t>(side * side), 0);
+    for (const PointRegister& p : s.points) {
+      const CoordinateOutput c = dp.coordinate_unit(p, pose);
+      const std::int64_t x0 = ((c.sx >> cf.frac) >> s.rq.pool_shift) + s.rq.pool_x;
+      const std::int64_t y0 = ((c.sy >> cf.frac) >> s.rq.pool_shift) + s.rq.pool_y;
+      for (int r = -n; r <= n; ++r) {
+        for (int q = -n; q <= n; ++q) {
+          scores[static_cast<std::size_t>((r + n) * side + q + n)] += s.pooled.read(x0 + q, y0 + r);
+        }
+      }
+    }
+    for (int r = -n; r <= n; ++r) {
+      for (int q = -n; q <= n; ++q) {
+        all.push_back({scores[static_cast<std::size_t>((r + n) * side + q + n)],
+                       static_cast<long>(q * q + r * r + a * a), a});
+      }
+    }
+  }
+  const auto best = std::min_element(all.begin(), all.end(), [](const Candidate& x, const Candidate& y) {
+    return x.score != y.score ? x.score > y.score : x.rank < y.rank;
+  });
+  if (best == all.end() || best->score == 0) return false;
+  return std::any_of(all.begin(), all.end(), [&](const Candidate& c) {
+    return c.score == best->score && c.rank == best->rank && c.a != best->a;
+  });
+}
+
 unsigned seed_for(const std::string& test) {
   const unsigned s = 4517u + static_cast<unsigned>(std::hash<std::string>{}(test) % 10000);
   std::printf("seed %u\n", s);
@@ -308,7 +352,7 @@ void compare(int lanes, int banks, int count, int max_angle_steps, const std::st
   const MapMemory fine;  // the search reads the pooled map only
   MapMemory loaded;
   bool have_map = false;
-  int scored = 0, with_ties = 0;
+  int scored = 0, away = 0, angle_ties = 0;
   std::uint64_t clocks = 0;
   for (int i = 0; i < count + static_cast<int>(extra.size()); ++i) {
     Scenario s = i < static_cast<int>(extra.size())
@@ -339,10 +383,12 @@ void compare(int lanes, int banks, int count, int max_angle_steps, const std::st
     ASSERT_EQ(got.theta, want.coarse_theta) << where;
     clocks += got.clocks;
     if (want.raw_score > 0) ++scored;
-    if (want.raw_score > 0 && (want.best_a != 0 || want.best_q != 0 || want.best_r != 0)) ++with_ties;
+    if (want.raw_score > 0 && (want.best_a != 0 || want.best_q != 0 || want.best_r != 0)) ++away;
+    if (s.points.size() <= 64 && ties_across_angles(s, config)) ++angle_ties;
   }
-  std::printf("%s: %d calls (%d scored, %d best away from the centre), %llu clocks\n",
-              name.c_str(), count + static_cast<int>(extra.size()), scored, with_ties,
+  std::printf("%s: %d calls (%d scored, %d with the best other than (0, 0, 0), %d of up to 64 "
+              "points with rivals of another angle), %llu clocks\n",
+              name.c_str(), count + static_cast<int>(extra.size()), scored, away, angle_ties,
               static_cast<unsigned long long>(clocks));
   if (count > 0) {
     EXPECT_GT(scored, count / 4);
@@ -403,13 +449,22 @@ TEST(RtlMatchSearch, TheWidestAngleWindow) {
   const unsigned seed = seed_for("widest");
   std::mt19937_64 rng(seed);
   const AcceleratorConfig config = unit_config(8, 8);
+  const std::int64_t one = std::int64_t{1} << config.datapath.coordinate().frac;
   std::vector<Scenario> extra;
   for (int points : {512, 0, 9}) {
-    Scenario s = random_scenario(rng, config, nullptr, 0);
+    Scenario s;
+    s.pooled.row_len = 64;
+    s.pooled.rows = 48;
+    s.pooled.cells = random_cells(rng, 64 * 48);
+    s.rq.x = 32 * one;
+    s.rq.y = 24 * one;
+    s.rq.theta = uniform(rng, -100000, 100000);
     s.rq.angle_steps = 255;
     s.rq.angle_step = uniform(rng, 1, 4000);
     s.rq.search_steps = 3;
-    s.points.resize(static_cast<std::size_t>(points));
+    for (int k = 0; k < points; ++k) {
+      s.points.push_back({uniform(rng, -20 * one, 20 * one), uniform(rng, -20 * one, 20 * one)});
+    }
     extra.push_back(s);
   }
   compare<Vmatch_search>(8, 8, 0, 0, "widest", extra);
