@@ -171,6 +171,9 @@ nlocsm_verilate(Vmatch_search match_search)
 nlocsm_verilate(Vmatch_search_lanes3 match_search -GSEARCH_LANES=3)
 nlocsm_verilate(Vmatch_search_lanes16 match_search -GSEARCH_LANES=16)
 nlocsm_verilate(Vmatch_search_banks4 match_search -GSEARCH_BANKS=4)
+# Fewer banks than a stream beat has cells: bank words of two and four cells.
+nlocsm_verilate(Vmatch_search_banks2 match_search -GSEARCH_BANKS=2 -GSEARCH_LANES=2)
+nlocsm_verilate(Vmatch_search_banks1 match_search -GSEARCH_BANKS=1 -GSEARCH_LANES=1)
 
 add_library(nlocsm_rtlsim
   axi_memory.cpp

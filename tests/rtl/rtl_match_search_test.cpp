@@ -4,8 +4,9 @@
 // cell patterns with many ties), scans of 0 to 512 points (off the map, saturating), random
 // poses, POOL_SHIFT 0..7, POOL_X / POOL_Y offsets, n 0 .. min(3, N_MAX), na 0..20 (and one call
 // with na = 255), random angle steps. Every output and the exact clock count from the start
-// pulse to done are compared, at the defaults (8 lanes, 8 banks) and at 3 and 16 lanes and 4
-// banks. Registers and memories start random (`--x-initial unique`); each test prints its seed.
+// pulse to done are compared, at the defaults (8 lanes, 8 banks) and at 3 and 16 lanes, 4
+// banks, and 2 and 1 banks (bank words of several cells). Registers and memories start random
+// (`--x-initial unique`); each test prints its seed.
 
 #include <algorithm>
 #include <array>
@@ -23,6 +24,8 @@
 #include <verilated.h>
 
 #include "Vmatch_search.h"
+#include "Vmatch_search_banks1.h"
+#include "Vmatch_search_banks2.h"
 #include "Vmatch_search_banks4.h"
 #include "Vmatch_search_lanes16.h"
 #include "Vmatch_search_lanes3.h"
@@ -441,6 +444,16 @@ TEST(RtlMatchSearch, EqualsTheModelWithSixteenLanes) {
 
 TEST(RtlMatchSearch, EqualsTheModelWithFourBanks) {
   compare<Vmatch_search_banks4>(8, 4, 300, 20, "banks4");
+}
+
+// Fewer banks than cells in a stream beat (n = 0 only): words of two cells (2 banks, 2 lanes:
+// one replica, both ports) and of four (1 bank, 1 lane).
+TEST(RtlMatchSearch, EqualsTheModelWithTwoBanks) {
+  compare<Vmatch_search_banks2>(2, 2, 150, 20, "banks2");
+}
+
+TEST(RtlMatchSearch, EqualsTheModelWithOneBank) {
+  compare<Vmatch_search_banks1>(1, 1, 100, 20, "banks1");
 }
 
 // The largest window of angles, na = 255 (511 angles), with a full scan and n = 3, and with
