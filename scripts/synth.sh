@@ -108,6 +108,9 @@ sources=(rtl/*.sv)
   echo "read_verilog -sv ${sources[*]}"
   [ -z "$chparam" ] || echo "chparam$chparam $TOP"
   echo "hierarchy -check -top $TOP"
+  # A module whose parameters chparam set can come out of hierarchy as \$paramod\NAME\...
+  # (when hierarchy reprocesses it, as it does match_search): the top keeps its name.
+  echo "rename -top $TOP"
   echo "synth_xilinx -family xc7 -top $TOP -noiopad -run :map_dsp"
   # Yosys 0.23 workaround: a multiply by a constant whose other operand is a counter (the
   # CORDIC's table index step * ZW once step has 5 bits, ITERATIONS >= 16) goes to a DSP48E1,

@@ -230,7 +230,13 @@ Scenario random_scenario(std::mt19937_64& rng, const AcceleratorConfig& config, 
       case 7: w = uniform(rng, 64, 256), h = pool_bytes / w; break;
       default: w = uniform(rng, 1, 64), h = uniform(rng, 1, 64); break;
     }
-    if (uniform(rng, 0, 15) == 0) w = h = 0;  // no map: every cell reads 0
+    if (uniform(rng, 0, 15) == 0) {
+      // No cells (the start check only wants POOL_ROW_LEN x POOL_ROWS stored): every cell
+      // reads 0, whatever the other size.
+      const std::int64_t other = uniform(rng, 0, 1) ? uniform(rng, 0, 300) : uniform(rng, 0, 0xFFFFFFFFll);
+      if (uniform(rng, 0, 1)) w = 0, h = other;
+      else w = other, h = 0;
+    }
     s.pooled.row_len = w;
     s.pooled.rows = h;
     s.pooled.cells = random_cells(rng, static_cast<std::size_t>(w * h));
