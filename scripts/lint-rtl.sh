@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Lints rtl/ as both tools read it: `verilator --lint-only -Wall` on the top of every
-# configuration, then Yosys 0.23's parser and hierarchy check on the same files. Any warning fails.
+# configuration, then Yosys 0.23's parser and hierarchy check on the same files; the same for the
+# units not (yet) in the top, on their own at the parameter sets listed below. Any warning fails.
 #   scripts/lint-rtl.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -45,12 +46,17 @@ done <rtl/configurations.txt
 
 # Units that no configuration of the top instantiates yet, as their own tops: a name and
 # parameter overrides (the whole-match unit's solve at the default widths and at the wide set
-# its tests simulate).
+# its tests simulate; its search at the lane and bank counts its tests simulate).
 while read -r name top params; do
   # shellcheck disable=SC2086
   lint_top "$name" "$top" $params
 done <<'EOF_UNITS'
 match_solver match_solver
 match_solver-wide match_solver ENTRY_W=21 RHS_W=21 COORD_W=30 COORD_FRAC=14 ANGLE_W=25 ANGLE_FRAC=22
+match_search match_search
+match_search-lanes3 match_search SEARCH_LANES=3
+match_search-lanes16 match_search SEARCH_LANES=16
+match_search-banks4 match_search SEARCH_BANKS=4
+match_search-banks2 match_search SEARCH_BANKS=2 SEARCH_LANES=1
 EOF_UNITS
 exit $status

@@ -42,7 +42,10 @@ Zynq, its AXI ports go to the interconnect, not to pins) and reports:
 
 Configurations (--config, default paper):
 $(rtl_configurations | sed '/^$/d; s/^/  /')
---param NAME=VALUE overrides any parameter of $TOP (repeatable, last one wins).
+--top MODULE synthesises another module of rtl/ on its own instead of $TOP (e.g. match_search,
+           the whole-match unit's search), at its parameters' defaults and the --param
+           overrides; the configurations are $TOP's and do not apply (report: out/synth/MODULE).
+--param NAME=VALUE overrides any parameter of the top (repeatable, last one wins).
 --json     print one JSON object (keys lut, ff, dsp, bram_kb, logic_levels, config, ramb36,
            ramb18, carry4, units, yosys_version, seconds, ...) instead of the summary.
 --out DIR  logs, Yosys script, netlist JSON and report (default out/synth/CONFIG).
@@ -105,6 +108,9 @@ sources=(rtl/*.sv)
   echo "read_verilog -sv ${sources[*]}"
   [ -z "$chparam" ] || echo "chparam$chparam $TOP"
   echo "hierarchy -check -top $TOP"
+  # A module whose parameters chparam set can come out of hierarchy as \$paramod\NAME\...
+  # (when hierarchy reprocesses it, as it does match_search): the top keeps its name.
+  echo "rename -top $TOP"
   echo "synth_xilinx -family xc7 -top $TOP -noiopad -run :map_dsp"
   # Yosys 0.23 workaround: a multiply by a constant whose other operand is a counter (the
   # CORDIC's table index step * ZW once step has 5 bits, ITERATIONS >= 16) goes to a DSP48E1,

@@ -185,6 +185,15 @@ if(NLOCSM_MATCH_UNIT_MODELS)
   nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
   nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)
   nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22 -GOUT_W=25)
+  # The whole-match unit's search phase (match_search) at the defaults (8 lanes, 8 banks) and at
+  # other lane and bank counts (tests/rtl/rtl_match_search_test.cpp).
+  nlocsm_verilate(Vmatch_search match_search)
+  nlocsm_verilate(Vmatch_search_lanes3 match_search -GSEARCH_LANES=3)
+  nlocsm_verilate(Vmatch_search_lanes16 match_search -GSEARCH_LANES=16)
+  nlocsm_verilate(Vmatch_search_banks4 match_search -GSEARCH_BANKS=4)
+  # Fewer banks than a stream beat has cells: bank words of two and four cells.
+  nlocsm_verilate(Vmatch_search_banks2 match_search -GSEARCH_BANKS=2 -GSEARCH_LANES=2)
+  nlocsm_verilate(Vmatch_search_banks1 match_search -GSEARCH_BANKS=1 -GSEARCH_LANES=1)
 endif()
 
 add_library(nlocsm_rtlsim
