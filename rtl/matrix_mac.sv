@@ -11,6 +11,8 @@
 // multipliers, one per group, serial over four clocks; each group rotates through its single
 // adder, so that after a point its registers are back in place. Either way every product is
 // registered before it is rounded (nlocsm_accel's REGISTERED_PRODUCTS changes nothing here).
+// COARSE = 0 (the fine lanes, fine_lanes): no coarse mode; score and best offset read 0, and
+// synthesis removes the logic behind them (the coarse-mode inputs are then unused).
 module matrix_mac #(
     parameter int INITIATION_INTERVAL = 6,
     parameter int STAGE_CLOCKS = 6,  // register levels when pipelined: operands wait, 3 to the sums
@@ -23,6 +25,7 @@ module matrix_mac #(
     parameter int SCORE_W = 18,
     parameter int SEARCH_W = 5,
     parameter int PH_W = 3,
+    parameter int COARSE = 1,
     localparam int QW = SEARCH_W + 1
 ) (
     input  logic                     clk,
@@ -77,7 +80,8 @@ module matrix_mac #(
       logic [7:0] cell_d;
       delay_line #(.WIDTH(3 * JAC_W + RES_W), .DEPTH(WAIT)) u_operands (
           .clk, .in({j1, j2, j3, f}), .out({j1_d, j2_d, j3_d, f_d}));
-      delay_line #(.WIDTH(8), .DEPTH(STAGE_CLOCKS - 1)) u_cell (.clk, .in(score_cell), .out(cell_d));
+      delay_line #(.WIDTH(8), .DEPTH(COARSE != 0 ? STAGE_CLOCKS - 1 : 0)) u_cell (
+          .clk, .in(score_cell), .out(cell_d));
       // Ten products (H diagonal, H off-diagonal, K, f^2), rounded a clock later, summed in
       // the clock after.
       logic signed [10*ACC_W-1:0] rounded, rounded_q, sums, sums_next;
@@ -179,7 +183,8 @@ module matrix_mac #(
   endfunction
   // The candidate counters step as the control's do (from -n at the start, at each candidate's
   // last point); carrying the offsets in every point's tag instead would cost 12 bits per tag.
-  logic [SCORE_W-1:0] candidate_sum, sum_next;
+  logic [SCORE_W-1:0] candidate_sum, sum_next, best_score;
+  logic signed [QW-1:0] best_q_r, best_r_r;
   logic signed [QW-1:0] q, r, n, q_next, r_next;
   // q^2 + r^2 of the current candidate, registered when the candidate starts, so that the
   // squares stay off the comparison's path. Kept by differences rather than squared from the
@@ -192,7 +197,7 @@ module matrix_mac #(
   logic row_end, better;
   assign n = search ? $signed({1'b0, search_steps}) : '0;
   assign sum_next = candidate_sum + SCORE_W'(score_in);
-  assign better = sum_next > score || (sum_next == score && rank < best_rank);
+  assign better = sum_next > best_score || (sum_next == best_score && rank < best_rank);
   assign row_end = q == n;
   assign q_next = start || row_end ? -n : q + 1'b1;
   assign r_next = start ? -n : row_end ? r + 1'b1 : r;
@@ -201,14 +206,14 @@ module matrix_mac #(
   assign rank_next = start ? rank_first : rank + {{(RW - QW - 1) {stepped[QW-1]}}, stepped, 1'b1};
   always_ff @(posedge clk) begin
     if (zero) begin
-      score <= '0;
-      best_q <= '0;
-      best_r <= '0;
+      best_score <= '0;
+      best_q_r <= '0;
+      best_r_r <= '0;
       best_rank <= '0;
     end else if (score_step && candidate_end && better) begin
-      score <= sum_next;
-      best_q <= q;
-      best_r <= r;
+      best_score <= sum_next;
+      best_q_r <= q;
+      best_r_r <= r;
       best_rank <= rank;
     end
   end
@@ -222,4 +227,17 @@ module matrix_mac #(
       candidate_sum <= sum_next;
     end
   end
+  generate
+    if (COARSE != 0) begin : g_coarse
+      assign score = best_score;
+      assign best_q = best_q_r;
+      assign best_r = best_r_r;
+    end else begin : g_fine_only
+      assign score = '0;
+      assign best_q = '0;
+      assign best_r = '0;
+      logic unused_coarse;
+      assign unused_coarse = ^{best_score, best_q_r, best_r_r};  // removed by synthesis
+    end
+  endgenerate
 endmodule

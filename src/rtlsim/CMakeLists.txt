@@ -185,6 +185,21 @@ if(NLOCSM_MATCH_UNIT_MODELS)
   nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
   nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)
   nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22 -GOUT_W=25)
+  # The fine lanes (fine_lanes: the lanes, their adder tree and the parity-banked map memory) at
+  # FINE_LANES 1, 2 and 4, with the paper's widths and registered products, and with narrow
+  # accumulators (ACCUMULATOR_INT 12), where lanes saturate; and the map memory with four lanes'
+  # read units (tests/rtl/map_parity_harness.sv, two copies).
+  foreach(lanes 1 2 4)
+    nlocsm_verilate(Vfine_lanes_p${lanes} fine_lanes -GFINE_LANES=${lanes})
+    nlocsm_verilate(Vfine_lanes_p${lanes}_narrow fine_lanes -GFINE_LANES=${lanes} -GACCUMULATOR_INT=12)
+  endforeach()
+  verilate(nlocsm_rtl_models
+    SOURCES ${PROJECT_SOURCE_DIR}/tests/rtl/map_parity_harness.sv
+    INCLUDE_DIRS ${NLOCSM_RTL_DIR}
+    TOP_MODULE map_parity_harness
+    PREFIX Vmap_parity_harness
+    TRACE_FST
+    VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial unique)
 endif()
 
 add_library(nlocsm_rtlsim
