@@ -108,11 +108,16 @@ module map_read_parity #(
   always_ff @(posedge clk) len_plus_1 <= len_addr + 1'b1;
 
   // Level 1 (2 with a registered product): A00; level 2: the four addresses, cell d's at
-  // [d AW +: AW]; then the bank words out; level 4: the cells.
+  // [d AW +: AW], and which cell each bank reads; then the bank words out through one
+  // multiplexer; level 4: the cells, each from its bank, masked. The selections are registered
+  // a level early, so that only a 4:1 multiplexer lies between the registers and the memory's
+  // address (and between its data and the cells' registers).
   logic [AW-1:0] base;
   logic [4*AW-1:0] address;
   logic [3:0] valid_l1, valid_l2, valid_l3;
-  logic [1:0] s_l1, s_l2, s_l3;
+  logic [1:0] s_l1, s_l2;
+  // Bank b reads cell (b - s) mod 4; cell d is in bank (s + d) mod 4.
+  logic [7:0] bank_reads, cell_banks;
   always_ff @(posedge clk) begin
     base <= product_q + x0_l0;
     valid_l1 <= valid_l0;
@@ -121,20 +126,26 @@ module map_read_parity #(
     valid_l2 <= valid_l1;
     s_l2 <= s_l1;
     valid_l3 <= valid_l2;
-    s_l3 <= s_l2;
   end
   for (genvar b = 0; b < 4; b++) begin : g_bank_addr
+    always_ff @(posedge clk) begin
+      bank_reads[2*b+:2] <= 2'(b) - s_l1;
+      cell_banks[2*b+:2] <= s_l2 + 2'(b);
+    end
     logic [1:0] d;
-    assign d = 2'(b) - s_l2;
-    assign bank_addr[b*BAW+:BAW] = address[d*AW+2+:BAW];
+    assign d = bank_reads[2*b+:2];
+    assign bank_addr[b*BAW+:BAW] = d[1] ? (d[0] ? address[3*AW+2+:BAW] : address[2*AW+2+:BAW])
+                                        : (d[0] ? address[AW+2+:BAW] : address[2+:BAW]);
   end
-  // Cell d from bank (s + d) mod 4, masked.
   logic [31:0] cells_l4;
   logic [31:0] cells_next;
   for (genvar d = 0; d < 4; d++) begin : g_cell
     logic [1:0] b;
-    assign b = s_l3 + 2'(d);
-    assign cells_next[8*d+:8] = valid_l3[d] ? bank_cell[8*b+:8] : 8'd0;
+    logic [7:0] from_bank;
+    assign b = cell_banks[2*d+:2];
+    assign from_bank = b[1] ? (b[0] ? bank_cell[24+:8] : bank_cell[16+:8])
+                       : (b[0] ? bank_cell[8+:8] : bank_cell[0+:8]);
+    assign cells_next[8*d+:8] = valid_l3[d] ? from_bank : 8'd0;
   end
   always_ff @(posedge clk) cells_l4 <= cells_next;
   logic unused;

@@ -66,5 +66,16 @@ while read -r name top params; do
 done <<'EOF_UNITS'
 match_solver match_solver
 match_solver-wide match_solver ENTRY_W=21 RHS_W=21 COORD_W=30 COORD_FRAC=14 ANGLE_W=25 ANGLE_FRAC=22
+fine_lanes-1 fine_lanes FINE_LANES=1
+fine_lanes-2 fine_lanes FINE_LANES=2
+fine_lanes-4 fine_lanes FINE_LANES=4
 EOF_UNITS
+# The fine lanes' test harness (tests/rtl/: the map memory with four read units).
+if out=$(verilator --lint-only -Wall -Irtl --top-module map_parity_harness tests/rtl/map_parity_harness.sv 2>&1) && [ -z "$out" ]; then
+  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: clean"
+else
+  echo "$out"
+  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: FAILED" >&2
+  status=1
+fi
 exit $status
