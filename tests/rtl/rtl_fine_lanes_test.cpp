@@ -139,11 +139,21 @@ MapMemory random_map(std::mt19937_64& rng, std::int64_t width, std::int64_t heig
     for (std::int64_t x = 0; x < width; ++x) {
       std::uint8_t c = 0;
       switch (style) {
-        case 0: c = static_cast<std::uint8_t>(rng()); break;
-        case 1: c = flat; break;
-        case 2: c = ((x / 7 + y / 5) % 3 == 0) ? 255 : static_cast<std::uint8_t>(rng() % 40); break;
-        case 4: c = x >= width / 2 ? 255 : 0; break;
-        default: c = uniform(rng, 0, 19) == 0 ? static_cast<std::uint8_t>(200 + rng() % 56) : 0; break;
+        case 0:
+          c = static_cast<std::uint8_t>(rng());
+          break;
+        case 1:
+          c = flat;
+          break;
+        case 2:
+          c = ((x / 7 + y / 5) % 3 == 0) ? 255 : static_cast<std::uint8_t>(rng() % 40);
+          break;
+        case 4:
+          c = x >= width / 2 ? 255 : 0;
+          break;
+        default:
+          c = uniform(rng, 0, 19) == 0 ? static_cast<std::uint8_t>(200 + rng() % 56) : 0;
+          break;
       }
       map.cells[static_cast<std::size_t>(y * width + x)] = c;
     }
@@ -185,8 +195,8 @@ void stream_map(Unit<M>& u, const MapMemory& map, std::mt19937_64& rng) {
 // memory, and shapes whose even rows hold more than a quarter of the cells (banks by column and
 // row parity alone would overflow: 12 x 21845, 87380 x 3).
 const std::pair<std::int64_t, std::int64_t> kShapes[] = {
-    {38, 21},    {2, 1},       {512, 512},  {kMapBytes, 1}, {12, 21845}, {200, 320},
-    {87380, 3},  {2, 131072},  {4, 9},      {6, 7},         {4096, 64},  {1000, 3}};
+    {38, 21},   {2, 1},      {512, 512}, {kMapBytes, 1}, {12, 21845}, {200, 320},
+    {87380, 3}, {2, 131072}, {4, 9},     {6, 7},         {4096, 64},  {1000, 3}};
 
 // Stage 2's clocks in the cycle model, registered products (the lanes').
 int map_read_clocks() {
@@ -211,7 +221,8 @@ TEST(RtlMapMemoryParity, EveryLaneReadsTheModelsCells) {
   for (const auto& [width, height] : kShapes) {
     // Another map of another shape first: the transfer that follows starts afresh.
     const std::int64_t junk_width = previous_width;
-    stream_map(u, random_map(rng, junk_width, std::min<std::int64_t>(kMapBytes / junk_width, 50)), rng);
+    stream_map(u, random_map(rng, junk_width, std::min<std::int64_t>(kMapBytes / junk_width, 50)),
+               rng);
     const MapMemory map = random_map(rng, width, height);
     stream_map(u, map, rng);
     previous_width = width;
@@ -277,12 +288,12 @@ AcceleratorConfig lanes_config(int lanes, int accumulator_int) {
 
 std::array<std::int64_t, 10> flat(const Accumulators& a) {
   return {a.h_diag[0], a.h_diag[1], a.h_diag[2], a.h_off[0], a.h_off[1],
-          a.h_off[2],  a.k[0],      a.k[1],      a.k[2],      a.e};
+          a.h_off[2],  a.k[0],      a.k[1],      a.k[2],     a.e};
 }
 
 struct LaneStats {
   int calls = 0;
-  int lane_saturated = 0;     // a lane's accumulator at the end of its format
+  int lane_saturated = 0;           // a lane's accumulator at the end of its format
   int differs_from_sequential = 0;  // the lanes' result is not one saturating sum of all points
   int differs_from_fold = 0;        // nor the lanes joined left to right
   int nonzero = 0;                  // H22 not 0
@@ -311,18 +322,20 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
   constexpr int kMaps = 16, kCallsPerMap = 25;
   const std::int64_t fixed_counts[] = {0, 1, 2, 3, 4, 5, 511, 512};
   for (int mi = 0; mi < kMaps; ++mi) {
-    const auto& [width, height] = kShapes[static_cast<std::size_t>((mi * 5 + seed) % std::size(kShapes))];
+    const auto& [width, height] =
+        kShapes[static_cast<std::size_t>((mi * 5 + seed) % std::size(kShapes))];
     const bool wall = mi % 2 == 1 && width >= 4;
     const MapMemory map = random_map(rng, width, height, wall ? 4 : -1);
     stream_map(u, map, rng);
     for (int call = 0; call < kCallsPerMap; ++call) {
       const int index = mi * kCallsPerMap + call;
-      const std::int64_t n = index < static_cast<int>(std::size(fixed_counts))
-                                 ? fixed_counts[index]
-                                 : uniform(rng, 0, 3) == 0 ? uniform(rng, 480, 512) : uniform(rng, 0, 512);
+      const std::int64_t n = index < static_cast<int>(std::size(fixed_counts)) ? fixed_counts[index]
+                             : uniform(rng, 0, 3) == 0 ? uniform(rng, 480, 512)
+                                                       : uniform(rng, 0, 512);
       // The pose inside or around the map; points within a random radius (a few cells to the
       // whole coordinate range), some at the format's ends.
-      const std::int64_t wx = std::min<std::int64_t>(width, 30000), wy = std::min<std::int64_t>(height, 30000);
+      const std::int64_t wx = std::min<std::int64_t>(width, 30000),
+                         wy = std::min<std::int64_t>(height, 30000);
       PoseRegisters pose;
       const bool extreme = call % 7 == 6;
       pose.x = extreme ? random_raw(rng, cf) : uniform(rng, -(8 << ff), (wx + 8) << ff);
@@ -330,7 +343,8 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
       pose.trig = call % 9 == 4 ? SinCos{random_raw(rng, sf), random_raw(rng, sf)}
                                 : dp.cordic().compute_radians(angle(rng));
       const double radius = std::exp(std::uniform_real_distribution<double>(
-          std::log(2.0), std::log(std::max<double>(4.0, static_cast<double>(std::max(wx, wy)) * 1.5)))(rng));
+          std::log(2.0),
+          std::log(std::max<double>(4.0, static_cast<double>(std::max(wx, wy)) * 1.5)))(rng));
       const auto r = static_cast<std::int64_t>(radius * 256.0);
       std::vector<PointRegister> points(static_cast<std::size_t>(n));
       for (auto& p : points) {
@@ -349,7 +363,8 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
         pose.y = uniform(rng, 0, wy) << ff;
         pose.trig = dp.cordic().compute_radians(0.0);
         const int pattern = static_cast<int>(uniform(rng, 0, 2));
-        const std::int64_t reach = std::max<std::int64_t>(1, std::min<std::int64_t>(wy, 1000)) << ff;
+        const std::int64_t reach = std::max<std::int64_t>(1, std::min<std::int64_t>(wy, 1000))
+                                   << ff;
         for (std::size_t i = 0; i < points.size(); ++i) {
           const bool up = pattern == 0   ? i % 4 < 2
                           : pattern == 1 ? 2 * i < points.size()
@@ -361,10 +376,10 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
       const std::int64_t target =
           uniform(rng, 0, 4) == 0 ? random_raw(rng, vf) : uniform(rng, 0, 1 << d.value_frac);
       const Accumulators want = unit.evaluate(points, pose, map, target);
-      const std::int64_t clocks =
-          static_cast<std::int64_t>(evaluation_cycles(config, n)) - cordic;
+      const std::int64_t clocks = static_cast<std::int64_t>(evaluation_cycles(config, n)) - cordic;
       ASSERT_EQ(clocks, n == 0 ? std::bit_width(static_cast<unsigned>(lanes - 1))
-                               : (n + lanes - 1) / lanes - 1 + 26 + std::bit_width(static_cast<unsigned>(lanes - 1)));
+                               : (n + lanes - 1) / lanes - 1 + 26 +
+                                     std::bit_width(static_cast<unsigned>(lanes - 1)));
 
       // The call: the registers held, start for one clock, the point banks read a clock after
       // their address.
@@ -390,16 +405,17 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
         if (clock == done_at) {
           // The results, from the clock after done.
           const std::array<std::int64_t, 10> got = {
-              sext(u.m->h11, af.bits), sext(u.m->h22, af.bits), sext(u.m->h33, af.bits),
-              sext(u.m->h12, af.bits), sext(u.m->h13, af.bits), sext(u.m->h23, af.bits),
-              sext(u.m->k1, af.bits),  sext(u.m->k2, af.bits),  sext(u.m->k3, af.bits),
+              sext(u.m->h11, af.bits),   sext(u.m->h22, af.bits), sext(u.m->h33, af.bits),
+              sext(u.m->h12, af.bits),   sext(u.m->h13, af.bits), sext(u.m->h23, af.bits),
+              sext(u.m->k1, af.bits),    sext(u.m->k2, af.bits),  sext(u.m->k3, af.bits),
               sext(u.m->sum_f2, af.bits)};
           const std::array<std::int64_t, 10> exp = flat(want);
-          const char* names[10] = {"H00", "H11", "H22", "H01", "H02", "H12", "K0", "K1", "K2", "sum f^2"};
+          const char* names[10] = {"H00", "H11", "H22", "H01", "H02",
+                                   "H12", "K0",  "K1",  "K2",  "sum f^2"};
           for (int q = 0; q < 10; ++q) {
             ASSERT_EQ(got[static_cast<std::size_t>(q)], exp[static_cast<std::size_t>(q)])
-                << names[q] << ", seed " << seed << ", call " << index << ", " << n << " points, map "
-                << width << " x " << height;
+                << names[q] << ", seed " << seed << ", call " << index << ", " << n
+                << " points, map " << width << " x " << height;
           }
         }
         if (rd_en) {
@@ -427,11 +443,13 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
         const CoordinateOutput c = dp.coordinate_unit(points[i], pose);
         const MapReadOutput m = dp.map_read_controller(c, map);
         const GradientOutput g = dp.gradient_unit(c, m, target);
-        dp.matrix_mac(dp.matrix_multiplier(g, c), g.f, lane_sums[i % static_cast<std::size_t>(lanes)]);
+        dp.matrix_mac(dp.matrix_multiplier(g, c), g.f,
+                      lane_sums[i % static_cast<std::size_t>(lanes)]);
       }
       bool saturated = false;
       for (const Accumulators& a : lane_sums) {
-        for (std::int64_t v : flat(a)) saturated = saturated || v == af.max_raw() || v == af.min_raw();
+        for (std::int64_t v : flat(a))
+          saturated = saturated || v == af.max_raw() || v == af.min_raw();
       }
       stats.lane_saturated += saturated;
       const Accumulators sequential = dp.hessian_derivs(points, pose, map, target);
@@ -444,10 +462,11 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
       stats.differs_from_fold += fold != flat(want);
     }
   }
-  std::printf("%s: %d calls (%d with H22 > 0, the largest %lld), %d with a saturated lane, %d "
-              "unlike one sequential sum, %d unlike a left-to-right join\n",
-              name, stats.calls, stats.nonzero, static_cast<long long>(stats.largest),
-              stats.lane_saturated, stats.differs_from_sequential, stats.differs_from_fold);
+  std::printf(
+      "%s: %d calls (%d with H22 > 0, the largest %lld), %d with a saturated lane, %d "
+      "unlike one sequential sum, %d unlike a left-to-right join\n",
+      name, stats.calls, stats.nonzero, static_cast<long long>(stats.largest), stats.lane_saturated,
+      stats.differs_from_sequential, stats.differs_from_fold);
 }
 
 TEST(RtlFineLanes, OneLaneEqualsTheModel) {
