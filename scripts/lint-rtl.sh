@@ -58,5 +58,16 @@ match_search-lanes3 match_search SEARCH_LANES=3
 match_search-lanes16 match_search SEARCH_LANES=16
 match_search-banks4 match_search SEARCH_BANKS=4
 match_search-banks2 match_search SEARCH_BANKS=2 SEARCH_LANES=1
+fine_lanes-1 fine_lanes FINE_LANES=1
+fine_lanes-2 fine_lanes FINE_LANES=2
+fine_lanes-4 fine_lanes FINE_LANES=4
 EOF_UNITS
+# The fine lanes' test harness (tests/rtl/: the map memory with four read units).
+if out=$(verilator --lint-only -Wall -Irtl --top-module map_parity_harness tests/rtl/map_parity_harness.sv 2>&1) && [ -z "$out" ]; then
+  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: clean"
+else
+  echo "$out"
+  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: FAILED" >&2
+  status=1
+fi
 exit $status

@@ -194,6 +194,21 @@ if(NLOCSM_MATCH_UNIT_MODELS)
   # Fewer banks than a stream beat has cells: bank words of two and four cells.
   nlocsm_verilate(Vmatch_search_banks2 match_search -GSEARCH_BANKS=2 -GSEARCH_LANES=2)
   nlocsm_verilate(Vmatch_search_banks1 match_search -GSEARCH_BANKS=1 -GSEARCH_LANES=1)
+  # The fine lanes (fine_lanes: the lanes, their adder tree and the parity-banked map memory) at
+  # FINE_LANES 1, 2 and 4, with the paper's widths and registered products, and with narrow
+  # accumulators (ACCUMULATOR_INT 12), where lanes saturate; and the map memory with four lanes'
+  # read units (tests/rtl/map_parity_harness.sv, two copies).
+  foreach(lanes 1 2 4)
+    nlocsm_verilate(Vfine_lanes_p${lanes} fine_lanes -GFINE_LANES=${lanes})
+    nlocsm_verilate(Vfine_lanes_p${lanes}_narrow fine_lanes -GFINE_LANES=${lanes} -GACCUMULATOR_INT=12)
+  endforeach()
+  verilate(nlocsm_rtl_models
+    SOURCES ${PROJECT_SOURCE_DIR}/tests/rtl/map_parity_harness.sv
+    INCLUDE_DIRS ${NLOCSM_RTL_DIR}
+    TOP_MODULE map_parity_harness
+    PREFIX Vmap_parity_harness
+    TRACE_FST
+    VERILATOR_ARGS -Wall -O3 --x-assign fast --x-initial unique)
 endif()
 
 add_library(nlocsm_rtlsim
