@@ -2,9 +2,13 @@
 """The memories Yosys infers in the accelerator, as SRAM macro shapes.
 
 `memories DUMP` reads the text of Yosys's `dump t:$mem_v2` (after `memory -nomap`) and prints one
-JSON list: module, cell, words, width. `libmap SHAPES` writes the memory_libmap library that
-offers, for every shape, three macros of exactly that size (1RW, 1R1W, 1RW1R); their costs make
-Yosys take the one with the fewest ports that implements the memory, never a larger macro tiled.
+JSON list: module, cell, words, width, whether every read port is asynchronous. `asynchronous
+UNMAPPED SHAPES` exits 1 unless every memory named in UNMAPPED (memory_libmap's leftovers) reads
+asynchronously: distributed RAM in an FPGA, which no SRAM macro implements and which becomes a
+flip-flop array (the whole-match unit's scan copies). `libmap SHAPES` writes the memory_libmap
+library that offers, for every shape, three macros of exactly that size (1RW, 1R1W, 1RW1R);
+their costs make Yosys take the one with the fewest ports that implements the memory, never a
+larger macro tiled.
 """
 import json
 import re
@@ -27,10 +31,13 @@ def parse_memories(text):
             m = re.match(r"parameter \\(\w+) (\S+)", s)
             if m and m.group(1) in ("WIDTH", "SIZE", "ABITS", "RD_PORTS", "WR_PORTS"):
                 cell[m.group(1).lower()] = int(m.group(2))
+            elif m and m.group(1) == "RD_CLK_ENABLE":
+                cell["rd_async"] = set(m.group(2).split("'", 1)[-1]) <= {"0"}
         elif cell is not None and s == "end":
             mems.append({"module": cell["module"], "cell": cell["cell"], "words": cell["size"],
                          "width": cell["width"], "abits": cell["abits"],
-                         "rd_ports": cell["rd_ports"], "wr_ports": cell["wr_ports"]})
+                         "rd_ports": cell["rd_ports"], "wr_ports": cell["wr_ports"],
+                         "rd_async": cell.get("rd_async", False)})
             cell = None
     return mems
 
@@ -68,8 +75,18 @@ def libmap(shapes):
 
 
 def main():
+    if sys.argv[1:2] == ["asynchronous"] and len(sys.argv) == 4:
+        mems = json.load(open(sys.argv[3]))
+        asynchronous = {m["module"] + "/" + m["cell"].lstrip("\\")
+                        for m in mems if m["rd_async"]}
+        names = [n.strip() for n in open(sys.argv[2]) if n.strip()]
+        synchronous = [n for n in names if n not in asynchronous]
+        if synchronous:
+            sys.exit("synchronous memories without a macro: " + " ".join(synchronous))
+        return
     if len(sys.argv) != 3 or sys.argv[1] not in ("memories", "libmap"):
-        sys.exit("usage: sram_shapes.py memories DUMP | libmap SHAPES.json")
+        sys.exit("usage: sram_shapes.py memories DUMP | libmap SHAPES.json | "
+                 "asynchronous UNMAPPED SHAPES.json")
     if sys.argv[1] == "memories":
         print(json.dumps(parse_memories(open(sys.argv[2]).read()), indent=1))
     else:

@@ -23,6 +23,7 @@ module build_info #(
     parameter int INITIATION_INTERVAL = 6,
     parameter int READ_MASTER = 0,
     parameter int REGISTERED_PRODUCTS = 0,  // FEATURES bit 1
+    parameter int MATCH_UNIT = 0,           // FEATURES bit 2
     parameter int M_AXI_DATA_W = 64,
     parameter int M_AXI_ADDR_W = 32,
     parameter int M_AXI_MAX_BURST = 256
@@ -39,7 +40,8 @@ module build_info #(
   localparam bit MASTER = READ_MASTER != 0;
   localparam logic [31:0] FEATURES_VALUE = {
       MASTER ? 8'(M_AXI_MAX_BURST - 1) : 8'd0, MASTER ? 8'(M_AXI_ADDR_W) : 8'd0,
-      MASTER ? 8'(M_AXI_DATA_W) : 8'd0, 6'd0, REGISTERED_PRODUCTS != 0, MASTER};
+      MASTER ? 8'(M_AXI_DATA_W) : 8'd0, 5'd0, MATCH_UNIT != 0, REGISTERED_PRODUCTS != 0,
+      MASTER};
 
   always_comb begin
     rd_ok = 1'b1;

@@ -12,6 +12,11 @@
 // results, the same clocks with six or more per point; pipelined, a call's latency grows from 23
 // to 26 clocks in fine mode (+3) and from 15 to 16 in coarse mode (+1).
 //
+// MATCH_UNIT = 1 (configuration "wide") replaces the datapath with the whole-match unit
+// (match_unit: the search, Gauss-Newton, the solve and step control on chip; CTRL mode 3), whose
+// lanes also run the H/K calls; TDEST is then two bits wide, 2 being the pooled map. It needs the
+// pipelined interval and registered products, and no read master.
+//
 // READ_MASTER = 1 adds an AXI4 read master that fetches the map and the scan from system memory
 // (addresses and lengths in registers) into the same memories, through the stream sink; the ID,
 // version and parameter registers (build_info) are in every configuration.
@@ -42,7 +47,17 @@ module nlocsm_accel #(
     parameter int READ_MASTER = 0,
     parameter int M_AXI_DATA_W = 64,     // 32 or 64
     parameter int M_AXI_ADDR_W = 32,
-    parameter int M_AXI_MAX_BURST = 256  // 16 for AXI3-compatible ports
+    parameter int M_AXI_MAX_BURST = 256,  // 16 for AXI3-compatible ports
+    // the whole-match unit (match_unit; accel::MatchUnitConfig): 0, none; 1, in place of the
+    // datapath
+    parameter int MATCH_UNIT = 0,
+    parameter int SEARCH_LANES = 8,
+    parameter int SEARCH_BANKS = 8,
+    parameter int FINE_LANES = 2,
+    parameter int POOL_BYTES = 65536,
+    parameter int SOLVE_ENTRY_W = 18,
+    parameter int SOLVE_RHS_W = 25,
+    localparam int TDEST_W = MATCH_UNIT != 0 ? 2 : 1
 ) (
     input  logic                   clk,
     input  logic                   rst,
@@ -70,7 +85,7 @@ module nlocsm_accel #(
     input  logic                   s_axis_tvalid,
     output logic                   s_axis_tready,
     input  logic                   s_axis_tlast,
-    input  logic                   s_axis_tdest,
+    input  logic [    TDEST_W-1:0] s_axis_tdest,
     // AXI4 read master (READ_MASTER = 1; otherwise ARVALID and RREADY stay low)
     output logic [M_AXI_ADDR_W-1:0] m_axi_araddr,
     output logic [            7:0] m_axi_arlen,
@@ -148,6 +163,10 @@ module nlocsm_accel #(
     if (FINE_LATENCY != FINE_STAGES || COARSE_LATENCY != COARSE_STAGES) begin : g_bad_latency
       ERROR_pipeline_latency_must_equal_the_sum_of_the_stage_clocks u_error ();
     end
+    if (MATCH_UNIT != 0 && (!PIPELINED || !REGISTERED || READ_MASTER != 0 ||
+                            POOL_BYTES < 16 || POOL_BYTES % 4 != 0)) begin : g_bad_match_unit
+      ERROR_match_unit_needs_interval_1_registered_products_no_read_master u_error ();
+    end
   endgenerate
 
   // Registers.
@@ -169,7 +188,8 @@ module nlocsm_accel #(
   logic [MAP_AW:0] map_bytes;
   logic map_overflow, scan_overflow, overflow_event;
   logic [PW-1:0] scan_points, points;
-  logic start, clear, hessian, search, done, busy;
+  logic start, clear, hessian, search, match, done, busy;
+  logic match_ok, map_layout_ok, unit_busy_write;
   logic [SEARCH_W-1:0] search_steps;
   logic signed [SEARCH_W:0] best_q, best_r;
   logic [31:0] map_row_len, map_rows;
@@ -180,12 +200,14 @@ module nlocsm_accel #(
   logic [SCORE_W-1:0] score;
   register_file #(
       .ADDR_W(AXIL_ADDR_W), .MAP_AW(MAP_AW), .PW(PW), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W),
-      .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W)
+      .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W),
+      .MATCH_UNIT(MATCH_UNIT)
   ) u_registers (
       .clk, .rst,
       .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data), .wr_strb(reg_wr_strb),
       .wr_ok(reg_wr_ok), .rd_addr(reg_rd_addr), .rd_data(reg_rd_data), .rd_ok(reg_rd_ok),
       .map_bytes, .map_overflow, .scan_points, .scan_overflow, .overflow_event,
+      .match_ok, .map_layout_ok, .extra_error(unit_busy_write), .match,
       .start, .clear, .hessian, .search, .search_steps, .done, .busy, .map_row_len, .map_rows,
       .points,
       .pose_x, .pose_y, .pose_theta, .target,
@@ -200,20 +222,27 @@ module nlocsm_accel #(
   logic [3:0] map_wr_keep;
   logic [PA-1:0] point_wr_addr;
   logic [2*COORD_W-1:0] point_wr_data;
-  logic sink_tvalid, sink_tready, sink_tlast, sink_tdest;
+  logic sink_tvalid, sink_tready, sink_tlast;
+  logic [TDEST_W-1:0] sink_tdest;
+  localparam int POOL_AW = MATCH_UNIT != 0 ? $clog2(POOL_BYTES) : 4;
+  logic map_beat_any, pool_wr_en, pool_overflow, pool_size_ok;
+  logic [POOL_AW-3:0] pool_wr_word;
+  logic [POOL_AW:0] pool_bytes, pool_expected;
   logic [31:0] sink_tdata;
   logic [3:0] sink_tkeep;
   logic sink_map_overflow;
   logic map_open, scan_open, map_poison, scan_poison;
   stream_sink #(
       .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
-      .COORD_W(COORD_W)
+      .COORD_W(COORD_W), .POOL_BYTES(MATCH_UNIT != 0 ? POOL_BYTES : 0), .POOL_AW(POOL_AW),
+      .TDEST_W(TDEST_W)
   ) u_stream (
       .clk, .rst, .busy,
       .s_axis_tdata(sink_tdata), .s_axis_tkeep(sink_tkeep), .s_axis_tvalid(sink_tvalid),
       .s_axis_tready(sink_tready), .s_axis_tlast(sink_tlast), .s_axis_tdest(sink_tdest),
       .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .map_bytes,
-      .map_overflow(sink_map_overflow),
+      .map_overflow(sink_map_overflow), .map_beat_any,
+      .pool_wr_en, .pool_wr_word, .pool_bytes, .pool_overflow, .pool_expected, .pool_size_ok,
       .point_wr_en, .point_wr_addr, .point_wr_data, .scan_points,
       .scan_overflow, .overflow_event,
       .map_open, .scan_open, .map_poison, .scan_poison);
@@ -233,7 +262,7 @@ module nlocsm_accel #(
       .JACOBIAN_FRAC(JACOBIAN_FRAC), .ACCUMULATOR_INT(ACCUMULATOR_INT),
       .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .MAP_BYTES(MAP_BYTES), .SCAN_POINTS(SCAN_POINTS),
       .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
-      .READ_MASTER(READ_MASTER),
+      .READ_MASTER(READ_MASTER), .MATCH_UNIT(MATCH_UNIT),
       .M_AXI_DATA_W(M_AXI_DATA_W), .M_AXI_ADDR_W(M_AXI_ADDR_W), .M_AXI_MAX_BURST(M_AXI_MAX_BURST)
   ) u_info (.rd_addr(reg_rd_addr), .rd_data(info_rd_data), .rd_ok(info_rd_ok));
   assign map_overflow = sink_map_overflow || fetching;
@@ -271,23 +300,23 @@ module nlocsm_accel #(
           .m_axi_rlast, .m_axi_rvalid, .m_axi_rready,
           .out_valid(f_valid), .out_data(f_data), .out_keep(f_keep), .out_last(f_last),
           .out_dest(f_dest), .out_ready(sink_tready));
-      assign bus_wr_ok = reg_wr_ok || fetch_wr_ok;
-      assign bus_rd_ok = reg_rd_ok || info_rd_ok || fetch_rd_ok;
-      assign bus_rd_data = reg_rd_data | info_rd_data | fetch_rd_data;
+      assign bus_wr_ok = reg_wr_ok || fetch_wr_ok || unit_wr_ok;
+      assign bus_rd_ok = reg_rd_ok || info_rd_ok || fetch_rd_ok || unit_rd_ok;
+      assign bus_rd_data = reg_rd_data | info_rd_data | fetch_rd_data | unit_rd_data;
       assign sink_tvalid = m_running ? f_valid : s_axis_tvalid && !fetching;
       assign sink_tdata = m_running ? f_data : s_axis_tdata;
       assign sink_tkeep = m_running ? f_keep : s_axis_tkeep;
       assign sink_tlast = m_running ? f_last : s_axis_tlast;
-      assign sink_tdest = m_running ? f_dest : s_axis_tdest;
+      assign sink_tdest = m_running ? TDEST_W'(f_dest) : s_axis_tdest;
       assign s_axis_tready = sink_tready && !fetching;
     end else begin : g_no_fetch
       assign fetching = 1'b0;
       assign fetch_irq = 1'b0;
       assign map_poison = 1'b0;
       assign scan_poison = 1'b0;
-      assign bus_wr_ok = reg_wr_ok;
-      assign bus_rd_ok = reg_rd_ok || info_rd_ok;
-      assign bus_rd_data = reg_rd_data | info_rd_data;
+      assign bus_wr_ok = reg_wr_ok || unit_wr_ok;
+      assign bus_rd_ok = reg_rd_ok || info_rd_ok || unit_rd_ok;
+      assign bus_rd_data = reg_rd_data | info_rd_data | unit_rd_data;
       assign sink_tvalid = s_axis_tvalid;
       assign sink_tdata = s_axis_tdata;
       assign sink_tkeep = s_axis_tkeep;
@@ -309,89 +338,186 @@ module nlocsm_accel #(
     end
   endgenerate
 
-  // Preprocessing: sin and cos of the pose angle.
-  logic signed [SINCOS_BITS-1:0] sin_theta, cos_theta;
-  logic cordic_finishing;
-  cordic #(.SINCOS_BITS(SINCOS_BITS), .ITERATIONS(CORDIC_ITERATIONS), .ANGLE_FRAC(ANGLE_FRAC))
-      u_cordic (.clk, .rst, .start, .angle(pose_theta), .sin_out(sin_theta), .cos_out(cos_theta),
-                .finishing(cordic_finishing));
+  // The datapath: the whole-match unit, or the paper's pipeline.
+  logic unit_wr_ok, unit_rd_ok;
+  logic [31:0] unit_rd_data;
+  generate
+    if (MATCH_UNIT != 0) begin : g_match_unit
+      localparam int A_W = 9;
+      localparam int COUNT_W = 16;
+      logic [31:0] pool_row_len, pool_rows;
+      logic [2:0] pool_shift;
+      logic [7:0] angle_steps;
+      logic signed [ANGLE_W-1:0] angle_step, match_theta;
+      logic [COUNT_W-1:0] iterations, accepted, evaluations;
+      logic step_control, search_only, out_of_map, singular, converged;
+      logic signed [COORD_W-1:0] tolerance, max_step, length_scale, match_x, match_y;
+      logic signed [15:0] pool_x, pool_y;
+      logic signed [A_W-1:0] best_a;
+      logic [10*ACC_W-1:0] accs;
+      match_registers #(
+          .ADDR_W(AXIL_ADDR_W), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W), .SEARCH_W(SEARCH_W),
+          .POOL_AW(POOL_AW), .POOL_BYTES(POOL_BYTES), .SEARCH_LANES(SEARCH_LANES),
+          .SEARCH_BANKS(SEARCH_BANKS), .FINE_LANES(FINE_LANES), .ENTRY_W(SOLVE_ENTRY_W),
+          .RHS_W(SOLVE_RHS_W), .A_W(A_W), .COUNT_W(COUNT_W)
+      ) u_match_registers (
+          .clk, .rst, .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data),
+          .wr_strb(reg_wr_strb), .wr_ok(unit_wr_ok), .rd_addr(reg_rd_addr),
+          .rd_data(unit_rd_data), .rd_ok(unit_rd_ok), .busy, .busy_write(unit_busy_write),
+          .pool_expected, .pool_size_ok, .search_steps, .match_ok, .pool_row_len, .pool_rows,
+          .pool_shift, .angle_steps, .angle_step, .iterations, .step_control, .search_only,
+          .tolerance, .max_step, .length_scale, .pool_x, .pool_y, .match_x, .match_y,
+          .match_theta, .best_a, .accepted, .evaluations, .out_of_map, .singular, .converged);
 
-  // Pipeline control and the scan memory's read side.
-  logic point_rd_en, slot_end, mac_en, score_en, candidate_end;
-  logic [PA-1:0] point_rd_addr;
-  logic [PH_W-1:0] ph;
-  logic signed [COORD_W-1:0] point_pose_x, point_pose_y;
-  pipeline_control #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
-      .PH_W(PH_W), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC), .SEARCH_W(SEARCH_W),
-      .FINE_LATENCY(FINE_LATENCY), .COARSE_LATENCY(COARSE_LATENCY),
-      .POSE_DELAY(COORD_CLOCKS - 1)
-  ) u_control (
-      .clk, .rst, .start, .hessian, .search, .search_steps, .points, .pose_x, .pose_y,
-      .cordic_finishing, .point_rd_en, .point_rd_addr, .point_pose_x, .point_pose_y, .ph,
-      .slot_end, .mac_en, .score_en, .candidate_end, .done);
-  logic [2*COORD_W-1:0] point;
-  point_memory #(.SCAN_POINTS(SCAN_POINTS), .COORD_W(COORD_W), .PA(PA)) u_points (
-      .clk, .wr_en(point_wr_en), .wr_addr(point_wr_addr), .wr_point(point_wr_data),
-      .rd_en(point_rd_en), .rd_addr(point_rd_addr), .rd_point(point));
+      // The full map's banks follow its rows: it is usable with the MAP_ROW_LEN it was
+      // streamed with (at its last beat; a change during a transfer spoils it until the next).
+      // Registered from the values after this clock's beat (MAP_ROW_LEN is written two clocks
+      // or more before a start).
+      logic [31:0] layout_len, layout_len_d;
+      logic layout_mixed, layout_mixed_d, layout_ok;
+      // (The comparison from registers alone, the beat only choosing.)
+      logic layout_eq;
+      assign layout_eq = layout_len == map_row_len;
+      always_comb begin
+        layout_len_d = layout_len;
+        layout_mixed_d = layout_mixed;
+        if (map_beat_any) begin
+          layout_len_d = map_row_len;
+          layout_mixed_d = map_open && (layout_mixed || !layout_eq);
+        end
+      end
+      always_ff @(posedge clk) begin
+        if (rst) begin
+          layout_len <= '0;
+          layout_mixed <= 1'b0;
+          layout_ok <= 1'b0;
+        end else begin
+          layout_len <= layout_len_d;
+          layout_mixed <= layout_mixed_d;
+          layout_ok <= (map_beat_any || layout_eq) && !layout_mixed_d;
+        end
+      end
+      assign map_layout_ok = layout_ok;
+      logic unused_pool_count;
+      assign unused_pool_count = ^{pool_bytes, pool_overflow};
 
-  // Subtask 1.
-  logic signed [COORD_W-1:0] sx, sy, dsx1, dsy1;
-  coordinate_unit #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
-      .STAGE_CLOCKS(COORD_CLOCKS), .SINCOS_BITS(SINCOS_BITS), .COORD_W(COORD_W),
-      .COORD_FRAC(COORD_FRAC), .PH_W(PH_W)
-  ) u_coordinate (
-      .clk, .ph, .slot_end, .sin_theta, .cos_theta, .pose_x(point_pose_x), .pose_y(point_pose_y),
-      .px(point[2*COORD_W-1:COORD_W]), .py(point[COORD_W-1:0]),
-      .sx, .sy, .dsx(dsx1), .dsy(dsy1));
+      match_unit #(
+          .SINCOS_BITS(SINCOS_BITS), .CORDIC_ITERATIONS(CORDIC_ITERATIONS),
+          .ANGLE_FRAC(ANGLE_FRAC), .COORD_INT(COORD_INT), .COORD_FRAC(COORD_FRAC),
+          .VALUE_INT(VALUE_INT), .WEIGHT_FRAC(WEIGHT_FRAC), .VALUE_FRAC(VALUE_FRAC),
+          .GRADIENT_FRAC(GRADIENT_FRAC), .RESIDUAL_FRAC(RESIDUAL_FRAC),
+          .JACOBIAN_INT(JACOBIAN_INT), .JACOBIAN_FRAC(JACOBIAN_FRAC),
+          .ACCUMULATOR_INT(ACCUMULATOR_INT), .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC),
+          .MAP_BYTES(MAP_BYTES), .SCAN_POINTS(SCAN_POINTS), .SEARCH_LANES(SEARCH_LANES),
+          .SEARCH_BANKS(SEARCH_BANKS), .FINE_LANES(FINE_LANES), .POOL_BYTES(POOL_BYTES),
+          .SOLVE_ENTRY_W(SOLVE_ENTRY_W), .SOLVE_RHS_W(SOLVE_RHS_W), .SEARCH_W(SEARCH_W)
+      ) u_match_unit (
+          .clk, .rst, .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .pool_wr_en,
+          .pool_wr_word, .point_wr_en, .point_wr_addr, .point_wr_data, .start, .clear, .match,
+          .points, .map_row_len, .map_rows, .pose_x, .pose_y, .pose_theta, .target,
+          .search_steps, .angle_steps, .angle_step, .pool_shift, .pool_x, .pool_y, .pool_row_len,
+          .pool_rows, .iterations, .step_control, .search_only, .tolerance, .max_step,
+          .length_scale, .done, .accs, .score, .best_q, .best_r, .best_a, .match_x, .match_y,
+          .match_theta, .accepted, .evaluations, .out_of_map, .singular, .converged);
+      assign {sum_f2, k3, k2, k1, h23, h13, h12, h33, h22, h11} = accs;
+      logic unused_unit;
+      assign unused_unit = ^{hessian, search};
+    end else begin : g_paper_datapath
+      assign unit_wr_ok = 1'b0;
+      assign unit_rd_ok = 1'b0;
+      assign unit_rd_data = '0;
+      assign unit_busy_write = 1'b0;
+      assign match_ok = 1'b0;
+      assign map_layout_ok = 1'b0;
+      logic unused_unit;
+      assign unused_unit = ^{match, map_beat_any, pool_wr_en, pool_wr_word, pool_bytes,
+                             pool_overflow, pool_size_ok};
+      assign pool_expected = '0;
+      // Preprocessing: sin and cos of the pose angle.
+      logic signed [SINCOS_BITS-1:0] sin_theta, cos_theta;
+      logic cordic_finishing;
+      cordic #(.SINCOS_BITS(SINCOS_BITS), .ITERATIONS(CORDIC_ITERATIONS), .ANGLE_FRAC(ANGLE_FRAC))
+          u_cordic (.clk, .rst, .start, .angle(pose_theta), .sin_out(sin_theta), .cos_out(cos_theta),
+                    .finishing(cordic_finishing));
 
-  // Subtask 2.
-  logic [7:0] cell_00, cell_10, cell_01, cell_11;
-  logic [COORD_FRAC-1:0] frac_x, frac_y;
-  logic signed [COORD_W-1:0] dsx2, dsy2;
-  map_read_controller #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
-      .STAGE_CLOCKS(MAP_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
-      .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .PH_W(PH_W)
-  ) u_map_read (
-      .clk, .ph, .slot_end, .row_len(map_row_len), .rows(map_rows),
-      .wr_en(map_wr_en), .wr_word(map_wr_word), .wr_data(map_wr_data), .wr_keep(map_wr_keep),
-      .sx, .sy, .dsx(dsx1), .dsy(dsy1),
-      .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y, .dsx_out(dsx2), .dsy_out(dsy2));
+      // Pipeline control and the scan memory's read side.
+      logic point_rd_en, slot_end, mac_en, score_en, candidate_end;
+      logic [PA-1:0] point_rd_addr;
+      logic [PH_W-1:0] ph;
+      logic signed [COORD_W-1:0] point_pose_x, point_pose_y;
+      pipeline_control #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .SCAN_POINTS(SCAN_POINTS), .PW(PW), .PA(PA),
+          .PH_W(PH_W), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC), .SEARCH_W(SEARCH_W),
+          .FINE_LATENCY(FINE_LATENCY), .COARSE_LATENCY(COARSE_LATENCY),
+          .POSE_DELAY(COORD_CLOCKS - 1)
+      ) u_control (
+          .clk, .rst, .start, .hessian, .search, .search_steps, .points, .pose_x, .pose_y,
+          .cordic_finishing, .point_rd_en, .point_rd_addr, .point_pose_x, .point_pose_y, .ph,
+          .slot_end, .mac_en, .score_en, .candidate_end, .done);
+      logic [2*COORD_W-1:0] point;
+      point_memory #(.SCAN_POINTS(SCAN_POINTS), .COORD_W(COORD_W), .PA(PA)) u_points (
+          .clk, .wr_en(point_wr_en), .wr_addr(point_wr_addr), .wr_point(point_wr_data),
+          .rd_en(point_rd_en), .rd_addr(point_rd_addr), .rd_point(point));
 
-  // Subtask 3.
-  logic signed [GRAD_W-1:0] gx, gy;
-  logic signed [RES_W-1:0] f3, f4;
-  logic signed [COORD_W-1:0] dsx3, dsy3;
-  gradient_unit #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
-      .STAGE_CLOCKS(GRADIENT_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
-      .VALUE_INT(VALUE_INT), .WEIGHT_FRAC(WEIGHT_FRAC), .VALUE_FRAC(VALUE_FRAC),
-      .GRADIENT_FRAC(GRADIENT_FRAC), .RESIDUAL_FRAC(RESIDUAL_FRAC), .PH_W(PH_W)
-  ) u_gradient (
-      .clk, .ph, .slot_end, .target, .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y,
-      .dsx(dsx2), .dsy(dsy2), .gx, .gy, .f(f3), .dsx_out(dsx3), .dsy_out(dsy3));
+      // Subtask 1.
+      logic signed [COORD_W-1:0] sx, sy, dsx1, dsy1;
+      coordinate_unit #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
+          .STAGE_CLOCKS(COORD_CLOCKS), .SINCOS_BITS(SINCOS_BITS), .COORD_W(COORD_W),
+          .COORD_FRAC(COORD_FRAC), .PH_W(PH_W)
+      ) u_coordinate (
+          .clk, .ph, .slot_end, .sin_theta, .cos_theta, .pose_x(point_pose_x), .pose_y(point_pose_y),
+          .px(point[2*COORD_W-1:COORD_W]), .py(point[COORD_W-1:0]),
+          .sx, .sy, .dsx(dsx1), .dsy(dsy1));
 
-  // Subtask 4.
-  logic signed [JAC_W-1:0] j1, j2, j3;
-  matrix_multiplier #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
-      .STAGE_CLOCKS(MULTIPLIER_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
-      .GRAD_W(GRAD_W), .GRADIENT_FRAC(GRADIENT_FRAC), .RES_W(RES_W), .JAC_W(JAC_W),
-      .JACOBIAN_FRAC(JACOBIAN_FRAC), .PH_W(PH_W)
-  ) u_multiplier (
-      .clk, .ph, .slot_end, .gx, .gy, .dsx(dsx3), .dsy(dsy3), .f(f3), .j1, .j2, .j3, .f_out(f4));
+      // Subtask 2.
+      logic [7:0] cell_00, cell_10, cell_01, cell_11;
+      logic [COORD_FRAC-1:0] frac_x, frac_y;
+      logic signed [COORD_W-1:0] dsx2, dsy2;
+      map_read_controller #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
+          .STAGE_CLOCKS(MAP_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+          .MAP_BYTES(MAP_BYTES), .AW(MAP_AW), .PH_W(PH_W)
+      ) u_map_read (
+          .clk, .ph, .slot_end, .row_len(map_row_len), .rows(map_rows),
+          .wr_en(map_wr_en), .wr_word(map_wr_word), .wr_data(map_wr_data), .wr_keep(map_wr_keep),
+          .sx, .sy, .dsx(dsx1), .dsy(dsy1),
+          .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y, .dsx_out(dsx2), .dsy_out(dsy2));
 
-  // Subtask 5; in coarse mode it sums the cell that contains S_i (A00 without the half-cell
-  // shift of fine mode).
-  matrix_mac #(
-      .INITIATION_INTERVAL(INITIATION_INTERVAL), .STAGE_CLOCKS(MAC_CLOCKS), .JAC_W(JAC_W),
-      .JACOBIAN_FRAC(JACOBIAN_FRAC),
-      .RES_W(RES_W), .RESIDUAL_FRAC(RESIDUAL_FRAC), .ACC_W(ACC_W),
-      .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W), .PH_W(PH_W)
-  ) u_mac (
-      .clk, .rst, .ph, .clear, .start, .search, .search_steps, .candidate_end, .mac_en, .score_en,
-      .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
-      .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .sum_f2, .score, .best_q, .best_r);
+      // Subtask 3.
+      logic signed [GRAD_W-1:0] gx, gy;
+      logic signed [RES_W-1:0] f3, f4;
+      logic signed [COORD_W-1:0] dsx3, dsy3;
+      gradient_unit #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
+          .STAGE_CLOCKS(GRADIENT_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+          .VALUE_INT(VALUE_INT), .WEIGHT_FRAC(WEIGHT_FRAC), .VALUE_FRAC(VALUE_FRAC),
+          .GRADIENT_FRAC(GRADIENT_FRAC), .RESIDUAL_FRAC(RESIDUAL_FRAC), .PH_W(PH_W)
+      ) u_gradient (
+          .clk, .ph, .slot_end, .target, .cell_00, .cell_10, .cell_01, .cell_11, .frac_x, .frac_y,
+          .dsx(dsx2), .dsy(dsy2), .gx, .gy, .f(f3), .dsx_out(dsx3), .dsy_out(dsy3));
+
+      // Subtask 4.
+      logic signed [JAC_W-1:0] j1, j2, j3;
+      matrix_multiplier #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .REGISTERED_PRODUCTS(REGISTERED_PRODUCTS),
+          .STAGE_CLOCKS(MULTIPLIER_CLOCKS), .COORD_W(COORD_W), .COORD_FRAC(COORD_FRAC),
+          .GRAD_W(GRAD_W), .GRADIENT_FRAC(GRADIENT_FRAC), .RES_W(RES_W), .JAC_W(JAC_W),
+          .JACOBIAN_FRAC(JACOBIAN_FRAC), .PH_W(PH_W)
+      ) u_multiplier (
+          .clk, .ph, .slot_end, .gx, .gy, .dsx(dsx3), .dsy(dsy3), .f(f3), .j1, .j2, .j3, .f_out(f4));
+
+      // Subtask 5; in coarse mode it sums the cell that contains S_i (A00 without the half-cell
+      // shift of fine mode).
+      matrix_mac #(
+          .INITIATION_INTERVAL(INITIATION_INTERVAL), .STAGE_CLOCKS(MAC_CLOCKS), .JAC_W(JAC_W),
+          .JACOBIAN_FRAC(JACOBIAN_FRAC),
+          .RES_W(RES_W), .RESIDUAL_FRAC(RESIDUAL_FRAC), .ACC_W(ACC_W),
+          .ACCUMULATOR_FRAC(ACCUMULATOR_FRAC), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W), .PH_W(PH_W)
+      ) u_mac (
+          .clk, .rst, .ph, .clear, .start, .search, .search_steps, .candidate_end, .mac_en, .score_en,
+          .j1, .j2, .j3, .f(f4), .score_cell(cell_00),
+          .h11, .h22, .h33, .h12, .h13, .h23, .k1, .k2, .k3, .sum_f2, .score, .best_q, .best_r);
+    end
+  endgenerate
 endmodule

@@ -15,7 +15,11 @@ module register_file #(
     parameter int VALUE_W = 11,
     parameter int ACC_W = 50,
     parameter int SCORE_W = 18,
-    parameter int SEARCH_W = 5
+    parameter int SEARCH_W = 5,
+    // 1: the whole-match unit's register file: CTRL mode 3 is the match (when match_ok), modes
+    // 0 and 2 are refused, and every start needs an even MAP_ROW_LEN, the one the map was
+    // streamed with (map_layout_ok)
+    parameter int MATCH_UNIT = 0
 ) (
     input  logic              clk,
     input  logic              rst,
@@ -34,6 +38,11 @@ module register_file #(
     input  logic [      PW-1:0] scan_points,
     input  logic              scan_overflow,
     input  logic              overflow_event,
+    // the whole-match unit (MATCH_UNIT = 1; otherwise unused)
+    input  logic              match_ok,
+    input  logic              map_layout_ok,
+    input  logic              extra_error,    // its registers refused a write while busy
+    output logic              match,
     // datapath
     output logic              start,          // accepted start, the call's first clock
     output logic              clear,          // results to zero, one clock
@@ -117,9 +126,19 @@ module register_file #(
   assign parameter_write = wr_en && mapped_write && wr_addr != STATUS && wr_addr != CTRL;
   assign start_write = wr_en && wr_addr == CTRL && wr_strb[0] && wr_data[0];
   assign status_write = wr_en && wr_addr == STATUS && wr_strb[0];
-  // CTRL[2:1]: 0 score, 1 H/K, 2 search; 3 is refused.
+  // CTRL[2:1]: 0 score, 1 H/K, 2 search; 3 is refused. With the match unit: 1 H/K in its
+  // lanes, 3 the match; 0 and 2 are refused.
   logic mode_valid, accept;
-  assign mode_valid = wr_data[2:1] != 2'b11;
+  generate
+    if (MATCH_UNIT != 0) begin : g_match_modes
+      assign mode_valid = wr_data[1] && (!wr_data[2] || match_ok) && !map_row_len[0] &&
+                          map_layout_ok;
+    end else begin : g_paper_modes
+      assign mode_valid = wr_data[2:1] != 2'b11;
+      logic unused_match;
+      assign unused_match = ^{match_ok, map_layout_ok};
+    end
+  endgenerate
   assign accept = consistent && mode_valid;
   // The datapath starts in the clock after the accepted write: the first of the call's clocks.
   assign clear = start_write && !busy;
@@ -135,6 +154,7 @@ module register_file #(
       error_bit <= 1'b0;
       hessian <= 1'b0;
       search <= 1'b0;
+      match <= 1'b0;
     end else begin
       if (status_write) begin
         if (wr_data[1]) done_bit <= 1'b0;
@@ -147,11 +167,14 @@ module register_file #(
       if (start_write && !busy) begin
         hessian <= wr_data[2:1] == 2'b01;
         search <= wr_data[2:1] == 2'b10;
+        match <= wr_data[2:1] == 2'b11;
         busy <= accept;
         done_bit <= !accept;
         if (!accept) error_bit <= 1'b1;
       end
-      if (overflow_event || (busy && (parameter_write || start_write))) error_bit <= 1'b1;
+      if (overflow_event || extra_error || (busy && (parameter_write || start_write))) begin
+        error_bit <= 1'b1;
+      end
     end
   end
 

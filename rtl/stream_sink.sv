@@ -8,14 +8,19 @@
 // nothing: it only ends a transfer with TLAST, and alone it is an empty transfer (size 0). A
 // point is stored when both of its beats are whole. Beats past a memory's end are dropped and
 // flag an overflow, which clears with the next transfer into that memory. TREADY is low while
-// the datapath is busy (it reads the memories).
+// the datapath is busy (it reads the memories). With POOL_BYTES > 0 (the whole-match unit,
+// TDEST_W = 2) TDEST 2 is the pooled map, a channel like the map's; beats to TDEST 3 are dropped
+// and flag an overflow event (the error bit).
 module stream_sink #(
     parameter int MAP_BYTES = 262144,
     parameter int AW = $clog2(MAP_BYTES),
     parameter int SCAN_POINTS = 512,
     parameter int PW = $clog2(SCAN_POINTS + 1),
     parameter int PA = $clog2(SCAN_POINTS),
-    parameter int COORD_W = 24
+    parameter int COORD_W = 24,
+    parameter int POOL_BYTES = 0,  // 0: no pooled map channel
+    parameter int POOL_AW = POOL_BYTES > 0 ? $clog2(POOL_BYTES) : 4,
+    parameter int TDEST_W = POOL_BYTES > 0 ? 2 : 1
 ) (
     input  logic                 clk,
     input  logic                 rst,
@@ -25,7 +30,7 @@ module stream_sink #(
     input  logic                 s_axis_tvalid,
     output logic                 s_axis_tready,
     input  logic                 s_axis_tlast,
-    input  logic                 s_axis_tdest,
+    input  logic [  TDEST_W-1:0] s_axis_tdest,
     // map memory write port
     output logic                 map_wr_en,
     output logic [         AW-3:0] map_wr_word,
@@ -33,6 +38,14 @@ module stream_sink #(
     output logic [          3:0] map_wr_keep,
     output logic [           AW:0] map_bytes,    // cells of the last (or current) map transfer
     output logic                 map_overflow,
+    output logic                 map_beat_any,   // a map beat, with cells or not, this clock
+    // pooled map memory write port (POOL_BYTES > 0; the data and keep are the map port's)
+    output logic                 pool_wr_en,
+    output logic [    POOL_AW-3:0] pool_wr_word,
+    output logic [      POOL_AW:0] pool_bytes,
+    output logic                 pool_overflow,
+    input  logic [      POOL_AW:0] pool_expected,  // POOL_ROW_LEN x POOL_ROWS (registered)
+    output logic                 pool_size_ok,    // registered: the pooled memory holds it
     // scan memory write port
     output logic                 point_wr_en,
     output logic [         PA-1:0] point_wr_addr,
@@ -46,61 +59,56 @@ module stream_sink #(
     input  logic                 map_poison,      // sets the overflow until the next transfer
     input  logic                 scan_poison
 );
-  localparam int WORDS = MAP_BYTES / 4;
-  localparam int WW = AW - 1;  // word index width: 0 .. WORDS
-
   assign s_axis_tready = !busy;
-  logic beat, null_beat, map_beat, scan_beat, map_null, scan_null;
+  logic beat, null_beat, to_map, to_scan, to_pool, to_none;
   assign beat = s_axis_tvalid && s_axis_tready;
   assign null_beat = s_axis_tkeep == 4'b0;
-  assign map_beat = beat && !s_axis_tdest && !null_beat;
-  assign scan_beat = beat && s_axis_tdest && !null_beat;
-  assign map_null = beat && !s_axis_tdest && null_beat;
-  assign scan_null = beat && s_axis_tdest && null_beat;
+  assign to_map = s_axis_tdest == TDEST_W'(0);
+  assign to_scan = s_axis_tdest == TDEST_W'(1);
+  logic scan_beat, scan_null;
+  assign scan_beat = beat && to_scan && !null_beat;
+  assign scan_null = beat && to_scan && null_beat;
+  assign map_beat_any = beat && to_map;
 
   // Map channel.
-  logic map_fresh;  // the next map beat starts a transfer
-  logic [WW-1:0] map_next_word;
-  logic [WW-1:0] word;
-  logic word_fits;
-  assign word = map_fresh ? '0 : map_next_word;
-  assign word_fits = word < WW'(WORDS);
-  assign map_wr_en = map_beat && word_fits;
-  assign map_wr_word = word[AW-3:0];
+  logic map_fits;
   assign map_wr_data = s_axis_tdata;
   assign map_wr_keep = s_axis_tkeep;
-  logic [1:0] last_kept;  // highest cell present in the beat
-  always_comb begin
-    casez (s_axis_tkeep)
-      4'b1???: last_kept = 2'd3;
-      4'b01??: last_kept = 2'd2;
-      4'b001?: last_kept = 2'd1;
-      default: last_kept = 2'd0;
-    endcase
-  end
+  cell_channel #(.BYTES(MAP_BYTES), .AW(AW)) u_map (
+      .clk, .rst, .data_beat(beat && to_map && !null_beat), .null_beat(beat && to_map && null_beat),
+      .last(s_axis_tlast), .keep(s_axis_tkeep), .poison(map_poison),
+      .wr_en(map_wr_en), .wr_word(map_wr_word), .bytes(map_bytes), .overflow(map_overflow),
+      .expected('0), .size_ok(map_size_ok), .word_fits(map_fits), .open(map_open));
+  logic map_size_ok, unused_map_size;  // the register file compares the map's size itself
+  assign unused_map_size = map_size_ok;
 
-  always_ff @(posedge clk) begin
-    if (rst) begin
-      map_fresh <= 1'b1;
-      map_next_word <= '0;
-      map_bytes <= '0;
-      map_overflow <= 1'b0;
-    end else if (map_beat) begin
-      map_fresh <= s_axis_tlast;
-      map_next_word <= word_fits ? word + 1'b1 : word;
-      map_overflow <= (!map_fresh && map_overflow) || !word_fits;
-      if (word_fits) map_bytes <= {word, last_kept} + 1'b1;
-    end else if (map_null && s_axis_tlast) begin
-      map_fresh <= 1'b1;
-      if (map_fresh) begin  // an empty transfer
-        map_bytes <= '0;
-        map_overflow <= 1'b0;
-      end
-    end else if (map_poison) begin
-      map_overflow <= 1'b1;
+  // Pooled map channel, and the destinations nothing listens to.
+  logic pool_fits;
+  generate
+    if (POOL_BYTES > 0) begin : g_pool
+      logic pool_open;
+      assign to_pool = s_axis_tdest == TDEST_W'(2);
+      cell_channel #(.BYTES(POOL_BYTES), .AW(POOL_AW)) u_pool (
+          .clk, .rst, .data_beat(beat && to_pool && !null_beat),
+          .null_beat(beat && to_pool && null_beat), .last(s_axis_tlast), .keep(s_axis_tkeep),
+          .poison(1'b0), .wr_en(pool_wr_en), .wr_word(pool_wr_word), .bytes(pool_bytes),
+          .overflow(pool_overflow), .expected(pool_expected), .size_ok(pool_size_ok),
+          .word_fits(pool_fits), .open(pool_open));
+      logic unused_pool;
+      assign unused_pool = pool_open;
+    end else begin : g_no_pool
+      assign to_pool = 1'b0;
+      assign pool_wr_en = 1'b0;
+      assign pool_wr_word = '0;
+      assign pool_bytes = '0;
+      assign pool_overflow = 1'b0;
+      assign pool_size_ok = 1'b0;
+      logic unused_expected;
+      assign unused_expected = ^pool_expected;
+      assign pool_fits = 1'b1;
     end
-  end
-  assign map_open = !map_fresh;
+  endgenerate
+  assign to_none = !to_map && !to_scan && !to_pool;
 
   // Scan channel.
   logic scan_fresh, y_next, x_whole;
@@ -147,7 +155,8 @@ module stream_sink #(
   end
   assign scan_open = !scan_fresh;
 
-  assign overflow_event = (map_beat && !word_fits) ||
+  assign overflow_event = (beat && to_map && !null_beat && !map_fits) ||
+                          (beat && to_pool && !null_beat && !pool_fits) || (beat && to_none) ||
                           (y_beat && x_whole && s_axis_tkeep == 4'hf && !point_fits);
   // A coordinate word's bits above the format are dropped, as the model's memory drops them.
   logic unused;

@@ -166,7 +166,13 @@ yosys_run elaborate
   echo "write_rtlil $out/memories_mapped.il"
 } >"$out/memories.ys"
 yosys_run memories
-[ ! -s "$out/unmapped_memories.txt" ] || fail "memories left unmapped (would become flip-flops): $(tr '\n' ' ' <"$out/unmapped_memories.txt")"
+# Memories without a macro: only asynchronously read ones (an FPGA's distributed RAM, the match
+# unit's scan copies) may become flip-flop arrays, counted in the logic's area and power.
+if [ -s "$out/unmapped_memories.txt" ]; then
+  "$PYTHON" asic/sram_shapes.py asynchronous "$out/unmapped_memories.txt" "$out/memories.json" ||
+    fail "memories left unmapped (would become flip-flops): $(tr '\n' ' ' <"$out/unmapped_memories.txt")"
+  echo "asic.sh: asynchronously read memories as flip-flop arrays: $(wc -l <"$out/unmapped_memories.txt")"
+fi
 (cd asic && "$PYTHON" sram_views.py "$out" "$lib")
 
 # --- 2. standard cells, the top's units kept

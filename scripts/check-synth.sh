@@ -36,6 +36,13 @@ if name in ("paper", "paper-dma"):
     if over:
         print(f"check-synth: the {name} configuration exceeds Table 3: " + ", ".join(over))
         status = 1
+# The whole-match configuration must fit the Zynq-7020 (issue 21's device).
+if name == "wide":
+    zynq = {"lut": 53200, "ff": 106400, "dsp": 220, "ramb36": 140}
+    over = [f"{k} {r[k]} > {v}" for k, v in zynq.items() if r[k] > v]
+    if over:
+        print(f"check-synth: the {name} configuration does not fit the XC7Z020: " + ", ".join(over))
+        status = 1
 sys.exit(status)
 PY
 done

@@ -292,16 +292,17 @@ TEST(MatchUnit, ClocksAreTheSumOfTheParts) {
   const std::uint64_t search = search_phase_cycles(cfg, n, 1, 7);
   const std::uint64_t e = static_cast<std::uint64_t>(out.evaluations);
   // Fixed iterations, no cap: a solve and an update before each evaluation after the first,
-  // and one more solve when a zero step or a singular H ended the loop.
+  // and one more solve when a zero step or a singular H ended the loop; 2 to finish (the
+  // results, then done from a register).
   const std::uint64_t solves = e - 1 + (out.converged || out.singular ? 1 : 0);
-  EXPECT_EQ(out.cycles, search + e * evaluation_cycles(cfg, n) + solves * 20 + (e - 1) + 1);
+  EXPECT_EQ(out.cycles, search + e * evaluation_cycles(cfg, n) + solves * 20 + (e - 1) + 2);
   EXPECT_EQ(out.search_cycles, search);
   // Off the map: the search and the finish only.
   p.request.x += 1000 * 256;
   const MatchOutcome off = unit.run(p.fine, p.pooled, p.points, p.request);
   EXPECT_TRUE(off.out_of_map);
   EXPECT_EQ(off.evaluations, 0);
-  EXPECT_EQ(off.cycles, search + 1);
+  EXPECT_EQ(off.cycles, search + 2);
 }
 
 // The model's registers: mode 3 runs only with a match unit and consistent memories.
@@ -437,7 +438,7 @@ TEST(MatchUnit, ScoreAndSearchModesAreTheUnitsSearch) {
   m.write_register(reg::kMatchFlags, reg::kMatchSearchOnly);
   const std::uint64_t t0 = m.cycles();
   ASSERT_EQ(start(reg::kCtrlModeMatch), 0u);
-  EXPECT_EQ(m.cycles() - t0, search_phase_cycles(cfg, n, 1, 7) + 1);
+  EXPECT_EQ(m.cycles() - t0, search_phase_cycles(cfg, n, 1, 7) + 2);
   EXPECT_EQ(m.last_match().evaluations, 0);
   const MatchOutcome full = unit.run(p.fine, p.pooled, p.points, p.request);
   EXPECT_EQ(m.last_match().raw_score, full.raw_score);

@@ -158,6 +158,8 @@ void AcceleratorModel::load(StreamChannel channel, std::vector<std::uint8_t> byt
     overflow = kept < bytes.size();
     bytes.resize(kept);
     map_.cells = std::move(bytes);
+    // The match unit's banks place each cell by its row: the layout is MAP_ROW_LEN's now.
+    map_layout_row_len_ = map_row_len_;
   } else {
     // Two 32-bit words per point; the memory keeps the coordinate format's bits of each.
     const std::size_t n = bytes.size() / 8;
@@ -255,8 +257,10 @@ void AcceleratorModel::fetch(std::uint32_t command) {
 
 bool AcceleratorModel::inputs_consistent() const {
   const std::uint64_t cells = std::uint64_t{map_row_len_} * map_rows_;
-  // The match unit's map memory puts a point's 2 x 2 cells in four banks: even rows only.
-  const bool banked_rows = !match_unit_ || map_row_len_ % 2 == 0;
+  // The match unit's map memory puts a point's 2 x 2 cells in four banks: even rows only, and
+  // the row length the map was streamed with (its banks and words follow the rows).
+  const bool banked_rows =
+      !match_unit_ || (map_row_len_ % 2 == 0 && map_layout_row_len_ == map_row_len_);
   return !overflow_[index(StreamChannel::kMap)] && !overflow_[index(StreamChannel::kScan)] &&
          cells == map_.cells.size() && points_ <= scan_.size() && banked_rows;
 }

@@ -213,8 +213,8 @@ std::vector<RtlBus::StreamBeat> RtlBus::beats_of(std::span<const std::uint8_t> b
 }
 
 std::uint64_t RtlBus::stream(accel::StreamChannel channel, std::span<const std::uint8_t> bytes) {
-  if (channel == accel::StreamChannel::kPooledMap) {
-    throw std::invalid_argument("RtlBus::stream: no RTL configuration has a pooled map memory");
+  if (channel == accel::StreamChannel::kPooledMap && !config_.match_unit.enabled) {
+    throw std::invalid_argument("RtlBus::stream: no pooled map memory (no match unit)");
   }
   return config_.timing.dma_setup_cycles + stream_beats(channel, beats_of(bytes));
 }
@@ -230,7 +230,7 @@ std::uint64_t RtlBus::stream_beats(accel::StreamChannel channel,
       p.tdata = beats[sent].data;
       p.tkeep = beats[sent].keep;
       p.tlast = beats[sent].last;
-      p.tdest = channel == accel::StreamChannel::kScan;
+      p.tdest = static_cast<std::uint8_t>(channel);
     }
     settle();
     const bool beat = p.tvalid && p.tready;

@@ -56,6 +56,14 @@ accel::AcceleratorConfig config_of(const RtlParameters& p) {
   c.memory.scan_points = static_cast<std::uint32_t>(p.at("SCAN_POINTS"));
   c.timing.initiation_interval = static_cast<int>(p.at("INITIATION_INTERVAL"));
   c.timing.registered_products = p.at("REGISTERED_PRODUCTS") != 0;
+  accel::MatchUnitConfig& m = c.match_unit;
+  m.enabled = p.at("MATCH_UNIT") != 0;
+  m.search_lanes = static_cast<int>(p.at("SEARCH_LANES"));
+  m.search_banks = static_cast<int>(p.at("SEARCH_BANKS"));
+  m.fine_lanes = static_cast<int>(p.at("FINE_LANES"));
+  m.pooled_bytes = static_cast<std::uint32_t>(p.at("POOL_BYTES"));
+  m.solve_entry_bits = static_cast<int>(p.at("SOLVE_ENTRY_W"));
+  m.solve_rhs_bits = static_cast<int>(p.at("SOLVE_RHS_W"));
   return c;
 }
 
@@ -74,10 +82,15 @@ std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& conf
   // registered products in the pipelined datapath (accel::stage_clocks); nlocsm_accel checks
   // at elaboration that its pipeline latencies are these sums.
   if (t.stage_cycles != kRtlStageCycles || t.initiation_interval < 0) return std::nullopt;
-  // The match unit (configuration wide) has a model and no RTL yet.
-  if (config.match_unit.enabled) return std::nullopt;
   const int interval = accel::effective_interval(t);
   if (interval != 1 && interval < 6) return std::nullopt;
+  // The match unit (configuration wide) replaces the pipelined datapath with registered
+  // products; its RTL has no read master. Without it its parameters keep the top's defaults.
+  const accel::MatchUnitConfig& m = config.match_unit;
+  if (m.enabled && (interval != 1 || !t.registered_products || config.fetch.read_master)) {
+    return std::nullopt;
+  }
+  const accel::MatchUnitConfig um = m.enabled ? m : accel::MatchUnitConfig{};
   // Without a read master the M_AXI_* parameters keep the top's defaults.
   const accel::FetchConfig& f = config.fetch.read_master ? config.fetch : accel::FetchConfig{};
   return RtlParameters{{"SINCOS_BITS", d.sincos_bits},
@@ -101,7 +114,14 @@ std::optional<RtlParameters> rtl_parameters(const accel::AcceleratorConfig& conf
                        {"READ_MASTER", f.read_master ? 1 : 0},
                        {"M_AXI_DATA_W", f.data_bits},
                        {"M_AXI_ADDR_W", f.address_bits},
-                       {"M_AXI_MAX_BURST", f.max_burst}};
+                       {"M_AXI_MAX_BURST", f.max_burst},
+                       {"MATCH_UNIT", m.enabled ? 1 : 0},
+                       {"SEARCH_LANES", um.search_lanes},
+                       {"SEARCH_BANKS", um.search_banks},
+                       {"FINE_LANES", um.fine_lanes},
+                       {"POOL_BYTES", static_cast<long>(um.pooled_bytes)},
+                       {"SOLVE_ENTRY_W", um.solve_entry_bits},
+                       {"SOLVE_RHS_W", um.solve_rhs_bits}};
 }
 
 const std::vector<RtlConfiguration>& rtl_configurations() {

@@ -29,7 +29,7 @@ struct RtlPins {
   std::uint8_t tkeep = 0;
   bool tvalid = false;
   bool tlast = false;
-  bool tdest = false;
+  std::uint8_t tdest = 0;  ///< 0 map, 1 scan, 2 pooled map (TDEST_W = 2)
   // the AXI4 read master's port: driven by the slave memory (AxiSlaveMemory)
   bool m_arready = false;
   std::uint64_t m_rdata = 0;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -38,7 +39,10 @@ class RtlEngine : public ::testing::TestWithParam<std::string> {
 
 TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
   const sim::Scene scene = sim::indoor_scene();
-  for (const char* profile : {"default", "paper"}) {
+  // The whole-match configuration runs paper and full-grid whole, default call by call.
+  std::vector<const char*> profiles{"default", "paper"};
+  if (config().match_unit.enabled) profiles.push_back("full-grid");
+  for (const char* profile : profiles) {
     auto model_engine = std::make_unique<accel::FixedPointEngine>(config());
     auto rtl_engine =
         std::make_unique<accel::FixedPointEngine>(std::make_unique<RtlBus>(config()), config());
@@ -59,6 +63,8 @@ TEST_P(RtlEngine, MatchesExactlyAsTheModel) {
     c.after = [&](const Pose2D& truth, const MatchResult&, const MatchResult& b, int t) {
       EXPECT_EQ(fm->driver().ledger().total(), fr->driver().ledger().total());
       EXPECT_EQ(fm->driver().ledger().hessian_cycles, fr->driver().ledger().hessian_cycles);
+      EXPECT_EQ(fm->driver().ledger().match_calls, fr->driver().ledger().match_calls);
+      EXPECT_EQ(fm->driver().ledger().match_cycles, fr->driver().ledger().match_cycles);
       EXPECT_EQ(fm->driver().ledger().map_transfer_cycles,
                 fr->driver().ledger().map_transfer_cycles);
       // The default profile recovers the synthetic pose (the paper profile's fixed 50 steps need

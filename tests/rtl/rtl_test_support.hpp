@@ -25,9 +25,11 @@ inline const RtlConfiguration& configuration(const std::string& name) {
   throw std::logic_error("no RTL configuration " + name);
 }
 
-inline std::vector<std::string> configuration_names() {
+inline std::vector<std::string> configuration_names(bool with_match_unit = true) {
   std::vector<std::string> v;
-  for (const RtlConfiguration& c : rtl_configurations()) v.push_back(c.name);
+  for (const RtlConfiguration& c : rtl_configurations()) {
+    if (with_match_unit || !c.config.match_unit.enabled) v.push_back(c.name);
+  }
   return v;
 }
 
@@ -53,7 +55,9 @@ inline void PrintTo(const Model& m, std::ostream* os) {
 /// Every built configuration's RTL, or every gate-level netlist the build has.
 inline std::vector<Model> models(bool gate_level) {
   std::vector<Model> v;
-  for (const std::string& n : gate_level ? gate_level_configurations() : configuration_names()) {
+  // The call-by-call suites: the whole-match configuration has its own (rtl_match_unit_test).
+  for (const std::string& n :
+       gate_level ? gate_level_configurations() : configuration_names(false)) {
     v.push_back({n, gate_level});
   }
   return v;

@@ -72,6 +72,7 @@ class AcceleratorModel final : public AcceleratorBus {
   std::array<bool, 2> overflow_{};
   std::uint32_t status_ = 0;
   std::uint32_t map_row_len_ = 0, map_rows_ = 0, points_ = 0;
+  std::uint32_t map_layout_row_len_ = 0;  ///< MAP_ROW_LEN at the map's last transfer
   // As the registers hold them: the hardware widths, sign-extended.
   std::int64_t pose_x_ = 0, pose_y_ = 0, pose_theta_ = 0, target_ = 0;
   std::uint32_t search_steps_ = 0;

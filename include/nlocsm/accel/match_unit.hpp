@@ -61,10 +61,14 @@ struct MatchUnitTiming {
   int solve = 0;               ///< normalise, adjugate, divide, into the step registers
   int divide = 0;              ///< of which the division (two quotient bits per clock)
   static constexpr int kUpdate = 1;        ///< pose += step
-  static constexpr int kLength = 2;        ///< step control: the step's squared length
-  static constexpr int kHalving = 2;       ///< step control: one halving of a clipped step
+  /// Step control: the step's squared length (products; sum and rescale; the turn's square;
+  /// the comparisons with the radius and the tolerance), every product registered.
+  static constexpr int kLength = 4;
+  /// Step control: one halving of a clipped step (the shift, then its length).
+  static constexpr int kHalving = 1 + kLength;
   static constexpr int kDecision = 1;      ///< step control: accept or reject a trial
-  static constexpr int kFinish = 1;        ///< results into the registers, done
+  /// The clock that finishes a match (the results into their registers), and done registered.
+  static constexpr int kFinish = 2;
 };
 MatchUnitTiming match_unit_timing(const AcceleratorConfig& config);
 
