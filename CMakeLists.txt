@@ -24,6 +24,8 @@ set(NLOCSM_GATE_LEVEL_CONFIGURATIONS paper CACHE STRING
     "Configurations of rtl/configurations.txt also simulated as Yosys gate-level netlists (with NLOCSM_BUILD_RTL and yosys); empty: none")
 option(NLOCSM_MATCH_UNIT_MODELS
        "Verilate the whole-match unit's RTL units and build their tests (with NLOCSM_BUILD_RTL)" ON)
+option(NLOCSM_MATCH_UNIT_SWEEPS
+       "Also verilate the whole-match unit's units at the lane, bank and width counts the top does not use, and test them there (long: not in CI)" OFF)
 option(NLOCSM_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
 option(NLOCSM_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang; the fuzz preset)" OFF)
 option(NLOCSM_BUILD_ROS "ROS 1 bags (nlocsm slam / localize BAG.bag) and the node (ros/), when Debian's ROS 1 packages are found" ON)

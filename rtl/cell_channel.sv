@@ -87,7 +87,7 @@ module cell_channel #(
   end
 
   always_ff @(posedge clk) begin
-    if (rst) size_ok <= 1'b0;
+    if (rst) size_ok <= 1'b1;  // an empty memory, and the registers' reset product 0
     else size_ok <= size_ok_d && !overflow_d;
   end
 

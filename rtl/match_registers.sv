@@ -137,14 +137,23 @@ module match_registers #(
                             merge(pool_row_len, wr_data, wr_strb) : pool_row_len);
   assign rows_d = DIM_W'(write && wr_addr == POOL_ROWS ? merge(pool_rows, wr_data, wr_strb)
                                                        : pool_rows);
+  // Reset to the registers' reset values' (0 x 0 cells: consistent with an empty memory), so that
+  // a start in the first clocks after reset gets what the model gives.
   logic [2*DIM_W-1:0] cells;
   logic sizes_fit, steps_fit, cells_fit;
   always_ff @(posedge clk) begin
-    cells <= row_len_d * rows_d;
-    sizes_fit <= (pool_row_len[31:DIM_W] == '0 && pool_rows[31:DIM_W] == '0) ||
-                 pool_row_len == '0 || pool_rows == '0;
-    steps_fit <= 32'(search_steps) <= 32'(MAX_STEPS);
-    cells_fit <= cells[2*DIM_W-1:POOL_AW+1] == '0;
+    if (rst) begin
+      cells <= '0;
+      sizes_fit <= 1'b1;
+      steps_fit <= 1'b1;
+      cells_fit <= 1'b1;
+    end else begin
+      cells <= row_len_d * rows_d;
+      sizes_fit <= (pool_row_len[31:DIM_W] == '0 && pool_rows[31:DIM_W] == '0) ||
+                   pool_row_len == '0 || pool_rows == '0;
+      steps_fit <= 32'(search_steps) <= 32'(MAX_STEPS);
+      cells_fit <= cells[2*DIM_W-1:POOL_AW+1] == '0;
+    end
   end
   assign pool_expected = cells[POOL_AW:0];
   assign match_ok = pool_size_ok && sizes_fit && steps_fit && cells_fit;

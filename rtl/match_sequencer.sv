@@ -363,19 +363,6 @@ module match_sequencer #(
       radius2 <= NO_RADIUS;
       len2_q <= '0;
       quarter_q <= 1'b0;
-      accs <= '0;
-      score <= '0;
-      best_q <= '0;
-      best_r <= '0;
-      best_a <= '0;
-      match_x <= '0;
-      match_y <= '0;
-      match_theta <= '0;
-      accepted <= '0;
-      evaluations <= '0;
-      out_of_map <= 1'b0;
-      singular <= 1'b0;
-      converged <= 1'b0;
     end else begin
       load_coarse <= state_q == SEARCH && search_done;
       from_saved <= state_q == AFTER_EVAL && state_d == NEXT;
@@ -434,22 +421,23 @@ module match_sequencer #(
           end
         end
       end
-      // A start write clears the results (last: it may follow done by one clock).
-      if (clear) begin
-        accs <= '0;
-        score <= '0;
-        best_q <= '0;
-        best_r <= '0;
-        best_a <= '0;
-        match_x <= '0;
-        match_y <= '0;
-        match_theta <= '0;
-        accepted <= '0;
-        evaluations <= '0;
-        out_of_map <= 1'b0;
-        singular <= 1'b0;
-        converged <= 1'b0;
-      end
+    end
+    // Reset and a start write clear the results (last: a start write may follow done by one
+    // clock, where the results are still being written).
+    if (rst || clear) begin
+      accs <= '0;
+      score <= '0;
+      best_q <= '0;
+      best_r <= '0;
+      best_a <= '0;
+      match_x <= '0;
+      match_y <= '0;
+      match_theta <= '0;
+      accepted <= '0;
+      evaluations <= '0;
+      out_of_map <= 1'b0;
+      singular <= 1'b0;
+      converged <= 1'b0;
     end
   end
 

@@ -225,7 +225,7 @@ module nlocsm_accel #(
   logic sink_tvalid, sink_tready, sink_tlast;
   logic [TDEST_W-1:0] sink_tdest;
   localparam int POOL_AW = MATCH_UNIT != 0 ? $clog2(POOL_BYTES) : 4;
-  logic map_beat_any, pool_wr_en, pool_overflow, pool_size_ok;
+  logic map_beat, pool_wr_en, pool_overflow, pool_size_ok;
   logic [POOL_AW-3:0] pool_wr_word;
   logic [POOL_AW:0] pool_bytes, pool_expected;
   logic [31:0] sink_tdata;
@@ -241,7 +241,7 @@ module nlocsm_accel #(
       .s_axis_tdata(sink_tdata), .s_axis_tkeep(sink_tkeep), .s_axis_tvalid(sink_tvalid),
       .s_axis_tready(sink_tready), .s_axis_tlast(sink_tlast), .s_axis_tdest(sink_tdest),
       .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .map_bytes,
-      .map_overflow(sink_map_overflow), .map_beat_any,
+      .map_overflow(sink_map_overflow), .map_beat,
       .pool_wr_en, .pool_wr_word, .pool_bytes, .pool_overflow, .pool_expected, .pool_size_ok,
       .point_wr_en, .point_wr_addr, .point_wr_data, .scan_points,
       .scan_overflow, .overflow_event,
@@ -370,7 +370,8 @@ module nlocsm_accel #(
           .match_theta, .best_a, .accepted, .evaluations, .out_of_map, .singular, .converged);
 
       // The full map's banks follow its rows: it is usable with the MAP_ROW_LEN it was
-      // streamed with (at its last beat; a change during a transfer spoils it until the next).
+      // streamed with (at its transfer's last beat; a change during a transfer spoils it until
+      // the next one).
       // Registered from the values after this clock's beat (MAP_ROW_LEN is written two clocks
       // or more before a start).
       logic [31:0] layout_len, layout_len_d;
@@ -381,7 +382,7 @@ module nlocsm_accel #(
       always_comb begin
         layout_len_d = layout_len;
         layout_mixed_d = layout_mixed;
-        if (map_beat_any) begin
+        if (map_beat) begin
           layout_len_d = map_row_len;
           layout_mixed_d = map_open && (layout_mixed || !layout_eq);
         end
@@ -390,11 +391,11 @@ module nlocsm_accel #(
         if (rst) begin
           layout_len <= '0;
           layout_mixed <= 1'b0;
-          layout_ok <= 1'b0;
+          layout_ok <= 1'b1;  // MAP_ROW_LEN 0, as the (empty) map's
         end else begin
           layout_len <= layout_len_d;
           layout_mixed <= layout_mixed_d;
-          layout_ok <= (map_beat_any || layout_eq) && !layout_mixed_d;
+          layout_ok <= (map_beat || layout_eq) && !layout_mixed_d;
         end
       end
       assign map_layout_ok = layout_ok;
@@ -430,7 +431,7 @@ module nlocsm_accel #(
       assign match_ok = 1'b0;
       assign map_layout_ok = 1'b0;
       logic unused_unit;
-      assign unused_unit = ^{match, map_beat_any, pool_wr_en, pool_wr_word, pool_bytes,
+      assign unused_unit = ^{match, map_beat, pool_wr_en, pool_wr_word, pool_bytes,
                              pool_overflow, pool_size_ok};
       assign pool_expected = '0;
       // Preprocessing: sin and cos of the pose angle.

@@ -38,7 +38,7 @@ module stream_sink #(
     output logic [          3:0] map_wr_keep,
     output logic [           AW:0] map_bytes,    // cells of the last (or current) map transfer
     output logic                 map_overflow,
-    output logic                 map_beat_any,   // a map beat, with cells or not, this clock
+    output logic                 map_beat,       // a beat of a map transfer (not a stray null beat)
     // pooled map memory write port (POOL_BYTES > 0; the data and keep are the map port's)
     output logic                 pool_wr_en,
     output logic [    POOL_AW-3:0] pool_wr_word,
@@ -68,7 +68,9 @@ module stream_sink #(
   logic scan_beat, scan_null;
   assign scan_beat = beat && to_scan && !null_beat;
   assign scan_null = beat && to_scan && null_beat;
-  assign map_beat_any = beat && to_map;
+  // Data beats, and null beats that end a transfer or fall inside one (a null beat alone without
+  // TLAST is no transfer).
+  assign map_beat = beat && to_map && (!null_beat || s_axis_tlast || map_open);
 
   // Map channel.
   logic map_fits;

@@ -176,33 +176,49 @@ if(NLOCSM_MATCH_UNIT_MODELS)
   # solve_rhs_bits 21 and accel::precise_datapath()'s coordinate and angle formats).
   set(solver_wide -GENTRY_W=21 -GRHS_W=21)
   nlocsm_verilate(Vmatch_solver match_solver)
-  nlocsm_verilate(Vmatch_solver_wide match_solver ${solver_wide} -GCOORD_W=30 -GCOORD_FRAC=14
-                  -GANGLE_W=25 -GANGLE_FRAC=22)
   foreach(unit solver_normalise solver_adjugate)
     nlocsm_verilate(V${unit} ${unit})
-    nlocsm_verilate(V${unit}_wide ${unit} ${solver_wide})
   endforeach()
+  # NLOCSM_MATCH_UNIT_SWEEPS: the units at parameters the top does not use (their tests skip
+  # them otherwise; the top's own test covers the defaults).
+  if(NLOCSM_MATCH_UNIT_SWEEPS)
+    nlocsm_verilate(Vmatch_solver_wide match_solver ${solver_wide} -GCOORD_W=30 -GCOORD_FRAC=14
+                    -GANGLE_W=25 -GANGLE_FRAC=22)
+    foreach(unit solver_normalise solver_adjugate)
+      nlocsm_verilate(V${unit}_wide ${unit} ${solver_wide})
+    endforeach()
+  endif()
   # One axis' divider with the widths match_solver gives it (x and theta of each set).
   set(quotient -GNUM_W=62 -GDET_W=55 -GEXP_W=5 -GSTEPS=25 -GREM_W=54)
   set(quotient_wide -GNUM_W=64 -GDET_W=64 -GEXP_W=4 -GSTEPS=31 -GREM_W=63 -GRHS_W=21 -GENTRY_W=21)
   nlocsm_verilate(Vsolver_quotient_coord solver_quotient ${quotient} -GFRAC=8 -GOUT_W=24)
   nlocsm_verilate(Vsolver_quotient_angle solver_quotient ${quotient} -GFRAC=17 -GOUT_W=20)
-  nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14 -GOUT_W=30)
-  nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22 -GOUT_W=25)
+  if(NLOCSM_MATCH_UNIT_SWEEPS)
+    nlocsm_verilate(Vsolver_quotient_coord_wide solver_quotient ${quotient_wide} -GFRAC=14
+                    -GOUT_W=30)
+    nlocsm_verilate(Vsolver_quotient_angle_wide solver_quotient ${quotient_wide} -GFRAC=22
+                    -GOUT_W=25)
+  endif()
   # The whole-match unit's search phase (match_search) at the defaults (8 lanes, 8 banks) and at
   # other lane and bank counts (tests/rtl/rtl_match_search_test.cpp).
   nlocsm_verilate(Vmatch_search match_search)
-  nlocsm_verilate(Vmatch_search_lanes3 match_search -GSEARCH_LANES=3)
-  nlocsm_verilate(Vmatch_search_lanes16 match_search -GSEARCH_LANES=16)
-  nlocsm_verilate(Vmatch_search_banks4 match_search -GSEARCH_BANKS=4)
-  # Fewer banks than a stream beat has cells: bank words of two and four cells.
+  # Fewer banks than a stream beat has cells: bank words of two (and four) cells.
   nlocsm_verilate(Vmatch_search_banks2 match_search -GSEARCH_BANKS=2 -GSEARCH_LANES=2)
-  nlocsm_verilate(Vmatch_search_banks1 match_search -GSEARCH_BANKS=1 -GSEARCH_LANES=1)
+  if(NLOCSM_MATCH_UNIT_SWEEPS)
+    nlocsm_verilate(Vmatch_search_lanes3 match_search -GSEARCH_LANES=3)
+    nlocsm_verilate(Vmatch_search_lanes16 match_search -GSEARCH_LANES=16)
+    nlocsm_verilate(Vmatch_search_banks4 match_search -GSEARCH_BANKS=4)
+    nlocsm_verilate(Vmatch_search_banks1 match_search -GSEARCH_BANKS=1 -GSEARCH_LANES=1)
+  endif()
   # The fine lanes (fine_lanes: the lanes, their adder tree and the parity-banked map memory) at
   # FINE_LANES 1, 2 and 4, with the paper's widths and registered products, and with narrow
   # accumulators (ACCUMULATOR_INT 12), where lanes saturate; and the map memory with four lanes'
   # read units (tests/rtl/map_parity_harness.sv, two copies).
-  foreach(lanes 1 2 4)
+  set(fine_lane_counts 2)
+  if(NLOCSM_MATCH_UNIT_SWEEPS)
+    list(APPEND fine_lane_counts 1 4)
+  endif()
+  foreach(lanes ${fine_lane_counts})
     nlocsm_verilate(Vfine_lanes_p${lanes} fine_lanes -GFINE_LANES=${lanes})
     nlocsm_verilate(Vfine_lanes_p${lanes}_narrow fine_lanes -GFINE_LANES=${lanes} -GACCUMULATOR_INT=12)
   endforeach()

@@ -7,7 +7,8 @@ function(nlocsm_rtl_test name)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src/rtlsim)
   target_compile_definitions(${name} PRIVATE
     NLOCSM_SHARED_DIR="${NLOCSM_SHARED_DIR}"
-    NLOCSM_CLI="$<TARGET_FILE:nlocsm>")
+    NLOCSM_CLI="$<TARGET_FILE:nlocsm>"
+    $<$<BOOL:${NLOCSM_MATCH_UNIT_SWEEPS}>:NLOCSM_MATCH_UNIT_SWEEPS=1>)
   # The tests of a gate-level netlist (instantiated as GateLevel/...) carry the label gate.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-GateLevel/*"
                        PROPERTIES TIMEOUT 1800 LABELS rtl)

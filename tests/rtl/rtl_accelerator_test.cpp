@@ -126,20 +126,7 @@ std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus
 
 // First difference, or empty.
 std::string compare(Pair& p) {
-  const auto m = registers(p.model), r = registers(p.rtl);
-  for (std::size_t k = 0; k < m.size(); ++k) {
-    if (m[k].second != r[k].second) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%s: model 0x%08x, RTL 0x%08x", m[k].first.c_str(),
-                    m[k].second, r[k].second);
-      return buf;
-    }
-  }
-  const std::uint64_t mc = cycles(p.model), rc = cycles(p.rtl);
-  if (mc != rc) {
-    return "CYCLES: model " + std::to_string(mc) + ", RTL " + std::to_string(rc);
-  }
-  return "";
+  return rtltest::first_difference(registers(p.model), registers(p.rtl), p.model, p.rtl);
 }
 
 // Scenarios run on a gate-level netlist (the RTL runs 2,500).

@@ -153,19 +153,29 @@ TEST(RtlCommandLine, EngineRtlWritesWhatEngineFixedWrites) {
     if (fs::exists(testing::shared_cases_dir() / name / "scans.jsonl"))
       cases.push_back(testing::shared_cases_dir() / name);
   }
-  for (const fs::path& c : cases) {
-    const fs::path fixed = dir / "fixed.jsonl", rtl = dir / "rtl.jsonl";
-    ASSERT_EQ(run("match " + c.string() + " --engine fixed -q -o " + fixed.string()), 0);
-    ASSERT_EQ(run("match " + c.string() + " --engine rtl -q -o " + rtl.string()), 0);
-    std::ifstream a(fixed), b(rtl);
-    int lines = 0;
-    for (std::string la, lb; std::getline(a, la) && std::getline(b, lb); ++lines) {
-      nlohmann::json ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
-      ja.erase("time_us");
-      jb.erase("time_us");
-      EXPECT_EQ(ja, jb) << c;
+  // The paper configuration, and the whole-match unit (configuration wide) when it is built.
+  std::vector<std::string> flag_sets{""};
+  for (const RtlConfiguration& r : rtl_configurations()) {
+    if (r.name == "wide") {
+      flag_sets.push_back(" --match-unit --profile paper");
+      flag_sets.push_back(" --match-unit --profile full-grid");
     }
-    EXPECT_GE(lines, 3) << c;
+  }
+  for (const fs::path& c : cases) {
+    for (const std::string& flags : flag_sets) {
+      const fs::path fixed = dir / "fixed.jsonl", rtl = dir / "rtl.jsonl";
+      ASSERT_EQ(run("match " + c.string() + flags + " --engine fixed -q -o " + fixed.string()), 0);
+      ASSERT_EQ(run("match " + c.string() + flags + " --engine rtl -q -o " + rtl.string()), 0);
+      std::ifstream a(fixed), b(rtl);
+      int lines = 0;
+      for (std::string la, lb; std::getline(a, la) && std::getline(b, lb); ++lines) {
+        nlohmann::json ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+        ja.erase("time_us");
+        jb.erase("time_us");
+        EXPECT_EQ(ja, jb) << c << flags;
+      }
+      EXPECT_GE(lines, 3) << c << flags;
+    }
   }
   // A waveform of every clock, for debugging.
   const fs::path fst = dir / "run.fst";

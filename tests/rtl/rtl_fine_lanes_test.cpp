@@ -36,12 +36,20 @@
 #include <gtest/gtest.h>
 #include <verilated.h>
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vfine_lanes_p1.h"
+#endif
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vfine_lanes_p1_narrow.h"
+#endif
 #include "Vfine_lanes_p2.h"
 #include "Vfine_lanes_p2_narrow.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vfine_lanes_p4.h"
+#endif
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vfine_lanes_p4_narrow.h"
+#endif
 #include "Vmap_parity_harness.h"
 #include "nlocsm/accel/fixed_point.hpp"
 #include "nlocsm/accel/fixed_point_datapath.hpp"
@@ -469,29 +477,36 @@ void run_lanes(int lanes, int accumulator_int, const char* name, LaneStats& stat
       stats.differs_from_sequential, stats.differs_from_fold);
 }
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlFineLanes, OneLaneEqualsTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p1>(1, 41, "fine lanes 1", s);
 }
+#endif
 TEST(RtlFineLanes, TwoLanesEqualTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p2>(2, 41, "fine lanes 2", s);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlFineLanes, FourLanesEqualTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p4>(4, 41, "fine lanes 4", s);
 }
+#endif
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlFineLanes, OneLaneSaturatingEqualsTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p1_narrow>(1, 12, "fine lanes 1 narrow", s);
   EXPECT_GT(s.lane_saturated, 0);
 }
+#endif
 TEST(RtlFineLanes, TwoLanesSaturatingEqualTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p2_narrow>(2, 12, "fine lanes 2 narrow", s);
   EXPECT_GT(s.lane_saturated, 0);
   EXPECT_GT(s.differs_from_sequential, 0);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlFineLanes, FourLanesSaturatingEqualTheModel) {
   LaneStats s;
   run_lanes<Vfine_lanes_p4_narrow>(4, 12, "fine lanes 4 narrow", s);
@@ -499,6 +514,7 @@ TEST(RtlFineLanes, FourLanesSaturatingEqualTheModel) {
   EXPECT_GT(s.differs_from_sequential, 0);
   EXPECT_GT(s.differs_from_fold, 0);
 }
+#endif
 
 }  // namespace
 }  // namespace nlocsm::accel

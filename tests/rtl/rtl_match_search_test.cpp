@@ -24,11 +24,19 @@
 #include <verilated.h>
 
 #include "Vmatch_search.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vmatch_search_banks1.h"
+#endif
 #include "Vmatch_search_banks2.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vmatch_search_banks4.h"
+#endif
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vmatch_search_lanes16.h"
+#endif
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vmatch_search_lanes3.h"
+#endif
 #include "nlocsm/accel/match_unit.hpp"
 
 namespace nlocsm::accel {
@@ -440,17 +448,23 @@ TEST(RtlMatchSearch, EqualsTheModelAtTheDefaults) {
   compare<Vmatch_search>(8, 8, 2000, 20, "defaults");
 }
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlMatchSearch, EqualsTheModelWithThreeLanes) {
   compare<Vmatch_search_lanes3>(3, 8, 300, 20, "lanes3");
 }
+#endif
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlMatchSearch, EqualsTheModelWithSixteenLanes) {
   compare<Vmatch_search_lanes16>(16, 8, 300, 20, "lanes16");
 }
+#endif
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlMatchSearch, EqualsTheModelWithFourBanks) {
   compare<Vmatch_search_banks4>(8, 4, 300, 20, "banks4");
 }
+#endif
 
 // Fewer banks than cells in a stream beat (n = 0 only): words of two cells (2 banks, 2 lanes:
 // one replica, both ports) and of four (1 bank, 1 lane).
@@ -458,9 +472,11 @@ TEST(RtlMatchSearch, EqualsTheModelWithTwoBanks) {
   compare<Vmatch_search_banks2>(2, 2, 150, 20, "banks2");
 }
 
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: parameters the top does not use)
 TEST(RtlMatchSearch, EqualsTheModelWithOneBank) {
   compare<Vmatch_search_banks1>(1, 1, 100, 20, "banks1");
 }
+#endif
 
 // The largest window of angles, na = 255 (511 angles), with a full scan and n = 3, and with
 // none: every period as long as the longest of the CORDIC, the slots and the comparison.

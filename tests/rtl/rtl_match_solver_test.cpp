@@ -19,15 +19,25 @@
 #include <verilated.h>
 
 #include "Vmatch_solver.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vmatch_solver_wide.h"
+#endif
 #include "Vsolver_adjugate.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vsolver_adjugate_wide.h"
+#endif
 #include "Vsolver_normalise.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vsolver_normalise_wide.h"
+#endif
 #include "Vsolver_quotient_angle.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vsolver_quotient_angle_wide.h"
+#endif
 #include "Vsolver_quotient_coord.h"
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS
 #include "Vsolver_quotient_coord_wide.h"
+#endif
 #include "nlocsm/accel/fixed_point_solver.hpp"
 #include "nlocsm/accel/match_unit.hpp"
 #include "test_support.hpp"
@@ -46,7 +56,7 @@ Widths default_widths() {
   w.m.enabled = true;
   return w;
 }
-Widths wide_widths() {
+[[maybe_unused]] Widths wide_widths() {  // (NLOCSM_MATCH_UNIT_SWEEPS)
   Widths w;
   w.d = precise_datapath();
   w.m.enabled = true;
@@ -426,9 +436,11 @@ void run_solver(const Widths& w, std::uint64_t seed, int systems) {
 TEST(RtlMatchSolver, DefaultWidthsEqualTheModel) {
   run_solver<Vmatch_solver>(default_widths(), seed_for(41, "match_solver"), 24000);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: widths the top does not use)
 TEST(RtlMatchSolver, WideWidthsEqualTheModel) {
   run_solver<Vmatch_solver_wide>(wide_widths(), seed_for(42, "match_solver wide"), 24000);
 }
+#endif
 
 // solver_normalise, a new system every clock: hn, kn and the exponents two clocks later.
 template <class M>
@@ -490,10 +502,12 @@ void run_normalise(const Widths& w, std::uint64_t seed, int systems) {
 TEST(RtlSolverNormalise, DefaultWidthsEqualTheModel) {
   run_normalise<Vsolver_normalise>(default_widths(), seed_for(43, "solver_normalise"), 30000);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: widths the top does not use)
 TEST(RtlSolverNormalise, WideWidthsEqualTheModel) {
   run_normalise<Vsolver_normalise_wide>(wide_widths(), seed_for(44, "solver_normalise wide"),
                                         30000);
 }
+#endif
 
 // solver_adjugate, a new normalised system every clock: cofactors two clocks later, det and the
 // numerators four. Entries over their whole range (the format's ends included) and from the
@@ -556,9 +570,11 @@ void run_adjugate(const Widths& w, std::uint64_t seed, int systems) {
 TEST(RtlSolverAdjugate, DefaultWidthsEqualTheModel) {
   run_adjugate<Vsolver_adjugate>(default_widths(), seed_for(45, "solver_adjugate"), 30000);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: widths the top does not use)
 TEST(RtlSolverAdjugate, WideWidthsEqualTheModel) {
   run_adjugate<Vsolver_adjugate_wide>(wide_widths(), seed_for(46, "solver_adjugate wide"), 30000);
 }
+#endif
 
 // solver_quotient for one axis against scaled_quotient as solve_fixed_point calls it: with
 // det > 0 (three quarters of the cases) numerators over their whole range (|n| < 2^(2 entry +
@@ -692,12 +708,14 @@ TEST(RtlSolverQuotient, DefaultWidthsEqualTheModel) {
   run_quotient<Vsolver_quotient_angle>(default_widths(), 2, seed_for(48, "solver_quotient theta"),
                                        20000);
 }
+#ifdef NLOCSM_MATCH_UNIT_SWEEPS  // (the CMake option: widths the top does not use)
 TEST(RtlSolverQuotient, WideWidthsEqualTheModel) {
   run_quotient<Vsolver_quotient_coord_wide>(wide_widths(), 0,
                                             seed_for(49, "solver_quotient x wide"), 20000);
   run_quotient<Vsolver_quotient_angle_wide>(wide_widths(), 2,
                                             seed_for(50, "solver_quotient theta wide"), 20000);
 }
+#endif
 
 }  // namespace
 }  // namespace nlocsm::accel

@@ -64,18 +64,7 @@ std::vector<std::pair<std::string, std::uint32_t>> registers(AcceleratorBus& bus
 }
 
 std::string compare(rtltest::ModelAndRtl& p) {
-  const auto m = registers(p.model), r = registers(p.rtl);
-  for (std::size_t k = 0; k < m.size(); ++k) {
-    if (m[k].second != r[k].second) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "%s: model 0x%08x, RTL 0x%08x", m[k].first.c_str(),
-                    m[k].second, r[k].second);
-      return buf;
-    }
-  }
-  const std::uint64_t mc = cycles(p.model), rc = cycles(p.rtl);
-  if (mc != rc) return "CYCLES: model " + std::to_string(mc) + ", RTL " + std::to_string(rc);
-  return "";
+  return rtltest::first_difference(registers(p.model), registers(p.rtl), p.model, p.rtl);
 }
 
 struct Maps {
@@ -168,7 +157,7 @@ void random_matches(const std::string& configuration, int scenarios, double stal
   const int max_steps = config.match_unit.max_search_steps();
   Counts n;
   for (int scenario = 0; scenario < scenarios && !::testing::Test::HasFailure(); ++scenario) {
-    const int shift = static_cast<int>(uni(0, 3));
+    const int shift = static_cast<int>(uni(0, 9) == 0 ? uni(4, 7) : uni(0, 3));
     const Maps m = random_maps(rng, shift);
     p.write(reg::kMapRowLen, static_cast<std::uint32_t>(m.width));
     p.write(reg::kMapRows, static_cast<std::uint32_t>(m.height));
@@ -206,8 +195,13 @@ void random_matches(const std::string& configuration, int scenarios, double stal
     stream(StreamChannel::kScan, scan);
     p.write(reg::kPoints, static_cast<std::uint32_t>(points));
     for (long call = uni(1, 3); call > 0 && !::testing::Test::HasFailure(); --call) {
-      p.write(reg::kPoseX, static_cast<std::uint32_t>(uni(0, m.width * cell)));
-      p.write(reg::kPoseY, static_cast<std::uint32_t>(uni(0, m.height * cell)));
+      // The pose on the map, or anywhere in the format (the coarse and trial poses saturate).
+      const long coord_max = (1L << (d.coordinate().bits - 1)) - 1;
+      const bool anywhere = uni(0, 19) == 0;
+      p.write(reg::kPoseX, static_cast<std::uint32_t>(anywhere ? uni(-coord_max - 1, coord_max)
+                                                               : uni(0, m.width * cell)));
+      p.write(reg::kPoseY, static_cast<std::uint32_t>(anywhere ? uni(-coord_max - 1, coord_max)
+                                                               : uni(0, m.height * cell)));
       p.write(reg::kPoseTheta, static_cast<std::uint32_t>(uni(-4 * angle_one, 4 * angle_one - 1)));
       p.write(reg::kTarget, static_cast<std::uint32_t>(uni(0, 1L << d.value_frac)));
       p.write(reg::kSearchSteps,
@@ -221,9 +215,17 @@ void random_matches(const std::string& configuration, int scenarios, double stal
       const bool search_only = uni(0, 9) == 0;
       p.write(reg::kMatchFlags, (step_control ? reg::kMatchStepControl : 0u) |
                                     (search_only ? reg::kMatchSearchOnly : 0u));
-      p.write(reg::kTolerance, static_cast<std::uint32_t>(uni(0, 3) == 0 ? 0 : uni(0, cell / 4)));
-      p.write(reg::kMaxStep, static_cast<std::uint32_t>(uni(0, 1) == 0 ? 0 : uni(-cell, 4 * cell)));
-      p.write(reg::kLengthScale, static_cast<std::uint32_t>(uni(0, 8 * cell)));
+      const long tk = uni(0, 9);
+      p.write(reg::kTolerance, static_cast<std::uint32_t>(tk < 3   ? 0
+                                                          : tk < 8 ? uni(0, cell / 4)
+                                                          : tk < 9 ? uni(-cell, 2 * cell)
+                                                                   : uni(-coord_max - 1, coord_max)));
+      const long mk = uni(0, 9);
+      p.write(reg::kMaxStep, static_cast<std::uint32_t>(mk < 5   ? 0
+                                                        : mk < 9 ? uni(-cell, 4 * cell)
+                                                                 : uni(-64 * cell, 64 * cell)));
+      p.write(reg::kLengthScale, static_cast<std::uint32_t>(uni(0, 9) == 0 ? uni(-8 * cell, 0)
+                                                                           : uni(0, 8 * cell)));
       // A changed MAP_ROW_LEN spoils the map's layout until the next transfer, even where the
       // sizes still describe the memory (twice the rows' length, half the rows).
       const bool relayout = m.height % 2 == 0 && uni(0, 29) == 0;
@@ -294,6 +296,57 @@ void random_matches(const std::string& configuration, int scenarios, double stal
 }
 
 class RtlMatchUnit : public ::testing::TestWithParam<std::string> {};
+
+// What the random scenarios do not reach: a start right after reset, a stray null beat after
+// MAP_ROW_LEN changed, beats to TDEST 3, writes while busy.
+TEST_P(RtlMatchUnit, EdgesOfTheStreamAndTheBus) {
+  const accel::AcceleratorConfig& c = rtltest::configuration(GetParam()).config;
+  rtltest::ModelAndRtl p(c, RtlBusOptions{});
+  // The first access a start: an H/K call on the empty memories, accepted by both.
+  p.write(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
+  p.rtl.wait_for_interrupt();
+  EXPECT_EQ(compare(p), "");
+  EXPECT_EQ(p.rtl.read_register(reg::kStatus) & reg::kStatusError, 0u);
+  // A 64 x 32 map; then 128 x 16 (the same cells, another layout) and a null beat without
+  // TLAST, which is no transfer: both refuse the start.
+  std::vector<std::uint8_t> cells(64 * 32);
+  for (std::size_t k = 0; k < cells.size(); ++k) cells[k] = static_cast<std::uint8_t>(k * 7);
+  p.write(reg::kMapRowLen, 64);
+  p.write(reg::kMapRows, 32);
+  p.model.stream(StreamChannel::kMap, cells);
+  p.rtl.stream(StreamChannel::kMap, cells);
+  p.write(reg::kMapRowLen, 128);
+  p.write(reg::kMapRows, 16);
+  const RtlBus::StreamBeat stray{0, 0, false};
+  p.rtl.stream_beats(StreamChannel::kMap, {&stray, 1});
+  p.write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  p.write(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
+  p.rtl.wait_for_interrupt();
+  EXPECT_EQ(compare(p), "");
+  EXPECT_NE(p.rtl.read_register(reg::kStatus) & reg::kStatusError, 0u) << "stale layout accepted";
+  p.write(reg::kMapRowLen, 64);
+  p.write(reg::kMapRows, 32);
+  // TDEST 3: dropped, the error bit set, the memories untouched (the next call equals the
+  // model's, which never saw the beats).
+  p.write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  const RtlBus::StreamBeat nowhere[2] = {{0xFFFFFFFFu, 0xF, false}, {0xFFFFFFFFu, 0xF, true}};
+  p.rtl.stream_beats(static_cast<StreamChannel>(3), nowhere);
+  EXPECT_NE(p.rtl.read_register(reg::kStatus) & reg::kStatusError, 0u) << "TDEST 3 beat";
+  p.write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  p.write(reg::kPoseX, 20 << c.datapath.coordinate_frac);
+  p.write(reg::kPoseY, 10 << c.datapath.coordinate_frac);
+  p.write(reg::kCtrl, reg::kCtrlStart | reg::kCtrlModeHessian);
+  p.rtl.wait_for_interrupt();
+  EXPECT_EQ(compare(p), "");
+  // A write to the unit's registers while busy: refused, the error bit set.
+  p.write(reg::kStatus, reg::kStatusDone | reg::kStatusError);
+  const std::uint32_t shift = p.rtl.read_register(reg::kPoolShift);
+  p.rtl.start_without_waiting(true);
+  p.rtl.write_register(reg::kPoolShift, shift ^ 5u);
+  p.rtl.wait_for_interrupt();
+  EXPECT_EQ(p.rtl.read_register(reg::kPoolShift), shift);
+  EXPECT_NE(p.rtl.read_register(reg::kStatus) & reg::kStatusError, 0u) << "write while busy";
+}
 
 TEST_P(RtlMatchUnit, EqualsTheModelOnRandomMatches) {
   random_matches(GetParam(), 1500, 0.0);

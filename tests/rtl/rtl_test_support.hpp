@@ -4,6 +4,7 @@
 // from both.
 
 #include <cstdint>
+#include <cstdio>
 #include <ostream>
 #include <span>
 #include <stdexcept>
@@ -97,6 +98,26 @@ struct ModelAndRtl {
 inline std::uint64_t cycles(accel::AcceleratorBus& bus) {
   return bus.read_register(accel::reg::kCyclesLo) |
          (std::uint64_t{bus.read_register(accel::reg::kCyclesHi)} << 32);
+}
+
+/// Named register values read from one side.
+using NamedRegisters = std::vector<std::pair<std::string, std::uint32_t>>;
+
+/// The first register whose values differ, then CYCLES, as a message; empty when all are equal.
+inline std::string first_difference(const NamedRegisters& model, const NamedRegisters& rtl,
+                                    accel::AcceleratorBus& model_bus,
+                                    accel::AcceleratorBus& rtl_bus) {
+  for (std::size_t k = 0; k < model.size() && k < rtl.size(); ++k) {
+    if (model[k].second != rtl[k].second) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s: model 0x%08x, RTL 0x%08x", model[k].first.c_str(),
+                    model[k].second, rtl[k].second);
+      return buf;
+    }
+  }
+  const std::uint64_t mc = cycles(model_bus), rc = cycles(rtl_bus);
+  if (mc != rc) return "CYCLES: model " + std::to_string(mc) + ", RTL " + std::to_string(rc);
+  return "";
 }
 
 /// SCORE and the twenty result words.
