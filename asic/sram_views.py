@@ -74,6 +74,12 @@ def sim_model(shape):
     kind, words, width, name = shape
     w, nbytes = widths(kind, words, width)
     bw = width // nbytes
+
+    def write(addr):  # byte-enabled; a one-enable macro's WE is a scalar
+        if nbytes == 1:
+            return f"    if (WE) mem[{addr}] <= D;"
+        return (f"    for (k = 0; k < {nbytes}; k = k + 1) if (WE[k]) "
+                f"mem[{addr}][k*{bw} +: {bw}] <= D[k*{bw} +: {bw}];")
     body = [f"  reg [{width - 1}:0] mem [0:{words - 1}];",
             "  reg [63:0] n_reads, n_writes;  // accesses, read by the harness (energy)"]
     if kind in ("1rw", "1rw1r"):
@@ -81,13 +87,13 @@ def sim_model(shape):
                  "  integer k;",
                  "  always @(posedge CLK) if (CE) begin",
                  "    q_r <= mem[A];",
-                 f"    for (k = 0; k < {nbytes}; k = k + 1) if (WE[k]) mem[A][k*{bw} +: {bw}] <= D[k*{bw} +: {bw}];",
+                 write("A"),
                  "    if (|WE) n_writes <= n_writes + 1; else n_reads <= n_reads + 1;",
                  "  end"]
     if kind == "1r1w":
         body += ["  reg [%d:0] q_r;" % (width - 1), "  assign Q = q_r;", "  integer k;",
                  "  always @(posedge CLK) begin",
-                 f"    for (k = 0; k < {nbytes}; k = k + 1) if (WE[k]) mem[WA][k*{bw} +: {bw}] <= D[k*{bw} +: {bw}];",
+                 write("WA"),
                  "    if (|WE) n_writes <= n_writes + 1;",
                  "    if (RE) begin q_r <= mem[RA]; n_reads <= n_reads + 1; end",
                  "  end"]

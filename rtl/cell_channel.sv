@@ -16,14 +16,11 @@ module cell_channel #(
     input  wire logic          last,
     input  wire logic [   3:0] keep,
     input  wire logic          poison,      // sets the overflow until the next transfer
-    input  wire logic [  AW:0] expected,    // the size the registers describe (registered)
     output logic               wr_en,
     output logic      [AW-3:0] wr_word,
     output logic      [  AW:0] bytes,       // cells of the last (or current) transfer
     output logic               overflow,
     output logic               word_fits,   // a data beat now is written (else dropped)
-    output logic               size_ok,     // registered: bytes == expected, no overflow, as of
-                                            // after the last clock's beat
     output logic               open         // a transfer is open
 );
   localparam int WORDS = BYTES / 4;
@@ -70,27 +67,6 @@ module cell_channel #(
       overflow_d = 1'b1;
     end
   end
-  // size_ok with the beat's effect but not through bytes_d (so that the beat's decoding and the
-  // comparison stay in parallel): a data beat makes the size {word, last_kept} + 1, compared as
-  // expected - 1 (the word part from registers alone); an empty transfer makes it 0.
-  logic [AW:0] expected_m1;
-  logic eq_now, eq_zero, eq_word, eq_beat, size_ok_d;
-  assign expected_m1 = expected - 1'b1;
-  assign eq_now = bytes == expected;
-  assign eq_zero = expected == '0;
-  assign eq_word = expected_m1[AW:2] == word && !eq_zero;
-  assign eq_beat = eq_word && expected_m1[1:0] == last_kept;
-  always_comb begin
-    size_ok_d = eq_now;
-    if (data_beat && word_fits) size_ok_d = eq_beat;
-    else if (null_beat && last && fresh) size_ok_d = eq_zero;
-  end
-
-  always_ff @(posedge clk) begin
-    if (rst) size_ok <= 1'b1;  // an empty memory, and the registers' reset product 0
-    else size_ok <= size_ok_d && !overflow_d;
-  end
-
   always_ff @(posedge clk) begin
     if (rst) begin
       fresh <= 1'b1;

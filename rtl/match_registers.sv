@@ -3,9 +3,9 @@
 // chip"), beside the register file: the search window, the Gauss-Newton limits and step control,
 // the pooled map's size and placement, the match's results and the unit's build parameters. As
 // the register file's, they keep their hardware widths and read back sign-extended; writes while
-// busy are refused and set the error bit. match_ok is whether the pooled memory holds what
-// POOL_ROW_LEN x POOL_ROWS describes and SEARCH_STEPS fits the banks (accel::AcceleratorModel's
-// match_inputs_consistent).
+// busy are refused and set the error bit. pool_cells and pool_cells_ok are the register side
+// of accel::AcceleratorModel's match_inputs_consistent, which the register file completes with
+// the pooled memory's size as the legacy start check does with the map's.
 module match_registers #(
     parameter int ADDR_W = 12,
     parameter int COORD_W = 24,
@@ -34,10 +34,10 @@ module match_registers #(
     input  wire logic              busy,
     output logic                   busy_write,  // a write refused while busy (the error bit)
     // the pooled memory (stream_sink) and SEARCH_STEPS (register_file)
-    output logic      [   POOL_AW:0] pool_expected,  // POOL_ROW_LEN x POOL_ROWS, if it fits
-    input  wire logic              pool_size_ok,    // the pooled memory holds it (stream_sink)
     input  wire logic [SEARCH_W-1:0] search_steps,
-    output logic                   match_ok,
+    // what the register file compares with the pooled memory's size at a start (registered)
+    output logic [2*POOL_AW+1:0]   pool_cells,     // POOL_ROW_LEN x POOL_ROWS (their low bits)
+    output logic                   pool_cells_ok,  // the sizes fit those bits, SEARCH_STEPS fits
     // the call's inputs
     output logic      [      31:0] pool_row_len,
     output logic      [      31:0] pool_rows,
@@ -128,35 +128,25 @@ module match_registers #(
     end
   end
 
-  // Registered: what depends on registers alone (a start comes at least two clocks after a
-  // write). The size's product is taken from the registers' next values, with them, so that
-  // the stream sink's registered comparison (pool_size_ok, with the pooled memory's size as it
-  // is after each clock's beat) is current two clocks after a write.
-  logic [DIM_W-1:0] row_len_d, rows_d;  // the low bits: the sizes' fit flags take the rest
-  assign row_len_d = DIM_W'(write && wr_addr == POOL_ROW_LEN ?
-                            merge(pool_row_len, wr_data, wr_strb) : pool_row_len);
-  assign rows_d = DIM_W'(write && wr_addr == POOL_ROWS ? merge(pool_rows, wr_data, wr_strb)
-                                                       : pool_rows);
-  // Reset to the registers' reset values' (0 x 0 cells: consistent with an empty memory), so that
-  // a start in the first clocks after reset gets what the model gives.
-  logic [2*DIM_W-1:0] cells;
-  logic sizes_fit, steps_fit, cells_fit;
+  // Registered from the registers (a start comes at least two clocks after a write); reset to
+  // the registers' reset values' (0 x 0 cells, consistent with the empty memory).
+  localparam int CELLS_W = 2 * DIM_W;
+  logic [CELLS_W-1:0] cells;
+  logic sizes_fit, steps_fit;
   always_ff @(posedge clk) begin
     if (rst) begin
       cells <= '0;
       sizes_fit <= 1'b1;
       steps_fit <= 1'b1;
-      cells_fit <= 1'b1;
     end else begin
-      cells <= row_len_d * rows_d;
+      cells <= pool_row_len[DIM_W-1:0] * pool_rows[DIM_W-1:0];
       sizes_fit <= (pool_row_len[31:DIM_W] == '0 && pool_rows[31:DIM_W] == '0) ||
                    pool_row_len == '0 || pool_rows == '0;
       steps_fit <= 32'(search_steps) <= 32'(MAX_STEPS);
-      cells_fit <= cells[2*DIM_W-1:POOL_AW+1] == '0;
     end
   end
-  assign pool_expected = cells[POOL_AW:0];
-  assign match_ok = pool_size_ok && sizes_fit && steps_fit && cells_fit;
+  assign pool_cells = cells;
+  assign pool_cells_ok = sizes_fit && steps_fit;
 
   always_comb begin
     rd_ok = window(rd_addr);

@@ -189,7 +189,12 @@ module nlocsm_accel #(
   logic map_overflow, scan_overflow, overflow_event;
   logic [PW-1:0] scan_points, points;
   logic start, clear, hessian, search, match, done, busy;
-  logic match_ok, map_layout_ok, unit_busy_write;
+  // the whole-match unit's pooled memory and start check (MATCH_UNIT = 1)
+  localparam int POOL_AW = MATCH_UNIT != 0 ? $clog2(POOL_BYTES) : 4;
+  logic map_beat, pool_wr_en, pool_overflow, pool_cells_ok, map_layout_ok, unit_busy_write;
+  logic [POOL_AW-3:0] pool_wr_word;
+  logic [POOL_AW:0] pool_bytes;
+  logic [2*POOL_AW+1:0] pool_cells;
   logic [SEARCH_W-1:0] search_steps;
   logic signed [SEARCH_W:0] best_q, best_r;
   logic [31:0] map_row_len, map_rows;
@@ -201,13 +206,14 @@ module nlocsm_accel #(
   register_file #(
       .ADDR_W(AXIL_ADDR_W), .MAP_AW(MAP_AW), .PW(PW), .COORD_W(COORD_W), .ANGLE_W(ANGLE_W),
       .VALUE_W(VALUE_W), .ACC_W(ACC_W), .SCORE_W(SCORE_W), .SEARCH_W(SEARCH_W),
-      .MATCH_UNIT(MATCH_UNIT)
+      .MATCH_UNIT(MATCH_UNIT), .POOL_AW(POOL_AW)
   ) u_registers (
       .clk, .rst,
       .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data), .wr_strb(reg_wr_strb),
       .wr_ok(reg_wr_ok), .rd_addr(reg_rd_addr), .rd_data(reg_rd_data), .rd_ok(reg_rd_ok),
       .map_bytes, .map_overflow, .scan_points, .scan_overflow, .overflow_event,
-      .match_ok, .map_layout_ok, .extra_error(unit_busy_write), .match,
+      .pool_bytes, .pool_overflow, .pool_cells, .pool_cells_ok, .map_layout_ok,
+      .extra_error(unit_busy_write), .match,
       .start, .clear, .hessian, .search, .search_steps, .done, .busy, .map_row_len, .map_rows,
       .points,
       .pose_x, .pose_y, .pose_theta, .target,
@@ -224,10 +230,6 @@ module nlocsm_accel #(
   logic [2*COORD_W-1:0] point_wr_data;
   logic sink_tvalid, sink_tready, sink_tlast;
   logic [TDEST_W-1:0] sink_tdest;
-  localparam int POOL_AW = MATCH_UNIT != 0 ? $clog2(POOL_BYTES) : 4;
-  logic map_beat, pool_wr_en, pool_overflow, pool_size_ok;
-  logic [POOL_AW-3:0] pool_wr_word;
-  logic [POOL_AW:0] pool_bytes, pool_expected;
   logic [31:0] sink_tdata;
   logic [3:0] sink_tkeep;
   logic sink_map_overflow;
@@ -242,7 +244,7 @@ module nlocsm_accel #(
       .s_axis_tready(sink_tready), .s_axis_tlast(sink_tlast), .s_axis_tdest(sink_tdest),
       .map_wr_en, .map_wr_word, .map_wr_data, .map_wr_keep, .map_bytes,
       .map_overflow(sink_map_overflow), .map_beat,
-      .pool_wr_en, .pool_wr_word, .pool_bytes, .pool_overflow, .pool_expected, .pool_size_ok,
+      .pool_wr_en, .pool_wr_word, .pool_bytes, .pool_overflow,
       .point_wr_en, .point_wr_addr, .point_wr_data, .scan_points,
       .scan_overflow, .overflow_event,
       .map_open, .scan_open, .map_poison, .scan_poison);
@@ -364,7 +366,7 @@ module nlocsm_accel #(
           .clk, .rst, .wr_en(reg_wr_en), .wr_addr(reg_wr_addr), .wr_data(reg_wr_data),
           .wr_strb(reg_wr_strb), .wr_ok(unit_wr_ok), .rd_addr(reg_rd_addr),
           .rd_data(unit_rd_data), .rd_ok(unit_rd_ok), .busy, .busy_write(unit_busy_write),
-          .pool_expected, .pool_size_ok, .search_steps, .match_ok, .pool_row_len, .pool_rows,
+          .search_steps, .pool_cells, .pool_cells_ok, .pool_row_len, .pool_rows,
           .pool_shift, .angle_steps, .angle_step, .iterations, .step_control, .search_only,
           .tolerance, .max_step, .length_scale, .pool_x, .pool_y, .match_x, .match_y,
           .match_theta, .best_a, .accepted, .evaluations, .out_of_map, .singular, .converged);
@@ -399,8 +401,6 @@ module nlocsm_accel #(
         end
       end
       assign map_layout_ok = layout_ok;
-      logic unused_pool_count;
-      assign unused_pool_count = ^{pool_bytes, pool_overflow};
 
       match_unit #(
           .SINCOS_BITS(SINCOS_BITS), .CORDIC_ITERATIONS(CORDIC_ITERATIONS),
@@ -428,12 +428,12 @@ module nlocsm_accel #(
       assign unit_rd_ok = 1'b0;
       assign unit_rd_data = '0;
       assign unit_busy_write = 1'b0;
-      assign match_ok = 1'b0;
+      assign pool_cells = '0;
+      assign pool_cells_ok = 1'b0;
       assign map_layout_ok = 1'b0;
       logic unused_unit;
       assign unused_unit = ^{match, map_beat, pool_wr_en, pool_wr_word, pool_bytes,
-                             pool_overflow, pool_size_ok};
-      assign pool_expected = '0;
+                             pool_overflow};
       // Preprocessing: sin and cos of the pose angle.
       logic signed [SINCOS_BITS-1:0] sin_theta, cos_theta;
       logic cordic_finishing;

@@ -16,10 +16,12 @@ module register_file #(
     parameter int ACC_W = 50,
     parameter int SCORE_W = 18,
     parameter int SEARCH_W = 5,
-    // 1: the whole-match unit's register file: CTRL mode 3 is the match (when match_ok), modes
+    // 1: the whole-match unit's register file: CTRL mode 3 is the match (when the pooled memory
+    // holds POOL_ROW_LEN x POOL_ROWS cells and SEARCH_STEPS fits), modes
     // 0 and 2 are refused, and every start needs an even MAP_ROW_LEN, the one the map was
     // streamed with (map_layout_ok)
-    parameter int MATCH_UNIT = 0
+    parameter int MATCH_UNIT = 0,
+    parameter int POOL_AW = 4    // the pooled memory's byte address width (MATCH_UNIT = 1)
 ) (
     input  logic              clk,
     input  logic              rst,
@@ -39,7 +41,10 @@ module register_file #(
     input  logic              scan_overflow,
     input  logic              overflow_event,
     // the whole-match unit (MATCH_UNIT = 1; otherwise unused)
-    input  logic              match_ok,
+    input  logic [POOL_AW:0]  pool_bytes,      // the pooled memory (stream_sink)
+    input  logic              pool_overflow,
+    input  logic [2*POOL_AW+1:0] pool_cells,   // POOL_ROW_LEN x POOL_ROWS (match_registers)
+    input  logic              pool_cells_ok,
     input  logic              map_layout_ok,
     input  logic              extra_error,    // its registers refused a write while busy
     output logic              match,
@@ -131,12 +136,16 @@ module register_file #(
   logic mode_valid, accept;
   generate
     if (MATCH_UNIT != 0) begin : g_match_modes
+      // The pooled memory as the map: the sizes' product registered, the stream's count as is.
+      logic match_ok;
+      assign match_ok = pool_cells_ok && !pool_overflow &&
+                        pool_cells == {{(POOL_AW + 1) {1'b0}}, pool_bytes};
       assign mode_valid = wr_data[1] && (!wr_data[2] || match_ok) && !map_row_len[0] &&
                           map_layout_ok;
     end else begin : g_paper_modes
       assign mode_valid = wr_data[2:1] != 2'b11;
       logic unused_match;
-      assign unused_match = ^{match_ok, map_layout_ok};
+      assign unused_match = ^{pool_bytes, pool_overflow, pool_cells, pool_cells_ok, map_layout_ok};
     end
   endgenerate
   assign accept = consistent && mode_valid;

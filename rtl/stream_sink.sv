@@ -44,8 +44,6 @@ module stream_sink #(
     output logic [    POOL_AW-3:0] pool_wr_word,
     output logic [      POOL_AW:0] pool_bytes,
     output logic                 pool_overflow,
-    input  logic [      POOL_AW:0] pool_expected,  // POOL_ROW_LEN x POOL_ROWS (registered)
-    output logic                 pool_size_ok,    // registered: the pooled memory holds it
     // scan memory write port
     output logic                 point_wr_en,
     output logic [         PA-1:0] point_wr_addr,
@@ -80,9 +78,7 @@ module stream_sink #(
       .clk, .rst, .data_beat(beat && to_map && !null_beat), .null_beat(beat && to_map && null_beat),
       .last(s_axis_tlast), .keep(s_axis_tkeep), .poison(map_poison),
       .wr_en(map_wr_en), .wr_word(map_wr_word), .bytes(map_bytes), .overflow(map_overflow),
-      .expected('0), .size_ok(map_size_ok), .word_fits(map_fits), .open(map_open));
-  logic map_size_ok, unused_map_size;  // the register file compares the map's size itself
-  assign unused_map_size = map_size_ok;
+      .word_fits(map_fits), .open(map_open));
 
   // Pooled map channel, and the destinations nothing listens to.
   logic pool_fits;
@@ -94,8 +90,7 @@ module stream_sink #(
           .clk, .rst, .data_beat(beat && to_pool && !null_beat),
           .null_beat(beat && to_pool && null_beat), .last(s_axis_tlast), .keep(s_axis_tkeep),
           .poison(1'b0), .wr_en(pool_wr_en), .wr_word(pool_wr_word), .bytes(pool_bytes),
-          .overflow(pool_overflow), .expected(pool_expected), .size_ok(pool_size_ok),
-          .word_fits(pool_fits), .open(pool_open));
+          .overflow(pool_overflow), .word_fits(pool_fits), .open(pool_open));
       logic unused_pool;
       assign unused_pool = pool_open;
     end else begin : g_no_pool
@@ -104,9 +99,6 @@ module stream_sink #(
       assign pool_wr_word = '0;
       assign pool_bytes = '0;
       assign pool_overflow = 1'b0;
-      assign pool_size_ok = 1'b0;
-      logic unused_expected;
-      assign unused_expected = ^pool_expected;
       assign pool_fits = 1'b1;
     end
   endgenerate
