@@ -116,7 +116,8 @@ mkdir -p "$out"
   echo "select -set mul_var_b t:\$mul %ci1:+[B] t:\$mul %d %co1:+[B] t:\$mul %i"
   echo "chtype -set \$__soft_mul t:\$mul @mul_var_a @mul_var_b %i %d"
   for u in $soft_mul; do
-    echo "chtype -set \$__soft_mul t:\$mul */*\\u_accel.\\$u.* %i"
+    # (the datapath's units sit in the generate block g_paper_datapath)
+    echo "chtype -set \$__soft_mul t:\$mul */*\\u_accel.*$u.* %i"
   done
   echo "synth_ice40 -top $HARNESS -dsp -spram $abc9 -run coarse:"
   echo "tee -q -o $out/stat.txt stat"

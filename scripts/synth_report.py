@@ -606,15 +606,18 @@ def text(r):
         r["bram_kb"], u["bram"], r["ramb36"], r["ramb18"]))
     o.append("  CARRY4 %d, MUXF7 %d, MUXF8 %d" % (r["carry4"], r["muxf7"], r["muxf8"]))
     o.append("")
-    o.append("  %-14s %6s %6s %4s %7s %6s %9s" % ("unit", "LUT", "FF", "DSP", "RAMB36", "RAMB18", "BRAM KB"))
+    o.append("  %-30s %6s %6s %4s %7s %6s %9s" % ("unit", "LUT", "FF", "DSP", "RAMB36", "RAMB18",
+                                                  "BRAM KB"))
     units = r["units"]
-    for name in UNIT_ORDER + sorted(set(units) - set(UNIT_ORDER)):
-        if name not in units:
-            continue
+
+    def order(name):  # the datapath's units sit in a generate block (g_paper_datapath.u_cordic)
+        unit = name.rsplit(".", 1)[-1]
+        return (UNIT_ORDER.index(unit) if unit in UNIT_ORDER else len(UNIT_ORDER), name)
+    for name in sorted(units, key=order):
         x = units[name]
         if name == "(top)" and not any(x[k] for k in ("lut", "ff", "dsp", "ramb36", "ramb18")):
             continue
-        o.append("  %-14s %6d %6d %4d %7d %6d %9.2f" % (name, x["lut"], x["ff"], x["dsp"],
+        o.append("  %-30s %6d %6d %4d %7d %6d %9.2f" % (name, x["lut"], x["ff"], x["dsp"],
                                                       x["ramb36"], x["ramb18"], x["bram_kb"]))
     o.append("")
     p = r["logic_path"]
@@ -716,7 +719,8 @@ def ice40(args):
     # A unit of the accelerator left without cells means a miscompiled netlist (see synth.sh).
     present = Counter()
     for name in modules[top]["cells"]:
-        m = re.match(r"u_accel\.(u_\w+)\.", name)
+        # (the datapath's units sit in the generate block g_paper_datapath)
+        m = re.match(r"u_accel\.(?:g_\w+\.)?(u_\w+)\.", name)
         if m:
             present[m.group(1)] += 1
     expected = ["u_axil", "u_registers", "u_stream", "u_cordic", "u_control", "u_points",
