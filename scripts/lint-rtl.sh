@@ -44,9 +44,9 @@ while read -r name _ _ params; do
   lint_top "$name" nlocsm_accel $params
 done <rtl/configurations.txt
 
-# Units that no configuration of the top instantiates yet, as their own tops: a name and
-# parameter overrides (the whole-match unit's solve at the default widths and at the wide set
-# its tests simulate; its search at the lane and bank counts its tests simulate).
+# The whole-match unit's units on their own as well, at parameters the top does not use: a name
+# and parameter overrides (the solve at the default widths and at the wide set its tests
+# simulate; the search at the lane and bank counts its tests simulate; the fine lanes at 1, 2, 4).
 while read -r name top params; do
   # shellcheck disable=SC2086
   lint_top "$name" "$top" $params

@@ -13,9 +13,9 @@ usage() {
   cat <<EOF
 usage: scripts/synth.sh [--config NAME | --top MODULE] [--param NAME=VALUE ...] [--json] [--out DIR]
 
---top MODULE synthesises one module of rtl/ on its own (e.g. match_solver, which no
-configuration instantiates yet), its ports standing for registers outside it; --param then
-overrides that module's parameters.
+--top MODULE synthesises one module of rtl/ on its own (e.g. match_solver, a unit of the
+configuration wide), its ports standing for registers outside it; --param then overrides that
+module's parameters.
 
 Synthesises $TOP with Yosys (synth_xilinx -family xc7 -noiopad: an IP block inside the
 Zynq, its AXI ports go to the interconnect, not to pins) and reports:

@@ -171,9 +171,10 @@ endforeach()
 
 # NLOCSM_MATCH_UNIT_MODELS (off in the sanitizer preset: its tests run in the release build).
 if(NLOCSM_MATCH_UNIT_MODELS)
-  # The whole-match unit's fixed-point solve (match_solver; no configuration of the top has it
-  # yet) and its first two stages, at the default widths and at a wide set (solve_entry_bits 21,
-  # solve_rhs_bits 21 and accel::precise_datapath()'s coordinate and angle formats).
+  # The whole-match unit's units on their own (the top, configuration wide, is verilated above):
+  # the fixed-point solve (match_solver) and its first two stages at the default widths, and
+  # with the sweeps at a wide set (solve_entry_bits 21, solve_rhs_bits 21 and
+  # accel::precise_datapath()'s coordinate and angle formats).
   set(solver_wide -GENTRY_W=21 -GRHS_W=21)
   nlocsm_verilate(Vmatch_solver match_solver)
   foreach(unit solver_normalise solver_adjugate)
