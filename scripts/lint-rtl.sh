@@ -8,8 +8,21 @@ cd "$(dirname "$0")/.."
 command -v verilator >/dev/null || { echo "lint-rtl: verilator not found (scripts/install-deps.sh)" >&2; exit 1; }
 command -v yosys >/dev/null || { echo "lint-rtl: yosys not found (scripts/install-deps.sh)" >&2; exit 1; }
 
-# lint_top NAME TOP [NAME=VALUE ...]: both tools on rtl/TOP.sv with those parameter overrides.
 status=0
+# verilator_clean NAME FILE TOP [-GNAME=VALUE ...]: Verilator's -Wall on FILE, any output fails.
+verilator_clean() {
+  local name=$1 file=$2 top=$3 out
+  shift 3
+  if out=$(verilator --lint-only -Wall -Irtl --top-module "$top" "$file" "$@" 2>&1) && [ -z "$out" ]; then
+    echo "lint-rtl: verilator -Wall, $name: clean"
+  else
+    echo "$out"
+    echo "lint-rtl: verilator -Wall, $name: FAILED" >&2
+    status=1
+  fi
+}
+
+# lint_top NAME TOP [NAME=VALUE ...]: both tools on rtl/TOP.sv with those parameter overrides.
 lint_top() {
   local name=$1 top=$2 p out ys chparams=""
   shift 2
@@ -18,13 +31,7 @@ lint_top() {
     gflags+=("-G$p")
     chparams+=" -set ${p%%=*} ${p#*=}"
   done
-  if out=$(verilator --lint-only -Wall -Irtl --top-module "$top" "rtl/$top.sv" "${gflags[@]}" 2>&1) && [ -z "$out" ]; then
-    echo "lint-rtl: verilator -Wall, $name: clean"
-  else
-    echo "$out"
-    echo "lint-rtl: verilator -Wall, $name: FAILED" >&2
-    status=1
-  fi
+  verilator_clean "$name" "rtl/$top.sv" "$top" "${gflags[@]}"
   ys="read_verilog -sv -Irtl $(ls rtl/*.sv | tr '\n' ' ');"
   [ -n "$chparams" ] && ys+=" chparam$chparams $top;"
   ys+=" hierarchy -check -top $top; proc;"
@@ -63,11 +70,5 @@ fine_lanes-2 fine_lanes FINE_LANES=2
 fine_lanes-4 fine_lanes FINE_LANES=4
 EOF_UNITS
 # The fine lanes' test harness (tests/rtl/: the map memory with four read units).
-if out=$(verilator --lint-only -Wall -Irtl --top-module map_parity_harness tests/rtl/map_parity_harness.sv 2>&1) && [ -z "$out" ]; then
-  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: clean"
-else
-  echo "$out"
-  echo "lint-rtl: verilator -Wall, tests/rtl/map_parity_harness.sv: FAILED" >&2
-  status=1
-fi
+verilator_clean tests/rtl/map_parity_harness.sv tests/rtl/map_parity_harness.sv map_parity_harness
 exit $status
