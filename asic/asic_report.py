@@ -4,11 +4,13 @@
   asic_report.py OUTDIR --config C --lib L --clock-ns T --seconds S [--text FILE]
 
 Reads OUTDIR/area.json, sram.json, sta_timing.log, critical_path.txt, netlist.v and, when
-present, power.json (asic/frame_power.sh) and frame.json (the gate-level frame). --text FILE
+present, power.json (asic/frame_power.sh) and frame.json (the gate-level frame), and
+frame-PROFILE.json with power-PROFILE.json for the frames of other profiles. --text FILE
 also writes the summary to FILE, from the same figures (the JSON's are rounded). 65 nm figures: asic/node_scaling.py; NAND2 at
 65 nm = the paper's Table 4 area / gates (1.49 x 1.23 mm^2 / 1.37 M = 1.34 um^2).
 """
 import argparse
+import glob
 import json
 import os
 import re
@@ -50,6 +52,28 @@ def critical_path(path):
         if "data arrival time" in line:
             break
     return {"startpoint": start, "endpoint": end, "cells": cells}
+
+
+def frame_energy(frame, power, sram, f_hz, fmax, f65, n65):
+    """A frame's energy from its simulated clocks and power; also its 65 nm dynamic energy and
+    static power (scaled)."""
+    clocks = frame["simulated_clocks"]
+    mem_dyn_j = sum(m["reads"] * m["read_pj"] + m["writes"] * m["write_pj"] for m in power["memories"]) * 1e-12
+    mem_leak_w = sum(i["count"] * i["leakage_uw"] for i in sram["instances"]) * 1e-6
+    logic_dyn_w = power["internal_w"] + power["switching_w"]
+    e_frame = (logic_dyn_w + power["leakage_w"]) * clocks / f_hz + mem_dyn_j + mem_leak_w * clocks / f_hz
+    energy = {"frame_clocks_simulated": clocks, "frame_clocks_ledger": frame["ledger_clocks"],
+              "logic_dynamic_j": logic_dyn_w * clocks / f_hz, "memory_dynamic_j": mem_dyn_j,
+              "leakage_j": (power["leakage_w"] + mem_leak_w) * clocks / f_hz,
+              "internal_w": power["internal_w"], "switching_w": power["switching_w"],
+              "logic_leakage_w": power["leakage_w"],
+              "memory_dynamic_w": mem_dyn_j * f_hz / clocks, "memory_leakage_w": mem_leak_w,
+              "frame_j": e_frame, "power_at_clock_w": e_frame * f_hz / clocks,
+              "frame_ms_at_fmax": frame["ledger_clocks"] / (fmax * 1e3),
+              "fps_at_fmax": fmax * 1e6 / frame["ledger_clocks"]}
+    dyn65 = (logic_dyn_w * clocks / f_hz + mem_dyn_j) * f65["energy"]
+    leak65 = (power["leakage_w"] + mem_leak_w) * f65["static_power"]
+    return energy, dyn65, leak65
 
 
 def main():
@@ -96,32 +120,28 @@ def main():
     n65["total_nand2_eq"] = n65["logic_nand2_eq"] + n65["memory_nand2_eq"]
     frame_path = os.path.join(d, "frame.json")
     power_path = os.path.join(d, "power.json")
+    f_hz = 1e9 / a.clock_ns
     if os.path.exists(frame_path) and os.path.exists(power_path):
         frame, power = json.load(open(frame_path)), json.load(open(power_path))
         r["frame"], r["power"] = frame, power
-        f_hz = 1e9 / a.clock_ns
+        r["energy"], dyn65, leak65 = frame_energy(frame, power, sram, f_hz, fmax, f65, n65)
         clocks = frame["simulated_clocks"]
-        mem_dyn_j = sum(m["reads"] * m["read_pj"] + m["writes"] * m["write_pj"] for m in power["memories"]) * 1e-12
-        mem_leak_w = sum(i["count"] * i["leakage_uw"] for i in sram["instances"]) * 1e-6
-        logic_dyn_w = power["internal_w"] + power["switching_w"]
-        e_frame = (logic_dyn_w + power["leakage_w"]) * clocks / f_hz + mem_dyn_j + mem_leak_w * clocks / f_hz
-        r["energy"] = {"frame_clocks_simulated": clocks, "frame_clocks_ledger": frame["ledger_clocks"],
-                       "logic_dynamic_j": logic_dyn_w * clocks / f_hz, "memory_dynamic_j": mem_dyn_j,
-                       "leakage_j": (power["leakage_w"] + mem_leak_w) * clocks / f_hz,
-                       "internal_w": power["internal_w"], "switching_w": power["switching_w"],
-                       "logic_leakage_w": power["leakage_w"],
-                       "memory_dynamic_w": mem_dyn_j * f_hz / clocks, "memory_leakage_w": mem_leak_w,
-                       "frame_j": e_frame, "power_at_clock_w": e_frame * f_hz / clocks,
-                       "frame_ms_at_fmax": frame["ledger_clocks"] / (fmax * 1e3),
-                       "fps_at_fmax": fmax * 1e6 / frame["ledger_clocks"]}
-        dyn65 = (logic_dyn_w * clocks / f_hz + mem_dyn_j) * f65["energy"]
-        leak65 = (power["leakage_w"] + mem_leak_w) * f65["static_power"]
         fps_paper = PAPER_FPS
         n65["energy_frame_j"] = dyn65 + leak65 * clocks / (n65["fmax_mhz"] * 1e6)
         n65["power_at_paper_frame_rate_w"] = dyn65 * fps_paper + leak65
         n65["power_at_fmax_continuous_w"] = dyn65 * n65["fmax_mhz"] * 1e6 / clocks + leak65
         n65["paper_fps"] = round(PAPER_FPS, 2)
         n65["fps_at_fmax"] = n65["fmax_mhz"] * 1e6 / frame["ledger_clocks"]
+    # Frames of other profiles (asic/frame_power.sh: the match unit's full-grid frame).
+    for path in sorted(glob.glob(os.path.join(d, "frame-*.json"))):
+        profile = os.path.basename(path)[len("frame-"):-len(".json")]
+        extra_power = os.path.join(d, f"power-{profile}.json")
+        if not os.path.exists(extra_power):
+            continue
+        frame, power = json.load(open(path)), json.load(open(extra_power))
+        energy, dyn65, leak65 = frame_energy(frame, power, sram, f_hz, fmax, f65, n65)
+        energy["energy_frame_j_65nm"] = dyn65 + leak65 * frame["simulated_clocks"] / (n65["fmax_mhz"] * 1e6)
+        r.setdefault("frames", {})[profile] = {"frame": frame, "power": power, "energy": energy}
     n65["goals"] = {"fmax_ge_116_mhz": n65["fmax_mhz"] >= TABLE4["fmax_mhz"],
                     "nand2_eq_le_1_37m": n65["total_nand2_eq"] <= TABLE4["gates"]}
     if "power_at_paper_frame_rate_w" in n65:
@@ -151,9 +171,11 @@ def main():
     cp = r["critical_path"]
     text.append(f"  critical path ({len(cp['cells'])} pins): " +
                  " ".join(c["cell"].split("__")[-1] for c in cp["cells"][1::2]))
-    if "energy" in r:
-        e = r["energy"]
-        text.append(f"  frame: {e['frame_clocks_simulated']} clocks simulated (ledger {e['frame_clocks_ledger']}), "
+    frames = ([("paper", r["energy"])] if "energy" in r else []) + \
+        [(k, v["energy"]) for k, v in r.get("frames", {}).items()]
+    for profile, e in frames:
+        label = "frame" if profile == "paper" and len(frames) == 1 else f"frame ({profile})"
+        text.append(f"  {label}: {e['frame_clocks_simulated']} clocks simulated (ledger {e['frame_clocks_ledger']}), "
                      f"{e['frame_j'] * 1e6:.3f} uJ, {e['power_at_clock_w'] * 1e3:.2f} mW at the clock; "
                      f"{e['fps_at_fmax']:.0f} fps at fmax")
         text.append(f"         at the clock: internal {e['internal_w'] * 1e3:.3f} mW, switching "

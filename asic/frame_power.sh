@@ -38,25 +38,36 @@ log "gate-level frame: building the harness (Verilator, the netlist and the proj
 nice cmake -S asic/harness -B "$out/harness" -DNETLIST="$out/sim.v" -DCONFIG_NAME="$label" \
   -DCONFIG_PARAMS="$overrides" >"$out/harness_cmake.log" 2>&1 || fail "cmake failed: $out/harness_cmake.log"
 nice cmake --build "$out/harness" --target asic_frame -j 2 >"$out/harness_build.log" 2>&1 || fail "harness build failed: $out/harness_build.log"
-log "gate-level frame: $case_dir line $scan"
-status=0
-nice "$out/harness/asic_frame" "$case_dir" "$scan" "$label" "$out/toggles.txt" >"$out/frame.json" 2>"$out/frame.log" || status=$?
-[ "$status" = 0 ] || [ "$status" = 4 ] || fail "the gate-level frame failed: $out/frame.log"
-[ "$status" = 0 ] || fail "the gate-level frame differs from the model ($out/frame.json)" 4
+# The frames: the paper profile's (frame.json, power.json); with the match unit also the
+# full-grid profile's (frame-full-grid.json, power-full-grid.json), since its goals are stated
+# for both profiles.
+profiles=(paper)
+for p in "${params[@]+"${params[@]}"}"; do
+  [ "$p" != MATCH_UNIT=1 ] || profiles+=(full-grid)
+done
+for profile in "${profiles[@]}"; do
+  suffix=$([ "$profile" = paper ] || echo "-$profile")
+  log "gate-level frame: $case_dir line $scan, profile $profile"
+  status=0
+  nice "$out/harness/asic_frame" "$case_dir" "$scan" "$label" "$out/toggles$suffix.txt" "$profile" \
+    >"$out/frame$suffix.json" 2>"$out/frame$suffix.log" || status=$?
+  [ "$status" = 0 ] || [ "$status" = 4 ] || fail "the gate-level frame failed: $out/frame$suffix.log"
+  [ "$status" = 0 ] || fail "the gate-level frame differs from the model ($out/frame$suffix.json)" 4
 
-log "power (OpenSTA, activity of the frame)"
-export ASIC_TOGGLES="$out/toggles.txt"
-nice sta -no_splash -exit asic/sta_power.tcl >"$out/sta_power.log" 2>&1 || fail "sta power failed: $out/sta_power.log"
-"$PYTHON" - "$out" <<'PY' || fail "no power figures in $out/sta_power.log"
+  log "power (OpenSTA, activity of the $profile frame)"
+  export ASIC_TOGGLES="$out/toggles$suffix.txt" ASIC_POWER_REPORT="$out/power_report$suffix.txt"
+  nice sta -no_splash -exit asic/sta_power.tcl >"$out/sta_power$suffix.log" 2>&1 \
+    || fail "sta power failed: $out/sta_power$suffix.log"
+  "$PYTHON" - "$out" "$suffix" <<'PY' || fail "no power figures in $out/sta_power$suffix.log"
 import json, re, sys
-d = sys.argv[1]
-log = open(d + "/sta_power.log").read()
+d, suffix = sys.argv[1], sys.argv[2]
+log = open(d + "/sta_power" + suffix + ".log").read()
 m = re.search(r"^power_total internal (\S+) switching (\S+) leakage (\S+) total (\S+)", log, re.M)
 a = re.search(r"^activity nets (\d+) matched (\d+) pins (\d+) clocks (\d+)", log, re.M)
 instances = json.load(open(d + "/sram.json"))["instances"]
 sim = open(d + "/sim.v").read()
 mems = []
-for line in open(d + "/toggles.txt"):
+for line in open(d + "/toggles" + suffix + ".txt"):
     f = line.split()
     if f[0] != "memory":
         continue
@@ -70,5 +81,6 @@ json.dump({"internal_w": float(m.group(1)), "switching_w": float(m.group(2)),
            "leakage_w": float(m.group(3)), "total_w": float(m.group(4)),
            "activity_source": "toggle counts per net bit of the Verilated netlist over the frame",
            "nets_counted": int(a.group(1)), "nets_matched": int(a.group(2)),
-           "pins_set": int(a.group(3)), "memories": mems}, open(d + "/power.json", "w"), indent=1)
+           "pins_set": int(a.group(3)), "memories": mems}, open(d + "/power" + suffix + ".json", "w"), indent=1)
 PY
+done

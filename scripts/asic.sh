@@ -46,9 +46,12 @@ Power       OpenSTA's power with every driver pin's activity and duty taken from
             simulation of the library-mapped netlist (cells as their Liberty functions, memories
             as behavioural models) running one frame: the first scan of --case (default
             intel-odom) matched on its map through the project's driver (paper profile), toggles
-            counted per net bit every clock. The frame's score, H, K and CYCLES are checked
-            against the C++ model's. Memory energy: the simulated accesses x the model's energy
-            per access, plus its leakage. --no-power skips the simulation (timing and area only).
+            counted per net bit every clock. With the match unit (wide) the map is resident:
+            the scan's match uploads it and the next scan's match is the frame, counted alone;
+            and a second frame with the full-grid profile follows (frame-full-grid.json). The
+            frame's score, H, K and CYCLES are checked against the C++ model's. Memory energy:
+            the simulated accesses x the model's energy per access, plus its leakage.
+            --no-power skips the simulation (timing and area only).
 65 nm       Table 4 of the paper beside this design scaled to 65 nm at 1.08 V with Stillmaker
             and Baas (2017) (asic/node_scaling.py).
 
@@ -133,7 +136,7 @@ log() { [ "$json" = 1 ] || echo "asic.sh: $*"; }
 fail() { echo "asic.sh: $*" >&2; exit "${2:-1}"; }
 # The frame and its power are step 4's (asic_report.py reports them when present): none left
 # from an earlier run in this directory.
-rm -f "$out/frame.json" "$out/power.json"
+rm -f "$out"/frame.json "$out"/power.json "$out"/frame-*.json "$out"/power-*.json
 
 # --- the Liberty files, decompressed into the out directory (Yosys and sta read plain files)
 why=$(asic_liberty "$lib" "$out") || fail "$why" 2

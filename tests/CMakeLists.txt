@@ -4,15 +4,22 @@ include(GoogleTest)
 add_library(nlocsm_test_support INTERFACE)
 target_include_directories(nlocsm_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# nlocsm_test(NAME [LIBRARIES...] [LABELS label...]): a test binary beside its source, its
+# GoogleTest cases discovered; label "long" keeps a case out of the sanitizer preset's run.
 function(nlocsm_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "LABELS")
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE nlocsm_core nlocsm_accel nlocsm_accel_experiments nlocsm_io
                         nlocsm_sim nlocsm_test_support
-                        nlocsm_warnings GTest::gtest_main ${ARGN})
+                        nlocsm_warnings GTest::gtest_main ${arg_UNPARSED_ARGUMENTS})
   target_compile_definitions(${name} PRIVATE
     NLOCSM_SHARED_DIR="${NLOCSM_SHARED_DIR}"
     NLOCSM_CLI="$<TARGET_FILE:nlocsm>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 900)
+  set(properties TIMEOUT 900)
+  if(arg_LABELS)
+    list(APPEND properties LABELS "${arg_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${properties})
 endfunction()
 
 nlocsm_test(pose2d_test)
@@ -51,7 +58,8 @@ nlocsm_test(slam_state_io_test nlocsm_slam ZLIB::ZLIB)
 nlocsm_test(trajectory_store_test nlocsm_slam)
 nlocsm_test(submap_trimmer_test nlocsm_slam)
 nlocsm_test(slam_test nlocsm_slam)
-nlocsm_test(slam_long_run_test nlocsm_slam)
+# 75,000 scans: 20-30 s in Release, 150 s under the sanitizers (there by hand: ctest -L long).
+nlocsm_test(slam_long_run_test nlocsm_slam LABELS long)
 nlocsm_test(slam_big_loop_test nlocsm_slam)
 nlocsm_test(fuzz_regression_test nlohmann_json::nlohmann_json)
 nlocsm_test(see_through_test nlocsm_localization)

@@ -40,13 +40,16 @@ set_source_files_properties(frame_harness.cpp toggle_counter.cpp PROPERTIES COMP
 # Verilator's headers as system headers, so that our warnings stay ours.
 target_include_directories(asic_frame SYSTEM PRIVATE ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
 target_link_libraries(asic_frame PRIVATE nlocsm_accel nlocsm_io nlohmann_json::nlohmann_json)
-# --x-initial unique as the project's models. Compile time is what limits this (a 40,000-cell
-# netlist; at Release's -O3 with --public-flat-rw, 20 of 126 generated files compiled in 15
-# minutes): the generated C++ at -O1, its run-once code (the symbol table, initialisation) at
-# -O0 (the 2.4 MB symbol-table file took over 12 minutes at -O1, 26 s at -O0), and a control file that makes public only the top's nets
-# (the counter's signals: the netlist's nets, the cells being submodules that Verilator inlines)
-# and the memory models' access counters, and switches tracing off for every signal (tracing
-# stays compiled in: VerilatedTop's trace_to needs it).
+# --x-initial unique as the project's models. Compile time is what limits this (the wide
+# configuration's netlist is 578,000 cells in 845 generated files): every generated file parses
+# the model's root header (25 MB for wide, 10 of a file's 11 s at -O0), so that header is
+# precompiled once and the generated code built at -O1 with it (a file: 4.6 s). The symbol table
+# (Vnetlist__Syms*.cpp: one huge initialiser, 250 s a file at -O1, 14 s at -O0) is built at -O0
+# without the precompiled header (a PCH is only valid for the optimisation it was made with).
+# A control file makes public only the top's nets (the counter's signals: the netlist's nets,
+# the cells being submodules that Verilator inlines) and the memory models' access counters,
+# and switches tracing off for every signal (tracing stays compiled in: VerilatedTop's trace_to
+# needs it).
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/netlist.vlt "`verilator_config
 tracing_off
 public_flat_rw -module \"nlocsm_accel\" -var \"*\"
@@ -54,5 +57,23 @@ public_flat_rw -module \"sram_*\" -var \"n_*\"
 ")
 verilate(asic_frame SOURCES ${CMAKE_CURRENT_BINARY_DIR}/generated/netlist.vlt ${NETLIST}
   TOP_MODULE nlocsm_accel PREFIX Vnetlist TRACE_FST
-  OPT_FAST -O1 OPT_SLOW -O0 OPT_GLOBAL -O1
+  OPT_FAST -O1 OPT_SLOW -O1 OPT_GLOBAL -O1
   VERILATOR_ARGS -O1 --x-assign fast --x-initial unique -Wno-fatal -Wno-lint -Wno-style)
+
+# The generated file lists (verilate() keeps them in its own scope): the precompiled header for
+# the generated model code only, not for our sources, Verilator's runtime or the symbol table.
+set(model_dir ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/asic_frame.dir/Vnetlist.dir)
+include(${model_dir}/Vnetlist_copy.cmake)
+target_precompile_headers(asic_frame PRIVATE ${model_dir}/Vnetlist___024root.h)
+get_target_property(frame_sources asic_frame SOURCES)
+set(model_sources ${Vnetlist_CLASSES_FAST} ${Vnetlist_CLASSES_SLOW} ${Vnetlist_SUPPORT_FAST}
+  ${Vnetlist_SUPPORT_SLOW})
+foreach(source IN LISTS frame_sources)
+  get_filename_component(source_path ${source} ABSOLUTE)
+  if(NOT source_path IN_LIST model_sources OR source_path MATCHES "__Syms")
+    set_property(SOURCE ${source} PROPERTY SKIP_PRECOMPILE_HEADERS ON)
+  endif()
+  if(source_path MATCHES "__Syms")
+    set_property(SOURCE ${source} APPEND_STRING PROPERTY COMPILE_FLAGS " -O0")
+  endif()
+endforeach()

@@ -2,15 +2,18 @@
 // ScanMatcher through the project's driver, once on the C++ model and once on the Verilated
 // netlist through the project's RtlBus. Every register the driver reads (score, H, K, sum f^2,
 // best offset, status, CYCLES) must be equal in both runs; the netlist's toggle counts go to a
-// file for OpenSTA.
-//   asic_frame CASE_DIR SCAN_LINE CONFIG_NAME TOGGLES_OUT   (prints one JSON object)
+// file for OpenSTA. With the match unit the map is uploaded by the scan line's match and the
+// frame is the next line's (the map resident); without it, the scan line's match, map included.
+//   asic_frame CASE_DIR SCAN_LINE CONFIG_NAME TOGGLES_OUT [PROFILE]   (prints one JSON object)
 
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -56,30 +59,38 @@ class RecordingBus final : public accel::AcceleratorBus {
 
 struct Frame {
   MatchResult result;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> reads;
-  std::uint64_t ledger = 0;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> reads;  // every match's
+  accel::CycleLedger ledger;                                    // the last match's
 };
 
+// The scans matched in order by one ScanMatcher; `before_last` runs before the last (the frame
+// whose ledger is kept).
 Frame run(std::unique_ptr<accel::AcceleratorBus> bus, const accel::AcceleratorConfig& config,
-          const ProbabilityGrid& grid, const MatchConfig& mc, const PointScan& scan,
-          const Pose2D& initial) {
+          const ProbabilityGrid& grid, const MatchConfig& mc, const std::vector<io::ScanRecord>& scans,
+          const std::function<void()>& before_last) {
   auto recording = std::make_unique<RecordingBus>(std::move(bus));
   RecordingBus* rec = recording.get();
   auto engine = std::make_unique<accel::FixedPointEngine>(std::move(recording), config);
   accel::FixedPointEngine* e = engine.get();
   ScanMatcher matcher(grid, mc, std::move(engine));
   Frame f;
-  f.result = matcher.match(scan, initial);
+  for (std::size_t k = 0; k < scans.size(); ++k) {
+    if (k + 1 == scans.size()) {
+      before_last();
+      e->driver().reset_ledger();
+    }
+    f.result = matcher.match(scans[k].points, scans[k].initial);
+  }
   f.reads = rec->reads;
-  f.ledger = e->driver().ledger().total();
+  f.ledger = e->driver().ledger();
   return f;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 5) {
-    std::cerr << "usage: asic_frame CASE_DIR SCAN_LINE CONFIG_NAME TOGGLES_OUT\n";
+  if (argc != 5 && argc != 6) {
+    std::cerr << "usage: asic_frame CASE_DIR SCAN_LINE CONFIG_NAME TOGGLES_OUT [PROFILE]\n";
     return 2;
   }
   const std::string dir = argv[1];
@@ -87,26 +98,46 @@ int main(int argc, char** argv) {
   const auto& configs = rtlsim::rtl_configurations();
   const accel::AcceleratorConfig config = configs.front().config;
 
-  // The case as the project's match-batch tools read it: the paper profile with case.json's
-  // search settings, the scan line, the map.
-  MatchConfig mc = *profile_by_name("paper");
-  io::apply(io::read_case_settings(dir + "/case.json"), mc);
-  std::ifstream scans(dir + "/scans.jsonl");
-  std::string line;
-  for (int k = 0; k < line_no && std::getline(scans, line); ++k) {
+  // The case as the project's match-batch tools read it: the profile (default paper) with
+  // case.json's search settings, the scan line, the map.
+  const std::string profile = argc == 6 ? argv[5] : "paper";
+  const std::optional<MatchConfig> chosen = profile_by_name(profile);
+  if (!chosen) {
+    std::cerr << "asic_frame: unknown profile '" << profile << "'\n";
+    return 2;
   }
-  const io::ScanRecord record = io::parse_scan_line(line);
-  const PointScan& scan = record.points;
-  const Pose2D& initial = record.initial;
+  MatchConfig mc = *chosen;
+  io::apply(io::read_case_settings(dir + "/case.json"), mc);
+  // With the match unit the frame is a robot's steady state: the map is resident (it changes
+  // once a submap), so the scan line warms it up and the next line is the frame, counted alone.
+  // Without it the frame is the paper's: the map's upload and the match of the scan line.
+  const bool resident = config.match_unit.enabled;
+  std::vector<io::ScanRecord> scans;
+  std::ifstream scan_file(dir + "/scans.jsonl");
+  std::string line;
+  for (int k = 1; std::getline(scan_file, line) && k <= line_no + (resident ? 1 : 0); ++k) {
+    if (k >= line_no) scans.push_back(io::parse_scan_line(line));
+  }
+  if (scans.size() != (resident ? 2u : 1u)) {
+    std::cerr << "asic_frame: " << dir << "/scans.jsonl has no line " << line_no + (resident ? 1 : 0) << "\n";
+    return 2;
+  }
   const ProbabilityGrid grid = io::load_map(dir + "/map.yaml");
 
-  const Frame model = run(std::make_unique<accel::AcceleratorModel>(config), config, grid, mc, scan, initial);
+  const Frame model = run(std::make_unique<accel::AcceleratorModel>(config), config, grid, mc, scans, [] {});
   const auto t0 = std::chrono::steady_clock::now();
   auto rtl = std::make_unique<rtlsim::RtlBus>(config);
   Vnlocsm_accel_netlist* netlist = Vnlocsm_accel_netlist::instance();
   netlist->counter().start();  // after the bus's reset
-  const Frame gate = run(std::move(rtl), config, grid, mc, scan, initial);
+  const Frame gate = run(std::move(rtl), config, grid, mc, scans, [&] {
+    if (resident) netlist->counter().start();  // the frame alone
+  });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (resident && gate.ledger.map_transfers != 0) {
+    std::cerr << "asic_frame: the map moved in the frame (line " << line_no + 1
+              << "): it is not a resident-map frame; choose another --scan\n";
+    return 2;
+  }
 
   std::size_t first_difference = gate.reads.size() == model.reads.size() ? SIZE_MAX : std::min(gate.reads.size(), model.reads.size());
   for (std::size_t k = 0; k < std::min(gate.reads.size(), model.reads.size()); ++k) {
@@ -129,16 +160,20 @@ int main(int argc, char** argv) {
   const bool equal = first_difference == SIZE_MAX && gate.result.pose.x == model.result.pose.x &&
                      gate.result.pose.y == model.result.pose.y &&
                      gate.result.pose.theta == model.result.pose.theta &&
-                     gate.ledger == model.ledger;
+                     gate.ledger.total() == model.ledger.total();
   nlohmann::json out = {
-      {"case", dir}, {"scan_line", line_no}, {"configuration", configs.front().name},
+      {"case", dir}, {"scan_line", line_no + (resident ? 1 : 0)},
+      {"configuration", configs.front().name}, {"profile", profile},
+      {"map_resident", resident},
+      {"frame_map_transfers", gate.ledger.map_transfers},
       {"register_reads", gate.reads.size()}, {"model_register_reads", model.reads.size()},
       {"equal_to_model", equal},
       {"first_differing_read", first_difference == SIZE_MAX ? -1 : static_cast<long>(first_difference)},
       {"pose", {gate.result.pose.x, gate.result.pose.y, gate.result.pose.theta}},
       {"model_pose", {model.result.pose.x, model.result.pose.y, model.result.pose.theta}},
       {"score", gate.result.score}, {"iterations", gate.result.iterations},
-      {"cycles_register", cycles}, {"ledger_clocks", gate.ledger}, {"model_ledger_clocks", model.ledger},
+      {"cycles_register", cycles}, {"ledger_clocks", gate.ledger.total()},
+      {"model_ledger_clocks", model.ledger.total()},
       {"simulated_clocks", counter->clocks()}, {"simulation_seconds", seconds}};
   if (first_difference != SIZE_MAX) {
     // The reads up to the first difference, both sides: where to start looking.
