@@ -58,7 +58,8 @@ nlocsm_test(slam_state_io_test nlocsm_slam ZLIB::ZLIB)
 nlocsm_test(trajectory_store_test nlocsm_slam)
 nlocsm_test(submap_trimmer_test nlocsm_slam)
 nlocsm_test(slam_test nlocsm_slam)
-# 75,000 scans: 20-30 s in Release, 150 s under the sanitizers (there by hand: ctest -L long).
+# 75,000 scans: 20-30 s in Release, 150 s under the sanitizers (there by hand:
+# ctest --test-dir build/sanitize -L long).
 nlocsm_test(slam_long_run_test nlocsm_slam LABELS long)
 nlocsm_test(slam_big_loop_test nlocsm_slam)
 nlocsm_test(fuzz_regression_test nlohmann_json::nlohmann_json)
