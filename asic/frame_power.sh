@@ -64,19 +64,27 @@ d, suffix = sys.argv[1], sys.argv[2]
 log = open(d + "/sta_power" + suffix + ".log").read()
 m = re.search(r"^power_total internal (\S+) switching (\S+) leakage (\S+) total (\S+)", log, re.M)
 a = re.search(r"^activity nets (\d+) matched (\d+) pins (\d+) clocks (\d+)", log, re.M)
-instances = json.load(open(d + "/sram.json"))["instances"]
-sim = open(d + "/sim.v").read()
+instances = {i["macro"]: i for i in json.load(open(d + "/sram.json"))["instances"]}
+# The counter's scope below the top is the macro instance's name ("u_points.mem.0.0"); its type
+# is in sim.v. Verilator shortens long names to a prefix and a hash ("...__Vhsh<hash>"): those
+# take the instances no other scope named, which must all be of one type.
+placed = dict((m.group(2), m.group(1)) for m in re.finditer(r"^\s*(sram_\S+)\s+\\?(\S+)\s*\(",
+                                                           open(d + "/sim.v").read(), re.M))
+counts = [line.split() for line in open(d + "/toggles" + suffix + ".txt") if line.startswith("memory ")]
+unnamed = set(placed) - {f[1] for f in counts}
+unnamed_types = {placed[n] for n in unnamed}
 mems = []
-for line in open(d + "/toggles" + suffix + ".txt"):
-    f = line.split()
-    if f[0] != "memory":
-        continue
-    # The counter's scope below the top is the macro instance's name ("u_points.mem.0.0");
-    # its type is in sim.v.
-    inst = re.search(r"^\s*(sram_\S+)\s+\\?" + re.escape(f[1]) + r"\s*\(", sim, re.M)
-    macro = next(i for i in instances if inst and i["macro"] == inst.group(1))
-    mems.append({"scope": f[1], "reads": int(f[2]), "writes": int(f[3]), "macro": macro["macro"],
+for f in counts:
+    kind = placed.get(f[1])
+    if kind is None:
+        if len(unnamed_types) != 1:
+            sys.exit(f"memory scope {f[1]}: no instance of that name, and the unnamed ones are of types {unnamed_types}")
+        kind = next(iter(unnamed_types))
+    macro = instances[kind]
+    mems.append({"scope": f[1], "reads": int(f[2]), "writes": int(f[3]), "macro": kind,
                  "read_pj": macro["read_pj"], "write_pj": macro["write_pj"]})
+if len(mems) != len(placed):
+    sys.exit(f"{len(mems)} memory counters for {len(placed)} macro instances")
 json.dump({"internal_w": float(m.group(1)), "switching_w": float(m.group(2)),
            "leakage_w": float(m.group(3)), "total_w": float(m.group(4)),
            "activity_source": "toggle counts per net bit of the Verilated netlist over the frame",

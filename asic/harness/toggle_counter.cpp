@@ -1,5 +1,7 @@
 #include "toggle_counter.hpp"
 
+#include <algorithm>
+
 #include <bit>
 #include <cctype>
 #include <stdexcept>
@@ -92,6 +94,9 @@ ToggleCounter::ToggleCounter(VerilatedContext& context, const std::string& top_s
 void ToggleCounter::start() {
   running_ = true;
   clocks_ = 0;
+  // A restart (the resident-map frame after its warm-up) counts from zero.
+  std::fill(toggles_.begin(), toggles_.end(), 0);
+  std::fill(high_.begin(), high_.end(), 0);
   std::size_t p = 0;
   for (const Signal& s : signals_) {
     for (std::size_t w = 0; w < static_cast<std::size_t>((s.bits + 31) / 32); ++w) {

@@ -24,7 +24,7 @@ class ToggleCounter {
   /// The scalar and packed variables of `top_scope` (the flattened netlist's top) and the
   /// access counters (n_reads, n_writes) of every memory model below it.
   ToggleCounter(VerilatedContext& context, const std::string& top_scope);
-  /// Starts counting from the current values.
+  /// Starts counting from the current values, every count at zero.
   void start();
   /// After every evaluation: changes since the previous one. `rising` marks the evaluation
   /// after a rising clock edge, which also counts a clock and the high bits (duty).
