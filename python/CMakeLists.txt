@@ -82,5 +82,8 @@ if(NLOCSM_BUILD_TESTS)
            COMMAND ${Python3_EXECUTABLE} -m pytest "${PROJECT_SOURCE_DIR}/tests/python" -q
                    -p no:cacheprovider
            WORKING_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${nlocsm_py_test_env}" TIMEOUT 900)
+  # COST: one of the longest entries (64 s under the sanitizers), declared last; without it a
+  # fresh build's ctest -j2 starts it at the end and runs it alone on one core.
+  set_tests_properties(python_tests PROPERTIES ENVIRONMENT "${nlocsm_py_test_env}" TIMEOUT 900
+                       COST 1000)
 endif()
