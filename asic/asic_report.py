@@ -54,9 +54,9 @@ def critical_path(path):
     return {"startpoint": start, "endpoint": end, "cells": cells}
 
 
-def frame_energy(frame, power, sram, f_hz, fmax, f65, n65):
-    """A frame's energy from its simulated clocks and power; also its 65 nm dynamic energy and
-    static power (scaled)."""
+def frame_energy(frame, power, sram, f_hz, fmax, f65, fmax65_mhz):
+    """A frame's energy from its simulated clocks and power, its 65 nm energy at the scaled fmax,
+    and the 65 nm dynamic energy and static power it is made of."""
     clocks = frame["simulated_clocks"]
     mem_dyn_j = sum(m["reads"] * m["read_pj"] + m["writes"] * m["write_pj"] for m in power["memories"]) * 1e-12
     mem_leak_w = sum(i["count"] * i["leakage_uw"] for i in sram["instances"]) * 1e-6
@@ -73,6 +73,7 @@ def frame_energy(frame, power, sram, f_hz, fmax, f65, n65):
               "fps_at_fmax": fmax * 1e6 / frame["ledger_clocks"]}
     dyn65 = (logic_dyn_w * clocks / f_hz + mem_dyn_j) * f65["energy"]
     leak65 = (power["leakage_w"] + mem_leak_w) * f65["static_power"]
+    energy["energy_frame_j_65nm"] = dyn65 + leak65 * clocks / (fmax65_mhz * 1e6)
     return energy, dyn65, leak65
 
 
@@ -124,10 +125,10 @@ def main():
     if os.path.exists(frame_path) and os.path.exists(power_path):
         frame, power = json.load(open(frame_path)), json.load(open(power_path))
         r["frame"], r["power"] = frame, power
-        r["energy"], dyn65, leak65 = frame_energy(frame, power, sram, f_hz, fmax, f65, n65)
+        r["energy"], dyn65, leak65 = frame_energy(frame, power, sram, f_hz, fmax, f65, n65["fmax_mhz"])
         clocks = frame["simulated_clocks"]
         fps_paper = PAPER_FPS
-        n65["energy_frame_j"] = dyn65 + leak65 * clocks / (n65["fmax_mhz"] * 1e6)
+        n65["energy_frame_j"] = r["energy"]["energy_frame_j_65nm"]
         n65["power_at_paper_frame_rate_w"] = dyn65 * fps_paper + leak65
         n65["power_at_fmax_continuous_w"] = dyn65 * n65["fmax_mhz"] * 1e6 / clocks + leak65
         n65["paper_fps"] = round(PAPER_FPS, 2)
@@ -139,8 +140,7 @@ def main():
         if not os.path.exists(extra_power):
             continue
         frame, power = json.load(open(path)), json.load(open(extra_power))
-        energy, dyn65, leak65 = frame_energy(frame, power, sram, f_hz, fmax, f65, n65)
-        energy["energy_frame_j_65nm"] = dyn65 + leak65 * frame["simulated_clocks"] / (n65["fmax_mhz"] * 1e6)
+        energy, _, _ = frame_energy(frame, power, sram, f_hz, fmax, f65, n65["fmax_mhz"])
         r.setdefault("frames", {})[profile] = {"frame": frame, "power": power, "energy": energy}
     n65["goals"] = {"fmax_ge_116_mhz": n65["fmax_mhz"] >= TABLE4["fmax_mhz"],
                     "nand2_eq_le_1_37m": n65["total_nand2_eq"] <= TABLE4["gates"]}

@@ -1,7 +1,7 @@
 # OpenSTA 2.0.17: power of the flattened netlist with the switching activity of the gate-level
 # frame (scripts/asic.sh step 4). Environment as sta_timing.tcl, plus ASIC_TOGGLES (the harness's
 # counts: "clocks N", "net NAME BIT TOGGLES HIGH_CLOCKS") and ASIC_POWER_REPORT
-# (report_power's file; default ASIC_OUT/power_report.txt).
+# (report_power's file).
 # 2.0.17: set_power_activity -pins fails (a misspelt variable in its Tcl), read_vcd/read_saif do
 # not exist; sta::set_power_pin_activity works after a first power computation and is not
 # propagated through cells nor along a net, so it is set on every pin of every net. Its activity
@@ -44,8 +44,4 @@ close $f
 puts "activity nets $nets matched $matched pins $pins clocks $clocks"
 set p [sta::design_power $corner]
 puts "power_total internal [lindex $p 0] switching [lindex $p 1] leakage [lindex $p 2] total [lindex $p 3]"
-if {[info exists env(ASIC_POWER_REPORT)]} {
-  report_power > $env(ASIC_POWER_REPORT)
-} else {
-  report_power > $env(ASIC_OUT)/power_report.txt
-}
+report_power > $env(ASIC_POWER_REPORT)
